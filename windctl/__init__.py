@@ -1,0 +1,52 @@
+"""windctl — control of variable-speed wind turbines with python-control.
+
+Implements, and goes beyond, Lafont, Balmat, Join & Fliess, *First steps
+toward a simple but efficient model-free control synthesis for
+variable-speed wind turbines* (arXiv:2011.06415).
+
+Sub-modules, each with one job:
+
+* :mod:`windctl.aero` — the Cp(λ, β) surface, aerodynamic torque and power
+* :mod:`windctl.turbine` — the one-mass turbine block
+* :mod:`windctl.steady` — optimal λ, rated wind speed, operating points
+* :mod:`windctl.wind` — the paper's harmonic winds and user winds
+
+Units: SI at every block interface (N·m, W, rad/s, m/s); pitch in degrees.
+
+The names below are loaded on first use, so that ``import windctl`` (and
+the command line's ``--version``) does not pay for ``import control``.
+"""
+
+import importlib
+
+from ._version import __version__
+
+# public name -> sub-module that defines it
+_EXPORTS = {
+    "ModelDomainError": "_checks",
+    "CpCoefficients": "aero", "cp": "aero", "tip_speed_ratio": "aero",
+    "aero_torque": "aero", "aero_power": "aero",
+    "TurbineParams": "turbine", "turbine_system": "turbine",
+    "optimal_tip_speed_ratio": "steady", "max_power_coefficient": "steady",
+    "rated_wind_speed": "steady", "OperatingPoint": "steady",
+    "operating_point": "steady", "operating_points": "steady",
+}
+_SUBMODULES = ("aero", "turbine", "steady", "wind")
+
+__all__ = ["__version__", *_EXPORTS, *_SUBMODULES]
+
+
+def __getattr__(name):
+    if name in _EXPORTS:
+        module = importlib.import_module(f".{_EXPORTS[name]}", __name__)
+        value = getattr(module, name)
+    elif name in _SUBMODULES:
+        value = importlib.import_module(f".{name}", __name__)
+    else:
+        raise AttributeError(f"module 'windctl' has no attribute {name!r}")
+    globals()[name] = value
+    return value
+
+
+def __dir__():
+    return sorted(__all__)
