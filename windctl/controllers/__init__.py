@@ -1,0 +1,16 @@
+"""Controllers as discrete-time python-control blocks.
+
+* :mod:`windctl.controllers.ip` — the intelligent proportional (iP)
+  controller of model-free control, with the estimation of F
+* :mod:`windctl.controllers.pi` — a classic PI with limits and anti-windup
+
+Both use the error e = y − y* and bind their parameters to the block.
+"""
+
+from .ip import (IPParams, IPDesign, ip_design, ip_controller,
+                 ip_initial_state, ESTIMATORS)
+from .pi import PIParams, pi_controller, ANTI_WINDUP
+
+__all__ = ["IPParams", "IPDesign", "ip_design", "ip_controller",
+           "ip_initial_state", "ESTIMATORS", "PIParams", "pi_controller",
+           "ANTI_WINDUP"]

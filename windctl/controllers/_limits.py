@@ -1,0 +1,43 @@
+"""Output limits shared by the iP and PI blocks."""
+
+import math
+
+from .._checks import check_positive
+
+__all__ = ["check_limits", "apply_limits"]
+
+
+def check_limits(u_min, u_max, rate_limit):
+    """Validate output limits; returns them as floats (rate may be None).
+
+    Raises
+    ------
+    ValueError
+        If a limit is NaN, if u_min >= u_max, or if rate_limit <= 0.
+    """
+    u_min, u_max = _limit("u_min", u_min), _limit("u_max", u_max)
+    if not u_min < u_max:
+        raise ValueError(f"the output limits need u_min < u_max, got "
+                         f"u_min = {u_min!r} >= u_max = {u_max!r}")
+    if rate_limit is not None:
+        rate_limit = check_positive("rate_limit", rate_limit)
+    return u_min, u_max, rate_limit
+
+
+def _limit(name, value):
+    """A limit is a real number or ±inf, never NaN."""
+    try:
+        value = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a number, got {value!r}") from None
+    if math.isnan(value):
+        raise ValueError(f"{name} must not be NaN")
+    return value
+
+
+def apply_limits(u, u_prev, u_min, u_max, max_step):
+    """Clip `u` to [u_min, u_max] and its change from `u_prev` to
+    ±max_step (None for no rate limit)."""
+    if max_step is not None:
+        u = min(max(u, u_prev - max_step), u_prev + max_step)
+    return min(max(u, u_min), u_max)
