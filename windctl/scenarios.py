@@ -1,0 +1,454 @@
+"""The paper's scenarios, with the paper's controller gains as presets.
+
+Scenarios (Section IV), each 600 s, run with
+:func:`control.input_output_response` on the discrete-time loops of
+:mod:`windctl.loops`:
+
+``low-wind``          SISO torque loop, V_moy = 7/8/9 m/s (switch at 200,
+                      400 s), pitch held at 0°.
+``high-wind``         2×2 MIMO loop, V_moy = 16/20 m/s (switch at 300 s),
+                      initial pitch 30° (as the paper's Fig. 9).
+``fault-efficiency``  high-wind loop at V_moy = 16 m/s, T_applied =
+                      0.85 T_g from 300 s.
+``fault-bias``        the same with T_applied = T_g − 50 kN·m from 300 s.
+
+Controllers: ``ip`` (the paper's Tables IV and V) and ``pi`` (Tables V–VI).
+
+Units and signs of the paper's gains, converted explicitly here
+-----------------------------------------------------------------
+* iP: α·u must be of the size of dy/dt.  With α = 5e−4 that holds for T_g
+  in kN·m, so the paper's torque gains are per kN·m (and per degree for
+  the pitch); windctl is SI: α_SI = α / 1000 per N·m.  For T_g → P_e,
+  α = 1000 kW/s per kN·m is the same number in W/s per N·m.
+* iP signs: the paper prints (K_P, α) = (−0.45, 5e−4) and (−4, 1) for the
+  speed loops, whose plant gain is negative, and (3, 1000) for the power
+  loop, whose plant gain is positive.  Taken literally (e = y − y*,
+  u = T_g) the speed loops run away (the estimator feeds back with the
+  wrong sign and the torque saturates almost all the time); the reading
+  that makes every row work is "α is a magnitude and K_P carries the sign
+  of the plant gain", i.e. u = −T_g (or −β) and e = y* − y in the speed
+  loops.  In windctl's convention (e = y − y*, K_P > 0, α signed like the
+  plant gain) that is K_P = σ K_P', α = σ α' with σ the sign of the plant
+  gain: (0.45, −5e−7 per N·m), (4, −1 per deg), (3, 1000).
+* τ = 20: seconds or samples is not said.  Default ``"seconds"``; the
+  reproduction shows ``"samples"`` (τ = 20 dt) as an extra row.
+* PI gains: the errors are e = y − y* as in the iP.  Low wind K_P = 500,
+  K_I = 10 read in kN·m (the unit the iP's α implies): 5e5 N·m/(rad/s),
+  1e4 N·m/rad — stable; the N·m reading (500, 10) is an extra row.  High
+  wind, pitch K_P = −0.006, K_I = 0.52 in deg/(rad/s) and deg/rad: the
+  tiny K_P has the wrong sign but the integral dominates and the loop is
+  stable; torque K_P = −3e−4, K_I = −2.6e−4 in kN·m/kW = N·m/W (signs
+  right for T_g → P_e).
+
+Sample period: ``dt = 0.05 s`` by default.  The fastest wind harmonic
+(3.696 rad/s) gets 34 samples a period, the fastest loop (pitch iP,
+K_P = 4 1/s) has K_P dt = 0.2, and the zero-order-hold delay dt/2 =
+25 ms is small against the rotor's time constant; a 600 s run is 12,000
+steps, ≈ 2–4 s through python-control.  The reproduction shows dt =
+0.02 s as an extra row.
+"""
+
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+import control as ct
+
+from ._checks import check_choice, check_positive, ModelDomainError
+from .controllers import IPParams, PIParams
+from .faults import efficiency_fault, bias_fault
+from .loops import low_wind_loop, high_wind_loop, initial_state
+from .metrics import run_metrics, METRIC_WINDOW
+from .steady import operating_point, optimal_tip_speed_ratio
+from .turbine import TurbineParams
+from .wind import paper_low_wind, paper_high_wind, harmonic_wind
+
+__all__ = ["SCENARIOS", "CONTROLLERS", "ScenarioOptions", "ScenarioResult",
+           "paper_ip_params", "paper_pi_params", "controller_params",
+           "run_scenario", "register_controller", "PAPER_GAINS",
+           "TIMESERIES_COLUMNS"]
+
+SCENARIOS = ("low-wind", "high-wind", "fault-efficiency", "fault-bias")
+
+#: kN·m → N·m
+KNM = 1e3
+
+#: The paper's gains as printed, with the units windctl reads them in.
+PAPER_GAINS = {
+    "ip": {
+        "low-wind": {"torque": dict(K_P=-0.45, alpha=5e-4, tau=20,
+                                    alpha_unit="rad/s^2 per kN*m")},
+        "high-wind": {"pitch": dict(K_P=-4.0, alpha=1.0, tau=20,
+                                    alpha_unit="rad/s^2 per deg"),
+                      "torque": dict(K_P=3.0, alpha=1000.0, tau=20,
+                                     alpha_unit="kW/s per kN*m")},
+    },
+    "pi": {
+        "low-wind": {"torque": dict(Kp=500.0, Ki=10.0,
+                                    unit="kN*m per rad/s (Ki: per rad)")},
+        "high-wind": {"pitch": dict(Kp=-0.006, Ki=0.52,
+                                    unit="deg per rad/s (Ki: per rad)"),
+                      "torque": dict(Kp=-0.0003, Ki=-0.00026,
+                                     unit="kN*m per kW (Ki: per kW*s)")},
+    },
+}
+
+#: Columns of :meth:`ScenarioResult.timeseries` (SI units, pitch in deg).
+TIMESERIES_COLUMNS = ("time", "v", "omega", "omega_ref", "Pe", "Pt", "Tg",
+                      "beta", "Tg_cmd")
+
+
+@dataclass(frozen=True)
+class ScenarioOptions:
+    """The choices the paper leaves open, each with a documented default.
+
+    Parameters
+    ----------
+    dt : float
+        Sample period (s), default 0.05 (see the module docstring).
+    duration : float
+        Length of a run (s), default 600.
+    window_reading : str
+        The paper's τ = 20: ``"seconds"`` (default) or ``"samples"``.
+    estimator : str
+        iP estimator of F: ``"algebraic"`` (default, the paper's first
+        approach) or ``"mean"`` (the second approach's meaningful form).
+    reference_filter : float or None
+        Low-pass time constant (s) on the low-wind ω*; default None (as the
+        paper).
+    reference_derivative : bool
+        iP uses dy*/dt (default True, the paper's law).
+    pi_torque_unit : str
+        Unit of the paper's low-wind PI gains: ``"kN*m"`` (default) or
+        ``"N*m"``.
+    initial_pitch : float
+        Pitch at t = 0 in the high-wind and fault runs (deg), default 30
+        (the paper's Fig. 9).
+    turbine : TurbineParams
+        The turbine (default the paper's; ω_rated = 4.6 rad/s).
+    substeps : int
+        RK4 steps per sample in the turbine block.
+    metric_window : (float, float) or None
+        Evaluation window (s); default None: (60, duration) as the paper, or
+        the whole run if it is not longer than 60 s.
+    fault_time : float
+        Time (s) of the actuator fault in the fault scenarios, default 300;
+        must fall inside the run.
+    """
+
+    dt: float = 0.05
+    duration: float = 600.0
+    window_reading: str = "seconds"
+    estimator: str = "algebraic"
+    reference_filter: float = None
+    reference_derivative: bool = True
+    pi_torque_unit: str = "kN*m"
+    initial_pitch: float = 30.0
+    turbine: TurbineParams = field(default_factory=TurbineParams)
+    substeps: int = 1
+    metric_window: tuple = None
+    fault_time: float = 300.0
+
+    def __post_init__(self):
+        object.__setattr__(self, "dt", check_positive("dt", self.dt))
+        object.__setattr__(self, "duration",
+                           check_positive("duration", self.duration))
+        check_choice("window_reading", self.window_reading,
+                     ("seconds", "samples"))
+        check_choice("estimator", self.estimator, ("algebraic", "mean"))
+        check_choice("pi_torque_unit", self.pi_torque_unit, ("kN*m", "N*m"))
+        if self.duration < 10 * self.dt:
+            raise ValueError("duration must be at least 10 samples")
+        lo, hi = self.window
+        if not 0 <= lo < hi <= self.duration + self.dt / 2:
+            raise ValueError(f"metric_window {self.metric_window} must lie "
+                             f"in [0, duration = {self.duration:g}] s")
+
+    @property
+    def window(self):
+        """The evaluation window in force (s): ``metric_window`` or its
+        default."""
+        if self.metric_window is not None:
+            return tuple(float(x) for x in self.metric_window)
+        lo = METRIC_WINDOW[0] if self.duration > METRIC_WINDOW[0] else 0.0
+        return (lo, self.duration)
+
+
+def _loop_kind(scenario):
+    return "low" if scenario == "low-wind" else "high"
+
+
+def paper_ip_params(scenario, options=None):
+    """The paper's iP gains (Tables IV, V) converted to windctl's SI
+    convention.
+
+    Parameters
+    ----------
+    scenario : str
+        One of :data:`SCENARIOS`.
+    options : ScenarioOptions, optional
+
+    Returns
+    -------
+    params : dict
+        ``{"torque": IPParams}`` (low wind) or ``{"pitch": IPParams,
+        "torque": IPParams}``.
+
+    Examples
+    --------
+    >>> p = windctl.scenarios.paper_ip_params("low-wind")["torque"]
+    >>> p.K_P, p.alpha, p.window
+    (0.45, -5e-07, 20.0)
+    """
+    check_choice("scenario", scenario, SCENARIOS)
+    o = ScenarioOptions() if options is None else options
+    t = o.turbine
+    common = dict(estimator=o.estimator,
+                  reference_derivative=o.reference_derivative)
+
+    def window(tau):
+        return float(tau) if o.window_reading == "seconds" else tau * o.dt
+
+    def convert(gains, sign, scale):
+        # windctl: K_P = σ K_P', α = σ α' (σ = sign of the plant gain)
+        return dict(K_P=sign * gains["K_P"],
+                    alpha=sign * gains["alpha"] * scale,
+                    window=window(gains["tau"]))
+
+    g = PAPER_GAINS["ip"]
+    torque_limits = dict(u_min=0.0, u_max=t.torque_max)
+    if _loop_kind(scenario) == "low":
+        return {"torque": IPParams(**convert(g["low-wind"]["torque"], -1,
+                                             1 / KNM),
+                                   **torque_limits, **common)}
+    return {
+        "pitch": IPParams(**convert(g["high-wind"]["pitch"], -1, 1.0),
+                          u_min=t.pitch_min, u_max=t.pitch_max, **common),
+        "torque": IPParams(**convert(g["high-wind"]["torque"], +1, 1.0),
+                           **torque_limits, **common),
+    }
+
+
+def paper_pi_params(scenario, options=None):
+    """The paper's PI gains (Tables V–VI) in windctl's SI convention.
+
+    Returns
+    -------
+    params : dict
+        ``{"torque": PIParams}`` or ``{"pitch": ..., "torque": ...}``.
+
+    Examples
+    --------
+    >>> p = windctl.scenarios.paper_pi_params("low-wind")["torque"]
+    >>> p.Kp, p.Ki
+    (500000.0, 10000.0)
+    """
+    check_choice("scenario", scenario, SCENARIOS)
+    o = ScenarioOptions() if options is None else options
+    t = o.turbine
+    g = PAPER_GAINS["pi"]
+    torque_limits = dict(u_min=0.0, u_max=t.torque_max)
+    if _loop_kind(scenario) == "low":
+        scale = KNM if o.pi_torque_unit == "kN*m" else 1.0
+        lw = g["low-wind"]["torque"]
+        return {"torque": PIParams(Kp=lw["Kp"] * scale, Ki=lw["Ki"] * scale,
+                                   **torque_limits)}
+    hp, ht = g["high-wind"]["pitch"], g["high-wind"]["torque"]
+    return {"pitch": PIParams(Kp=hp["Kp"], Ki=hp["Ki"], u_min=t.pitch_min,
+                              u_max=t.pitch_max),
+            # kN*m per kW is N*m per W: the same numbers in SI
+            "torque": PIParams(Kp=ht["Kp"], Ki=ht["Ki"], **torque_limits)}
+
+
+_CONTROLLERS = {"ip": paper_ip_params, "pi": paper_pi_params}
+CONTROLLERS = tuple(_CONTROLLERS)
+
+
+def register_controller(key, factory):
+    """Add a controller preset: ``factory(scenario, options)`` returns the
+    dict of controller parameters (or blocks) by loop name."""
+    global CONTROLLERS
+    _CONTROLLERS[key] = factory
+    CONTROLLERS = tuple(_CONTROLLERS)
+
+
+def controller_params(scenario, controller, options=None):
+    """The controller parameters a scenario runs with (see
+    :func:`paper_ip_params`, :func:`paper_pi_params`)."""
+    check_choice("scenario", scenario, SCENARIOS)
+    check_choice("controller", controller, tuple(_CONTROLLERS))
+    return _CONTROLLERS[controller](scenario, options)
+
+
+@dataclass(frozen=True)
+class ScenarioResult:
+    """One run of a scenario.
+
+    Attributes
+    ----------
+    scenario, controller : str
+    options : ScenarioOptions
+    controllers : dict
+        The controller parameters used, by loop name.
+    response : control.TimeResponseData
+        The full response of the loop (named signals).
+    omega_ref : ndarray
+        Speed reference the error metrics use (the unfiltered
+        λ_opt V/R in low wind, ω_rated in high wind).
+    metrics : dict
+        :func:`windctl.metrics.run_metrics` over the metric window; for
+        the faults also ``"before"`` and ``"after"`` the fault time.
+    """
+
+    scenario: str
+    controller: str
+    options: ScenarioOptions
+    controllers: dict
+    response: object
+    omega_ref: np.ndarray
+    metrics: dict
+
+    def signal(self, name):
+        """A signal of the run by name (input or output), as an array."""
+        r = self.response
+        if name == "time":
+            return np.asarray(r.time)
+        if name in r.output_labels:
+            return np.asarray(r.outputs[name])
+        if name in r.input_labels:
+            return np.asarray(r.inputs[name])
+        if name == "beta":
+            return np.zeros_like(np.asarray(r.time))
+        raise KeyError(f"no signal {name!r}; outputs: {r.output_labels}")
+
+    def timeseries(self):
+        """dict of the :data:`TIMESERIES_COLUMNS` arrays (SI, deg)."""
+        return {c: self.signal(c) for c in TIMESERIES_COLUMNS}
+
+    def to_csv(self, path):
+        """Write :meth:`timeseries` to a CSV file (header with units)."""
+        units = dict(time="s", v="m/s", omega="rad/s", omega_ref="rad/s",
+                     Pe="W", Pt="W", Tg="N*m", beta="deg", Tg_cmd="N*m")
+        data = self.timeseries()
+        header = ",".join(f"{c} ({units[c]})" for c in data)
+        np.savetxt(path, np.column_stack(list(data.values())),
+                   delimiter=",", header=header, comments="", fmt="%.10g")
+
+
+def _wind(scenario, t):
+    if scenario == "low-wind":
+        return paper_low_wind(t)
+    if scenario == "high-wind":
+        return paper_high_wind(t)
+    return harmonic_wind(t, 16.0)
+
+
+def run_scenario(scenario, controller="ip", options=None, controllers=None,
+                 **overrides):
+    """Run one of the paper's scenarios.
+
+    Parameters
+    ----------
+    scenario : str
+        One of :data:`SCENARIOS`.
+    controller : str
+        One of :data:`CONTROLLERS` (``"ip"``, ``"pi"``; ``"pi-zn"`` once
+        :mod:`windctl.tuning` is imported).
+    options : ScenarioOptions, optional
+        Open choices; default :class:`ScenarioOptions()`.
+    controllers : dict, optional
+        Controller parameters or blocks by loop name (``"torque"``,
+        ``"pitch"``), overriding the preset of `controller`.
+    **overrides
+        Fields of :class:`ScenarioOptions` to change, e.g. ``dt=0.02``.
+
+    Returns
+    -------
+    result : ScenarioResult
+
+    Raises
+    ------
+    ValueError
+        For an unknown scenario, controller or option, or bad option
+        values (names the allowed values).
+    ModelDomainError
+        If the simulation leaves the model's domain (names time and signal).
+
+    Examples
+    --------
+    >>> r = windctl.scenarios.run_scenario("low-wind", "pi", duration=20)
+    >>> r.metrics["window"], round(r.metrics["pt_mean_kw"])
+    ([0.0, 20.0], 205)
+    """
+    check_choice("scenario", scenario, SCENARIOS)
+    check_choice("controller", controller, tuple(_CONTROLLERS))
+    o = ScenarioOptions() if options is None else options
+    if overrides:
+        unknown = set(overrides) - set(ScenarioOptions.__dataclass_fields__)
+        if unknown:
+            raise ValueError(
+                f"unknown option(s) {sorted(unknown)}; allowed: "
+                + ", ".join(ScenarioOptions.__dataclass_fields__))
+        o = replace(o, **overrides)
+    p, dt = o.turbine, o.dt
+    ctrl = dict(controller_params(scenario, controller, o))
+    ctrl.update(controllers or {})
+
+    T = dt * np.arange(int(round(o.duration / dt)) + 1)
+    v = _wind(scenario, T)
+    if scenario == "low-wind":
+        op = operating_point(v[0], p)
+        loop = low_wind_loop(ctrl["torque"], dt=dt, turbine=p,
+                             reference_filter=o.reference_filter,
+                             substeps=o.substeps)
+        signals = dict(v=v[0], omega=op.omega, omega_ref=op.omega,
+                       Tg_cmd=op.Tg, Tg=op.Tg, beta=p.pitch_min)
+        U = [v, np.full_like(T, p.pitch_min)]
+        lam = optimal_tip_speed_ratio(p.pitch_min, p)[0]
+        omega_ref, power_ref = lam * v / p.radius, None
+        fault = None
+    else:
+        fault = {"fault-efficiency": efficiency_fault,
+                 "fault-bias": bias_fault}.get(scenario)
+        if fault is not None:
+            lo, hi = o.window
+            if not lo < o.fault_time < hi:
+                raise ValueError(
+                    f"fault_time = {o.fault_time:g} s must fall inside the "
+                    f"metric window {o.window} (shorten it or the "
+                    "fault time for short runs)")
+            fault = fault(time=o.fault_time)
+        loop = high_wind_loop(ctrl["pitch"], ctrl["torque"], dt=dt,
+                              turbine=p, fault=fault, substeps=o.substeps)
+        w0, tg0 = p.omega_rated, p.power_rated / p.omega_rated
+        signals = dict(v=v[0], omega=w0, omega_ref=w0, Tg_cmd=tg0, Tg=tg0,
+                       beta=o.initial_pitch, Pe_meas=tg0 * w0,
+                       Pe_ref=p.power_rated)
+        U = [v]
+        omega_ref, power_ref = np.full_like(T, w0), p.power_rated
+    x0 = initial_state(loop, signals)
+    resp = ct.input_output_response(loop, T, U, X0=x0)
+    bad = ~np.isfinite(resp.outputs)
+    if bad.any():       # defensive: the blocks raise before a NaN appears
+        i, k = np.argwhere(bad)[0]
+        raise ModelDomainError(resp.output_labels[i], resp.outputs[i, k],
+                               "the simulation produced a non-finite value",
+                               float(T[k]))
+
+    sig = {name: resp.outputs[name] for name in
+           ("omega", "Pt", "Pe", "Tg_cmd")}
+    sig["beta"] = resp.outputs["beta"] if "beta" in resp.output_labels \
+        else U[1]
+    kw = dict(power_ref=power_ref, torque_max=p.torque_max,
+              pitch_limits=(p.pitch_min, p.pitch_max))
+    metrics = run_metrics(T, sig, omega_ref, window=o.window, **kw)
+    metrics["window"] = list(o.window)
+    if fault is not None:
+        lo, hi = o.window
+        metrics["before"] = run_metrics(T, sig, omega_ref,
+                                        window=(lo, fault.time - dt / 2),
+                                        **kw)
+        metrics["after"] = run_metrics(T, sig, omega_ref,
+                                       window=(fault.time, hi), **kw)
+    return ScenarioResult(scenario=scenario, controller=controller,
+                          options=o, controllers=ctrl, response=resp,
+                          omega_ref=omega_ref, metrics=metrics)
