@@ -85,3 +85,46 @@ def test_bad_arguments(argv, match, capsys):
 def test_model_errors_exit_2_with_message(argv, match, capsys):
     status, _ = run(argv)
     assert status == 2 and match in capsys.readouterr().err
+
+
+# ---- run and reproduce ---------------------------------------------------------
+
+def test_run_writes_csv_and_plot(tmp_path, capsys):
+    csv_path, png = tmp_path / "r.csv", tmp_path / "r.png"
+    status, text = run(["run", "high-wind", "--controller", "pi", "--dt",
+                        "0.1", "--csv", str(csv_path), "--plot", str(png)])
+    assert status == 0
+    assert "omega_mae" in text and "pe_mae_kw" in text
+    header = csv_path.read_text().splitlines()[0]
+    assert header.split(",")[:3] == ["time (s)", "v (m/s)", "omega (rad/s)"]
+    assert png.stat().st_size > 10_000 and png.read_bytes()[:4] == b"\x89PNG"
+
+
+@pytest.mark.parametrize("argv, match", [
+    (["run", "storm"], "unknown scenario 'storm'; allowed: 'low-wind'"),
+    (["run", "low-wind", "--controller", "lqr"],
+     "unknown controller 'lqr'; allowed: 'ip', 'pi', 'pi-zn'"),
+])
+def test_run_bad_names(argv, match, capsys):
+    status, _ = run(argv)
+    assert status == 2 and match in capsys.readouterr().err
+
+
+def test_reproduce_quick(tmp_path):
+    report, js = tmp_path / "rep.md", tmp_path / "m.json"
+    status, text = run(["reproduce", "--out", str(tmp_path / "out"),
+                        "--report", str(report), "--json", str(js),
+                        "--no-extras", "--duration", "30", "--jobs", "2"])
+    assert status == 0
+    assert "Table IV" in text and "Table VII" in text
+    data = json.loads(js.read_text())
+    for scen in ("low-wind", "high-wind", "fault-efficiency", "fault-bias"):
+        assert set(data[scen]) == {"ip", "pi", "pi-zn"}
+        assert {"omega_mae", "omega_std", "pt_mean_kw"} <= set(
+            data[scen]["ip"])
+    assert {"pe_mae_kw", "pe_std_kw"} <= set(data["high-wind"]["pi"])
+    assert "before" in data["fault-bias"]["ip"]
+    figs = sorted(p.name for p in (tmp_path / "out" / "figures").iterdir())
+    assert len(figs) == 12 and "low-wind_ip.png" in figs
+    md = report.read_text()
+    assert "## Conventions and why" in md and "Ziegler" in md

@@ -10,6 +10,16 @@ Sub-modules, each with one job:
 * :mod:`windctl.turbine` — the one-mass turbine block
 * :mod:`windctl.steady` — optimal λ, rated wind speed, operating points
 * :mod:`windctl.wind` — the paper's harmonic winds and user winds
+* :mod:`windctl.controllers` — the iP (model-free control) and PI blocks
+* :mod:`windctl.references`, :mod:`windctl.faults`,
+  :mod:`windctl.sensors` — set-points, torque actuator and its faults,
+  sampled power measurement
+* :mod:`windctl.loops` — the low-wind and high-wind closed loops
+* :mod:`windctl.scenarios` — the paper's scenarios and gain presets
+* :mod:`windctl.metrics` — Tables IV/VII metrics
+* :mod:`windctl.linearize`, :mod:`windctl.lags`, :mod:`windctl.tuning` —
+  linearisation, loop lags, Ziegler–Nichols and other PI tuning rules
+* :mod:`windctl.plotting`, :mod:`windctl.report` — figures, reproduction
 
 Units: SI at every block interface (N·m, W, rad/s, m/s); pitch in degrees.
 
@@ -30,8 +40,14 @@ _EXPORTS = {
     "optimal_tip_speed_ratio": "steady", "max_power_coefficient": "steady",
     "rated_wind_speed": "steady", "OperatingPoint": "steady",
     "operating_point": "steady", "operating_points": "steady",
+    "low_wind_loop": "loops", "high_wind_loop": "loops",
+    "run_scenario": "scenarios", "tune_loop": "tuning",
+    "linearize_turbine": "linearize",
 }
-_SUBMODULES = ("aero", "turbine", "steady", "wind")
+_SUBMODULES = ("aero", "turbine", "steady", "wind", "controllers",
+               "references", "faults", "sensors", "loops", "scenarios",
+               "metrics", "linearize", "lags", "tuning", "plotting",
+               "report")
 
 __all__ = ["__version__", *_EXPORTS, *_SUBMODULES]
 

@@ -5,6 +5,13 @@
     windctl --version
     windctl operating-points [--v-min 4] [--v-max 24] [--step 1]
                              [--omega-ref 4.6] [--csv | --json]
+    windctl tune --loop torque-speed|pitch-speed|torque-power --wind V
+                 [--method zn-ultimate|zn-step|pole-placement|simc]
+                 [--kind P|PI|PID] [--lags none|default|key=value,...]
+                 [--omega-ref W] [--json]
+    windctl run SCENARIO [--controller ip|pi|pi-zn] [--csv FILE]
+                [--plot FILE.png]
+    windctl reproduce [--out DIR] [--report FILE.md] [--json FILE]
 
 Heavy imports (python-control, matplotlib) are made inside the commands,
 so that ``windctl --version`` and ``windctl --help`` start at once.
@@ -13,6 +20,7 @@ so that ``windctl --version`` and ``windctl --help`` start at once.
 import argparse
 import csv
 import json
+import os
 import sys
 
 from ._version import __version__
@@ -85,6 +93,115 @@ def _cell(op, column, scale, fmt):
     return str(value) if scale is None else fmt.format(value * scale)
 
 
+def _cmd_tune(args, out):
+    from .tuning import tune_loop
+
+    options = {name: value for name, value in (
+        ("zeta", args.zeta), ("omega_n", args.omega_n),
+        ("tau_c", args.tau_c), ("model", args.model)) if value is not None}
+    res = tune_loop(args.loop, args.wind, method=args.method,
+                    kind=args.kind, lags=args.lags,
+                    omega_ref=args.omega_ref, **options)
+    if args.json:
+        json.dump(res.as_dict(), out, indent=2)
+        out.write("\n")
+        return
+    op, units = res.op, res.units
+    u, y = res.plant.input_labels[0], res.plant.output_labels[0]
+    num = " ".join(f"{c:.6g}" for c in res.plant.num[0][0])
+    den = " ".join(f"{c:.6g}" for c in res.plant.den[0][0])
+    lines = [
+        f"{res.loop} loop at V = {res.v:g} m/s ({op.region}: omega = "
+        f"{op.omega:.4f} rad/s, Tg = {op.Tg / 1e3:.2f} kN*m, beta = "
+        f"{op.beta:.3f} deg)",
+        f"plant {u} -> {y}: num [{num}] / den [{den}]  "
+        f"({units['plant']}, powers of s from the highest)",
+        f"lags: {res.lags.describe()}"]
+    if res.Ku is not None:
+        lines.append(f"{res.method} {res.kind}: Ku = {res.Ku:.6g} "
+                     f"{units['Kp']}, Tu = {res.Tu:.6g} s")
+    if res.K is not None:
+        lines.append(f"{res.method} {res.kind}: FOPDT K = {res.K:.6g} "
+                     f"{units['plant']} (sign-normalised), L = "
+                     f"{res.L:.6g} s, T = {res.T:.6g} s")
+    if res.method == "pole-placement":
+        lines.append(f"{res.method} {res.kind} on the first-order model")
+    lines.append("gains of the windctl PI block (e = y - y_ref):")
+    lines += [f"  {k} = {getattr(res.gains, k):.6g} {units[k]}"
+              for k in ("Kp", "Ki", "Kd")]
+    lines.append(
+        f"linear loop: gain margin {res.gain_margin:.4g}, phase margin "
+        f"{res.phase_margin:.4g} deg, delay margin {res.delay_margin:.4g} "
+        f"s, crossover {res.crossover_frequency:.4g} rad/s")
+    if res.stable:
+        lines.append(
+            f"closed-loop step: rise {res.rise_time:.4g} s, overshoot "
+            f"{res.overshoot:.4g} %, settling (2 %) {res.settling_time:.4g} s")
+    else:
+        lines.append("closed loop: UNSTABLE")
+    out.write("\n".join(lines) + "\n")
+
+
+def _cmd_run(args, out):
+    from .scenarios import run_scenario
+
+    res = run_scenario(args.scenario, args.controller, dt=args.dt)
+    m = res.metrics
+    out.write(f"{args.scenario} with {args.controller} "
+              f"(dt = {res.options.dt:g} s, metrics over "
+              f"t in [{m['window'][0]:g}, {m['window'][1]:g}] s)\n")
+    _write_metrics(m, out)
+    for part in ("before", "after"):
+        if part in m:
+            out.write(f"{part} the fault:\n")
+            _write_metrics(m[part], out, indent="  ")
+    if args.csv:
+        res.to_csv(args.csv)
+        out.write(f"time series written to {args.csv}\n")
+    if args.plot:
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+        from .plotting import plot_result
+        fig = plot_result(res)
+        fig.savefig(args.plot, dpi=100)
+        plt.close(fig)
+        out.write(f"figure written to {args.plot}\n")
+
+
+_METRIC_UNITS = {"omega_mae": "rad/s", "omega_std": "rad/s",
+                 "omega_rms": "rad/s", "pt_mean_kw": "kW",
+                 "pe_mean_kw": "kW", "pe_mae_kw": "kW", "pe_std_kw": "kW",
+                 "pe_rms_kw": "kW", "tg_saturation": "fraction of time",
+                 "beta_saturation": "fraction of time",
+                 "tg_travel_knm": "kN*m", "beta_travel_deg": "deg"}
+
+
+def _write_metrics(m, out, indent=""):
+    for key, unit in _METRIC_UNITS.items():
+        if key in m:
+            out.write(f"{indent}  {key:16s} {m[key]:12.4f}  {unit}\n")
+
+
+def _cmd_reproduce(args, out):
+    import time
+    from .report import reproduce, format_tables, write_report
+
+    t0 = time.perf_counter()
+    results = reproduce(args.out, extras=not args.no_extras, jobs=args.jobs,
+                        duration=args.duration)
+    elapsed = time.perf_counter() - t0
+    out.write(format_tables(results) + "\n")
+    fig_dir = os.path.join(args.out, "figures")
+    write_report(results, args.report, fig_dir, elapsed)
+    if args.json:
+        with open(args.json, "w", encoding="utf-8") as f:
+            json.dump(results, f, indent=2)
+        out.write(f"metrics written to {args.json}\n")
+    out.write(f"figures written to {fig_dir}/, report to {args.report} "
+              f"({elapsed:.0f} s)\n")
+
+
 def build_parser():
     """The argument parser of the ``windctl`` command (for docs and tests)."""
     parser = argparse.ArgumentParser(
@@ -112,6 +229,84 @@ def build_parser():
     fmt.add_argument("--json", action="store_true",
                      help="JSON list of objects, one per wind speed, SI")
     p.set_defaults(func=_cmd_operating_points)
+
+    p = sub.add_parser(
+        "tune", help="PI(D) gains of one loop on the linearised turbine",
+        description="Tune one loop on the turbine linearised at a wind "
+                    "speed: Ziegler-Nichols (ultimate gain or reaction "
+                    "curve), ROSCO-style pole placement or SIMC. Gains are "
+                    "those of windctl's PI block (error y - y_ref), SI.")
+    p.add_argument("--loop", required=True,
+                   help="torque-speed (Tg -> omega, below rated), "
+                        "pitch-speed (beta -> omega) or torque-power "
+                        "(Tg -> Pe), above rated")
+    p.add_argument("--wind", type=_positive_float, required=True,
+                   help="wind speed of the operating point, m/s")
+    p.add_argument("--method", default="zn-ultimate",
+                   help="zn-ultimate (default), zn-step, pole-placement "
+                        "or simc")
+    p.add_argument("--kind", default="PI", help="P, PI (default) or PID")
+    p.add_argument("--lags", default="default",
+                   help="none (bare plant), default (ZOH of Ts = 0.05 s "
+                        "and the actuator) or key=value,... with keys zoh, "
+                        "actuator, actuator-wn, actuator-zeta, sensor, "
+                        "delay, pade-order (s, rad/s)")
+    p.add_argument("--omega-ref", type=_positive_float, default=None,
+                   help="rotor speed held above rated wind, rad/s")
+    p.add_argument("--zeta", type=_positive_float, default=None,
+                   help="pole-placement damping ratio (default 0.7)")
+    p.add_argument("--omega-n", type=_positive_float, default=None,
+                   help="pole-placement natural frequency, rad/s "
+                        "(default 0.5)")
+    p.add_argument("--tau-c", type=_positive_float, default=None,
+                   help="SIMC closed-loop time constant, s (default L)")
+    p.add_argument("--model", default=None,
+                   help="zn-step/simc: step response of the linear "
+                        "(default) or nonlinear model")
+    p.add_argument("--json", action="store_true",
+                   help="JSON object (SI units) on standard output")
+    p.set_defaults(func=_cmd_tune)
+
+    p = sub.add_parser(
+        "run", help="run one scenario: metrics, CSV time series, figure",
+        description="Run one of the paper's scenarios (600 s) and print "
+                    "its metrics over t in [60, 600] s.")
+    p.add_argument("scenario", help="low-wind, high-wind, fault-efficiency "
+                                    "or fault-bias")
+    p.add_argument("--controller", default="ip",
+                   help="ip (default), pi (the paper's gains) or pi-zn "
+                        "(Ziegler-Nichols gains)")
+    p.add_argument("--dt", type=_positive_float, default=0.05,
+                   help="sample period, s (default 0.05)")
+    p.add_argument("--csv", metavar="FILE",
+                   help="write the time series (time, v, omega, omega_ref, "
+                        "Pe, Pt, Tg, beta, Tg_cmd; SI units)")
+    p.add_argument("--plot", metavar="FILE.png",
+                   help="write a paper-style figure (PNG, PDF, SVG)")
+    p.set_defaults(func=_cmd_run)
+
+    p = sub.add_parser(
+        "reproduce", help="reproduce the paper: tables, figures, report",
+        description="Run every scenario with every controller and the "
+                    "extra rows of the open choices; print the paper's "
+                    "Tables IV and VII beside windctl's values; write one "
+                    "figure per run and the Markdown report.")
+    p.add_argument("--out", default="windctl-out", metavar="DIR",
+                   help="folder for the figures (default windctl-out)")
+    p.add_argument("--report", default=os.path.join("docs",
+                                                    "reproduction.md"),
+                   metavar="FILE.md",
+                   help="Markdown report (default docs/reproduction.md)")
+    p.add_argument("--json", metavar="FILE",
+                   help="write every metric as JSON")
+    p.add_argument("--jobs", type=int, default=2,
+                   help="worker processes (default 2)")
+    p.add_argument("--no-extras", action="store_true",
+                   help="skip the extra rows of the open choices")
+    p.add_argument("--duration", type=_positive_float, default=None,
+                   help="shorter runs for a quick look, s (default: the "
+                        "paper's 600 s; the tables need 600 s)")
+    p.set_defaults(func=_cmd_reproduce)
     return parser
 
 

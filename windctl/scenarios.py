@@ -12,7 +12,8 @@ Scenarios (Section IV), each 600 s, run with
                       0.85 T_g from 300 s.
 ``fault-bias``        the same with T_applied = T_g − 50 kN·m from 300 s.
 
-Controllers: ``ip`` (the paper's Tables IV and V) and ``pi`` (Tables V–VI).
+Controllers: ``ip`` (the paper's Tables IV and V), ``pi`` (Tables V–VI)
+and ``pi-zn`` (windctl's Ziegler–Nichols PI gains, :func:`zn_pi_params`).
 
 Units and signs of the paper's gains, converted explicitly here
 -----------------------------------------------------------------
@@ -44,8 +45,8 @@ Sample period: ``dt = 0.05 s`` by default.  The fastest wind harmonic
 (3.696 rad/s) gets 34 samples a period, the fastest loop (pitch iP,
 K_P = 4 1/s) has K_P dt = 0.2, and the zero-order-hold delay dt/2 =
 25 ms is small against the rotor's time constant; a 600 s run is 12,000
-steps, ≈ 2–4 s through python-control.  The reproduction shows dt =
-0.02 s as an extra row.
+steps, ≈ 2–4.5 s through python-control (``benchmarks/``).  The
+reproduction shows dt = 0.1 s as an extra row.
 """
 
 from dataclasses import dataclass, field, replace
@@ -65,6 +66,7 @@ from .wind import paper_low_wind, paper_high_wind, harmonic_wind
 __all__ = ["SCENARIOS", "CONTROLLERS", "ScenarioOptions", "ScenarioResult",
            "paper_ip_params", "paper_pi_params", "controller_params",
            "run_scenario", "register_controller", "PAPER_GAINS",
+           "zn_tuning", "zn_pi_params", "ZN_TUNING_WINDS",
            "TIMESERIES_COLUMNS"]
 
 SCENARIOS = ("low-wind", "high-wind", "fault-efficiency", "fault-bias")
@@ -127,6 +129,13 @@ class ScenarioOptions:
         The turbine (default the paper's; ω_rated = 4.6 rad/s).
     substeps : int
         RK4 steps per sample in the turbine block.
+    zn_lags : str
+        Lags the ``pi-zn`` gains are tuned with: ``"matched"`` (default:
+        the lags of the simulated loop — the sample-and-hold of dt, plus
+        the one-sample power measurement delay in the torque-power loop),
+        ``"default"`` (:func:`windctl.lags.default_lags`, realistic
+        actuators that the simulation does not have), or a
+        :func:`windctl.lags.parse_lags` string.
     metric_window : (float, float) or None
         Evaluation window (s); default None: (60, duration) as the paper, or
         the whole run if it is not longer than 60 s.
@@ -145,6 +154,7 @@ class ScenarioOptions:
     initial_pitch: float = 30.0
     turbine: TurbineParams = field(default_factory=TurbineParams)
     substeps: int = 1
+    zn_lags: str = "matched"
     metric_window: tuple = None
     fault_time: float = 300.0
 
@@ -259,7 +269,63 @@ def paper_pi_params(scenario, options=None):
             "torque": PIParams(Kp=ht["Kp"], Ki=ht["Ki"], **torque_limits)}
 
 
-_CONTROLLERS = {"ip": paper_ip_params, "pi": paper_pi_params}
+#: Wind speeds (m/s) the Ziegler–Nichols gains are tuned at: the middle of
+#: the low-wind schedule, and the start of the high-wind one (and the
+#: fault runs' mean wind).
+ZN_TUNING_WINDS = {"torque-speed": 8.0, "pitch-speed": 16.0,
+                   "torque-power": 16.0}
+_ZN_LOOPS = {"low": {"torque": "torque-speed"},
+             "high": {"pitch": "pitch-speed", "torque": "torque-power"}}
+
+
+def _zn_lags(loop, options):
+    from .lags import parse_lags
+    if options.zn_lags != "matched":
+        return parse_lags(options.zn_lags, loop)
+    spec = f"zoh={options.dt}"
+    if loop == "torque-power":       # P_e,meas(k) = T_g(k−1) ω(k)
+        spec += f",delay={options.dt}"
+    return parse_lags(spec, loop)
+
+
+def zn_tuning(scenario, options=None):
+    """The Ziegler–Nichols (ultimate-gain) tuning behind ``pi-zn``.
+
+    Returns
+    -------
+    tunings : dict
+        :class:`windctl.tuning.TuningResult` by loop name (``"torque"``,
+        ``"pitch"``), tuned at :data:`ZN_TUNING_WINDS` with the lags of
+        ``options.zn_lags``.
+    """
+    from .tuning import tune_loop
+    check_choice("scenario", scenario, SCENARIOS)
+    o = ScenarioOptions() if options is None else options
+    return {name: tune_loop(loop, ZN_TUNING_WINDS[loop], "zn-ultimate",
+                            "PI", lags=_zn_lags(loop, o), turbine=o.turbine)
+            for name, loop in _ZN_LOOPS[_loop_kind(scenario)].items()}
+
+
+def zn_pi_params(scenario, options=None):
+    """Ziegler–Nichols PI gains (:func:`zn_tuning`) as PI blocks with the
+    paper PI's limits and anti-windup.
+
+    Examples
+    --------
+    >>> p = windctl.scenarios.zn_pi_params("low-wind")["torque"]
+    >>> p.Kp > 0 and p.Ki > 0     # N*m per rad/s: more torque slows
+    True
+    """
+    o = ScenarioOptions() if options is None else options
+    t = o.turbine
+    limits = {"torque": dict(u_min=0.0, u_max=t.torque_max),
+              "pitch": dict(u_min=t.pitch_min, u_max=t.pitch_max)}
+    return {name: PIParams(Kp=r.gains.Kp, Ki=r.gains.Ki, **limits[name])
+            for name, r in zn_tuning(scenario, o).items()}
+
+
+_CONTROLLERS = {"ip": paper_ip_params, "pi": paper_pi_params,
+                "pi-zn": zn_pi_params}
 CONTROLLERS = tuple(_CONTROLLERS)
 
 
@@ -351,8 +417,7 @@ def run_scenario(scenario, controller="ip", options=None, controllers=None,
     scenario : str
         One of :data:`SCENARIOS`.
     controller : str
-        One of :data:`CONTROLLERS` (``"ip"``, ``"pi"``; ``"pi-zn"`` once
-        :mod:`windctl.tuning` is imported).
+        One of :data:`CONTROLLERS` (``"ip"``, ``"pi"``, ``"pi-zn"``).
     options : ScenarioOptions, optional
         Open choices; default :class:`ScenarioOptions()`.
     controllers : dict, optional

@@ -2,8 +2,9 @@
 
     u_k = K_p e_k + I_k,    I_k = I_{k−1} + K_i dt e_k,    e = y − y*
 
-The error is ``e = y − y*`` (as the iP block and NREL ROSCO), so the gains
-carry the sign of the plant: K_p, K_i > 0 for T_g → ω and β → ω (more
+The error is ``e = y − y*`` (as the iP block; NREL ROSCO uses
+e = y* − y with negative gains, the same controller), so the gains carry
+the sign of the plant: K_p, K_i > 0 for T_g → ω and β → ω (more
 torque or more pitch slows the rotor), K_p, K_i < 0 for T_g → P_e.  The
 integral uses the current error (backward Euler), which makes the block
 exactly the velocity-form PI u_k = u_{k−1} + K_p Δe_k + K_i dt e_k while it
