@@ -205,10 +205,5 @@ def aero_torque(omega, v, beta, turbine=None):
 
 
 def _turbine(turbine):
-    from .turbine import TurbineParams
-    if turbine is None:
-        return TurbineParams()
-    if not isinstance(turbine, TurbineParams):
-        raise TypeError(
-            f"turbine must be a TurbineParams, got {type(turbine).__name__}")
-    return turbine
+    from .turbine import resolve_params    # turbine imports this module
+    return resolve_params(turbine)

@@ -27,7 +27,7 @@ from scipy.optimize import brentq, minimize, minimize_scalar
 
 from ._checks import check_finite, check_positive
 from .aero import _cp
-from .turbine import TurbineParams, _aero
+from .turbine import _aero, resolve_params as _params
 
 __all__ = ["optimal_tip_speed_ratio", "max_power_coefficient",
            "rated_wind_speed", "OperatingPoint", "operating_point",
@@ -35,15 +35,6 @@ __all__ = ["optimal_tip_speed_ratio", "max_power_coefficient",
 
 REGIONS = ("below-rated", "transition", "above-rated")
 _XTOL = 1e-12
-
-
-def _params(turbine):
-    if turbine is None:
-        return TurbineParams()
-    if not isinstance(turbine, TurbineParams):
-        raise TypeError(
-            f"turbine must be a TurbineParams, got {type(turbine).__name__}")
-    return turbine
 
 
 def optimal_tip_speed_ratio(beta=0.0, turbine=None):

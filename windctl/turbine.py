@@ -37,7 +37,7 @@ import control as ct
 from ._checks import check_finite, check_positive, ModelDomainError
 from .aero import CpCoefficients, _cp, BETA_SINGULAR
 
-__all__ = ["TurbineParams", "turbine_system", "turbine_rhs",
+__all__ = ["TurbineParams", "resolve_params", "turbine_system", "turbine_rhs",
            "turbine_outputs", "turbine_step", "TURBINE_INPUTS",
            "TURBINE_OUTPUTS"]
 
@@ -123,6 +123,22 @@ class TurbineParams:
     def swept_area(self):
         """Rotor swept area π R² (m²)."""
         return np.pi * self.radius ** 2
+
+
+def resolve_params(turbine=None):
+    """`turbine`, or the paper's :class:`TurbineParams` when it is None.
+
+    Raises
+    ------
+    TypeError
+        If `turbine` is neither None nor a :class:`TurbineParams`.
+    """
+    if turbine is None:
+        return TurbineParams()
+    if not isinstance(turbine, TurbineParams):
+        raise TypeError(
+            f"turbine must be a TurbineParams, got {type(turbine).__name__}")
+    return turbine
 
 
 def _check_signals(t, omega, v, tg, beta):
@@ -267,10 +283,7 @@ def turbine_system(turbine=None, dt=0, substeps=1, name="turbine"):
     >>> float(resp.outputs[0, -1]) > 3.0     # 50 kN·m is below T_t
     True
     """
-    p = TurbineParams() if turbine is None else turbine
-    if not isinstance(p, TurbineParams):
-        raise TypeError(
-            f"turbine must be a TurbineParams, got {type(p).__name__}")
+    p = resolve_params(turbine)
     dt = check_positive("dt", dt, allow_zero=True)
     if isinstance(substeps, bool) or not isinstance(substeps, int) \
             or substeps < 1:

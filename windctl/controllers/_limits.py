@@ -4,7 +4,7 @@ import math
 
 from .._checks import check_positive
 
-__all__ = ["check_limits", "apply_limits"]
+__all__ = ["check_limits", "freeze_limits", "apply_limits"]
 
 
 def check_limits(u_min, u_max, rate_limit):
@@ -22,6 +22,14 @@ def check_limits(u_min, u_max, rate_limit):
     if rate_limit is not None:
         rate_limit = check_positive("rate_limit", rate_limit)
     return u_min, u_max, rate_limit
+
+
+def freeze_limits(params):
+    """Check and store ``u_min``, ``u_max``, ``rate_limit`` of a frozen
+    parameter dataclass (from its ``__post_init__``)."""
+    values = check_limits(params.u_min, params.u_max, params.rate_limit)
+    for name, value in zip(("u_min", "u_max", "rate_limit"), values):
+        object.__setattr__(params, name, value)
 
 
 def _limit(name, value):

@@ -52,7 +52,7 @@ import numpy as np
 import control as ct
 
 from .._checks import check_finite, check_positive, check_choice
-from ._limits import check_limits, apply_limits
+from ._limits import freeze_limits, apply_limits
 
 __all__ = ["IPParams", "IPDesign", "ip_design", "ip_output", "ip_update",
            "ip_controller", "ip_initial_state", "ESTIMATORS"]
@@ -111,11 +111,7 @@ class IPParams:
         object.__setattr__(self, "window",
                            check_positive("window", self.window))
         check_choice("estimator", self.estimator, ESTIMATORS)
-        u_min, u_max, rate = check_limits(self.u_min, self.u_max,
-                                          self.rate_limit)
-        object.__setattr__(self, "u_min", u_min)
-        object.__setattr__(self, "u_max", u_max)
-        object.__setattr__(self, "rate_limit", rate)
+        freeze_limits(self)
 
 
 @dataclass(frozen=True)

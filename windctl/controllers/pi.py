@@ -31,7 +31,7 @@ import numpy as np
 import control as ct
 
 from .._checks import check_finite, check_positive, check_choice
-from ._limits import check_limits, apply_limits
+from ._limits import freeze_limits, apply_limits
 
 __all__ = ["PIParams", "pi_output", "pi_update", "pi_controller",
            "ANTI_WINDUP"]
@@ -81,11 +81,7 @@ class PIParams:
             raise ValueError("Kp and Ki are both zero: the PI does nothing")
         object.__setattr__(self, "Kp", kp)
         object.__setattr__(self, "Ki", ki)
-        u_min, u_max, rate = check_limits(self.u_min, self.u_max,
-                                          self.rate_limit)
-        object.__setattr__(self, "u_min", u_min)
-        object.__setattr__(self, "u_max", u_max)
-        object.__setattr__(self, "rate_limit", rate)
+        freeze_limits(self)
         check_choice("anti_windup", self.anti_windup, ANTI_WINDUP)
         if self.anti_windup == "back-calculation":
             tt = self.tracking_time
