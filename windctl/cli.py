@@ -193,7 +193,7 @@ def _cmd_reproduce(args, out):
     elapsed = time.perf_counter() - t0
     out.write(format_tables(results) + "\n")
     fig_dir = os.path.join(args.out, "figures")
-    write_report(results, args.report, fig_dir, elapsed)
+    write_report(results, args.report, fig_dir)
     if args.json:
         with open(args.json, "w", encoding="utf-8") as f:
             json.dump(results, f, indent=2)

@@ -84,6 +84,15 @@ def _extra_runs():
             for label, _, ov, pairs in EXTRA_ROWS for s, c in pairs]
 
 
+def _cost(run):
+    """Rough relative cost of a run (benchmarks/bench_scenarios.py)."""
+    per_step = 1.0 if run.scenario == "low-wind" else 1.5
+    if run.controller == "ip":
+        per_step *= 1.5
+    dt = run.overrides.get("dt", 0.05)
+    return per_step * run.overrides.get("duration", 600.0) / dt
+
+
 def _execute(run, fig_dir):
     """Worker: run one scenario, draw its figure, return its metrics."""
     from .scenarios import run_scenario
@@ -152,8 +161,14 @@ def reproduce(out_dir="windctl-out", controllers=None, extras=True, jobs=2,
     if jobs <= 1:
         done = [_execute(r, fig_dir) for r in runs]
     else:
+        # longest runs first, so that no worker idles at the end
+        order = sorted(range(len(runs)), key=lambda i: -_cost(runs[i]))
         with ProcessPoolExecutor(max_workers=jobs) as pool:
-            done = list(pool.map(_execute, runs, [fig_dir] * len(runs)))
+            out = list(pool.map(_execute, [runs[i] for i in order],
+                                [fig_dir] * len(runs)))
+        done = [None] * len(runs)
+        for i, res in zip(order, out):
+            done[i] = res
     results = {s: {} for s in SCENARIOS}
     results["extra-rows"], results["runs"] = [], []
     for run, metrics, elapsed, fig in done:
@@ -321,8 +336,9 @@ def _zn_section():
             *_table(rows, True), ""]
 
 
-def write_report(results, path, fig_dir=None, elapsed=None):
-    """Write the Markdown reproduction report."""
+def write_report(results, path, fig_dir=None):
+    """Write the Markdown reproduction report (deterministic: the same
+    results give the same file)."""
     from .scenarios import SCENARIOS as scens
     parts = ["# windctl reproduction of Lafont et al. (arXiv:2011.06415)",
              "", "Written by `windctl reproduce`; every number below comes "
@@ -397,8 +413,6 @@ def write_report(results, path, fig_dir=None, elapsed=None):
         parts += [f"Figures: `{fig_dir}/<scenario>_<controller>.png`, one "
                   "per scenario and controller (like the paper's "
                   "Figs. 5–12); not kept in git.", ""]
-    if elapsed is not None:
-        parts += [f"Run time of `windctl reproduce`: {elapsed:.0f} s.", ""]
     os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
     with open(path, "w", encoding="utf-8") as f:
         f.write("\n".join(parts))
