@@ -16,6 +16,8 @@ Sub-modules, each with one job:
   sampled power measurement
 * :mod:`windctl.loops` — the low-wind and high-wind closed loops
 * :mod:`windctl.scenarios` — the paper's scenarios and gain presets
+* :mod:`windctl.result` — the result of a run (time series, pandas,
+  metrics with units, notebook display)
 * :mod:`windctl.metrics` — Tables IV/VII metrics
 * :mod:`windctl.linearize`, :mod:`windctl.lags`, :mod:`windctl.tuning` —
   linearisation, loop lags, Ziegler–Nichols and other PI tuning rules
@@ -41,12 +43,13 @@ _EXPORTS = {
     "rated_wind_speed": "steady", "OperatingPoint": "steady",
     "operating_point": "steady", "operating_points": "steady",
     "low_wind_loop": "loops", "high_wind_loop": "loops",
-    "run_scenario": "scenarios", "tune_loop": "tuning",
+    "run_scenario": "scenarios", "ScenarioResult": "result",
+    "tune_loop": "tuning",
     "linearize_turbine": "linearize",
 }
 _SUBMODULES = ("aero", "turbine", "steady", "wind", "controllers",
                "references", "faults", "sensors", "loops", "scenarios",
-               "metrics", "linearize", "lags", "tuning", "plotting",
+               "result", "metrics", "linearize", "lags", "tuning", "plotting",
                "report")
 
 __all__ = ["__version__", *_EXPORTS, *_SUBMODULES]

@@ -59,6 +59,7 @@ from .controllers import IPParams, PIParams
 from .faults import efficiency_fault, bias_fault
 from .loops import low_wind_loop, high_wind_loop, initial_state
 from .metrics import run_metrics, METRIC_WINDOW
+from .result import ScenarioResult, TIMESERIES_COLUMNS    # re-exported
 from .steady import operating_point, optimal_tip_speed_ratio
 from .turbine import TurbineParams
 from .wind import paper_low_wind, paper_high_wind, harmonic_wind
@@ -93,11 +94,6 @@ PAPER_GAINS = {
                                      unit="kN*m per kW (Ki: per kW*s)")},
     },
 }
-
-#: Columns of :meth:`ScenarioResult.timeseries` (SI units, pitch in deg).
-TIMESERIES_COLUMNS = ("time", "v", "omega", "omega_ref", "Pe", "Pt", "Tg",
-                      "beta", "Tg_cmd")
-
 
 @dataclass(frozen=True)
 class ScenarioOptions:
@@ -343,61 +339,6 @@ def controller_params(scenario, controller, options=None):
     check_choice("scenario", scenario, SCENARIOS)
     check_choice("controller", controller, tuple(_CONTROLLERS))
     return _CONTROLLERS[controller](scenario, options)
-
-
-@dataclass(frozen=True)
-class ScenarioResult:
-    """One run of a scenario.
-
-    Attributes
-    ----------
-    scenario, controller : str
-    options : ScenarioOptions
-    controllers : dict
-        The controller parameters used, by loop name.
-    response : control.TimeResponseData
-        The full response of the loop (named signals).
-    omega_ref : ndarray
-        Speed reference the error metrics use (the unfiltered
-        λ_opt V/R in low wind, ω_rated in high wind).
-    metrics : dict
-        :func:`windctl.metrics.run_metrics` over the metric window; for
-        the faults also ``"before"`` and ``"after"`` the fault time.
-    """
-
-    scenario: str
-    controller: str
-    options: ScenarioOptions
-    controllers: dict
-    response: object
-    omega_ref: np.ndarray
-    metrics: dict
-
-    def signal(self, name):
-        """A signal of the run by name (input or output), as an array."""
-        r = self.response
-        if name == "time":
-            return np.asarray(r.time)
-        if name in r.output_labels:
-            return np.asarray(r.outputs[name])
-        if name in r.input_labels:
-            return np.asarray(r.inputs[name])
-        if name == "beta":
-            return np.zeros_like(np.asarray(r.time))
-        raise KeyError(f"no signal {name!r}; outputs: {r.output_labels}")
-
-    def timeseries(self):
-        """dict of the :data:`TIMESERIES_COLUMNS` arrays (SI, deg)."""
-        return {c: self.signal(c) for c in TIMESERIES_COLUMNS}
-
-    def to_csv(self, path):
-        """Write :meth:`timeseries` to a CSV file (header with units)."""
-        units = dict(time="s", v="m/s", omega="rad/s", omega_ref="rad/s",
-                     Pe="W", Pt="W", Tg="N*m", beta="deg", Tg_cmd="N*m")
-        data = self.timeseries()
-        header = ",".join(f"{c} ({units[c]})" for c in data)
-        np.savetxt(path, np.column_stack(list(data.values())),
-                   delimiter=",", header=header, comments="", fmt="%.10g")
 
 
 def _wind(scenario, t):
