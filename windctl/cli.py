@@ -162,23 +162,16 @@ def _cmd_run(args, out):
         import matplotlib
         matplotlib.use("Agg")
         import matplotlib.pyplot as plt
-        from .plotting import plot_result
+        from .plotting import plot_result, save_figure
         fig = plot_result(res)
-        fig.savefig(args.plot, dpi=100)
+        save_figure(fig, args.plot)
         plt.close(fig)
         out.write(f"figure written to {args.plot}\n")
 
 
-_METRIC_UNITS = {"omega_mae": "rad/s", "omega_std": "rad/s",
-                 "omega_rms": "rad/s", "pt_mean_kw": "kW",
-                 "pe_mean_kw": "kW", "pe_mae_kw": "kW", "pe_std_kw": "kW",
-                 "pe_rms_kw": "kW", "tg_saturation": "fraction of time",
-                 "beta_saturation": "fraction of time",
-                 "tg_travel_knm": "kN*m", "beta_travel_deg": "deg"}
-
-
 def _write_metrics(m, out, indent=""):
-    for key, unit in _METRIC_UNITS.items():
+    from .result import METRIC_UNITS
+    for key, unit in METRIC_UNITS.items():
         if key in m:
             out.write(f"{indent}  {key:16s} {m[key]:12.4f}  {unit}\n")
 
@@ -282,7 +275,7 @@ def build_parser():
                    help="write the time series (time, v, omega, omega_ref, "
                         "Pe, Pt, Tg, beta, Tg_cmd; SI units)")
     p.add_argument("--plot", metavar="FILE.png",
-                   help="write a paper-style figure (PNG, PDF, SVG)")
+                   help="write a paper-style figure (.png or .pdf)")
     p.set_defaults(func=_cmd_run)
 
     p = sub.add_parser(

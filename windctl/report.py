@@ -104,10 +104,10 @@ def _execute(run, fig_dir):
         import matplotlib
         matplotlib.use("Agg")
         import matplotlib.pyplot as plt
-        from .plotting import plot_result
+        from .plotting import plot_result, save_figure
         fig = plot_result(res)
         fig_path = os.path.join(fig_dir, f"{run.key}.png")
-        fig.savefig(fig_path, dpi=90)
+        save_figure(fig, fig_path, dpi=90)
         plt.close(fig)
     return run, res.metrics, elapsed, fig_path
 
