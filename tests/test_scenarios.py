@@ -34,7 +34,7 @@ def test_pi_presets():
 
 
 @pytest.mark.parametrize("scenario", SCENARIOS)
-@pytest.mark.parametrize("controller", ["ip", "pi"])
+@pytest.mark.parametrize("controller", ["ip", "pi", "pi-zn"])
 def test_every_scenario_runs_with_finite_metrics(scenario, controller):
     r = run_scenario(scenario, controller, duration=90.0, dt=0.1,
                      metric_window=(30.0, 90.0), fault_time=60.0)
