@@ -109,3 +109,10 @@ def test_bad_input(args, kwargs, match):
 
 def test_controllers_listed():
     assert {"ip", "pi"} <= set(CONTROLLERS)
+
+
+def test_omega_rated_option_moves_the_high_wind_reference():
+    r = run_scenario("high-wind", "pi", duration=30.0, omega_rated=4.29)
+    np.testing.assert_allclose(r.omega_ref, 4.29)
+    np.testing.assert_allclose(r.signal("Tg_cmd")[0], 600e3 / 4.29)
+    assert r.options.turbine.omega_rated == 4.29

@@ -67,6 +67,9 @@ EXTRA_ROWS = (
      {"reference_derivative": False}, [("low-wind", "ip")]),
     ("pi-gains-Nm", "low-wind PI gains read in N·m (500, 10) instead of "
      "kN·m", {"pi_torque_unit": "N*m"}, [("low-wind", "pi")]),
+    ("omega-rated-4.29", "high-wind speed reference 4.29 rad/s (the "
+     "optimal-λ speed at rated wind) instead of 4.6 rad/s",
+     {"omega_rated": 4.29}, [("high-wind", "ip")]),
     ("dt-0.1", "sample period dt = 0.1 s instead of 0.05 s",
      {"dt": 0.1}, [("high-wind", "ip")]),
     ("zn-default-lags", "Ziegler–Nichols PI tuned with windctl's default "

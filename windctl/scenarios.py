@@ -123,6 +123,10 @@ class ScenarioOptions:
         (the paper's Fig. 9).
     turbine : TurbineParams
         The turbine (default the paper's; ω_rated = 4.6 rad/s).
+    omega_rated : float or None
+        High-wind speed reference (rad/s), overriding
+        ``turbine.omega_rated``.  The paper does not state it; 4.6 rad/s
+        fits its text, 4.29 rad/s is the optimal-λ speed at rated wind.
     substeps : int
         RK4 steps per sample in the turbine block.
     zn_lags : str
@@ -149,6 +153,7 @@ class ScenarioOptions:
     pi_torque_unit: str = "kN*m"
     initial_pitch: float = 30.0
     turbine: TurbineParams = field(default_factory=TurbineParams)
+    omega_rated: float = None
     substeps: int = 1
     zn_lags: str = "matched"
     metric_window: tuple = None
@@ -162,6 +167,9 @@ class ScenarioOptions:
                      ("seconds", "samples"))
         check_choice("estimator", self.estimator, ("algebraic", "mean"))
         check_choice("pi_torque_unit", self.pi_torque_unit, ("kN*m", "N*m"))
+        if self.omega_rated is not None:
+            object.__setattr__(self, "turbine", replace(
+                self.turbine, omega_rated=self.omega_rated))
         if self.duration < 10 * self.dt:
             raise ValueError("duration must be at least 10 samples")
         lo, hi = self.window
