@@ -18,8 +18,8 @@ import numpy as np
 
 from ._checks import check_finite, check_time_grid
 
-__all__ = ["error_stats", "saturation_fraction", "travel", "run_metrics",
-           "METRIC_WINDOW"]
+__all__ = ["error_stats", "saturation_fraction", "travel", "window_mask",
+           "run_metrics", "METRIC_WINDOW"]
 
 #: The paper's evaluation window (s).
 METRIC_WINDOW = (60.0, 600.0)
@@ -50,6 +50,30 @@ def saturation_fraction(u, u_min, u_max, rtol=1e-6):
 def travel(u):
     """Total variation Σ |u_k − u_{k−1}| (units of u)."""
     return float(np.sum(np.abs(np.diff(check_finite("u", u)))))
+
+
+def window_mask(t, window, what="t"):
+    """Boolean mask of the samples of `t` in [t_start, t_end].
+
+    Raises
+    ------
+    ValueError
+        If t_start >= t_end, or no sample of `t` falls in the window
+        (`what` names the samples in the message).
+
+    Examples
+    --------
+    >>> windctl.metrics.window_mask(np.arange(5.0), (1, 3)).tolist()
+    [False, True, True, True, False]
+    """
+    lo, hi = window
+    if not lo < hi:
+        raise ValueError(f"the window needs t_start < t_end, got "
+                         f"{(lo, hi)}")
+    m = (t >= lo) & (t <= hi)
+    if not m.any():
+        raise ValueError(f"no samples of {what} in the window {(lo, hi)}")
+    return m
 
 
 def run_metrics(t, signals, omega_ref, power_ref=None, torque_max=162e3,
@@ -88,14 +112,7 @@ def run_metrics(t, signals, omega_ref, power_ref=None, torque_max=162e3,
     ValueError
         If the window holds no sample, or a signal is not finite.
     """
-    t = check_time_grid(t)
-    lo, hi = window
-    if not lo < hi:
-        raise ValueError(f"the metric window needs t_start < t_end, got "
-                         f"{window}")
-    m = (t >= lo) & (t <= hi)
-    if not m.any():
-        raise ValueError(f"no samples of t in the metric window {window}")
+    m = window_mask(check_time_grid(t), window)
 
     def sig(name):
         return np.asarray(signals[name], dtype=float)[m]

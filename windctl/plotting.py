@@ -24,7 +24,7 @@ import os
 import numpy as np
 
 from ._checks import check_positive
-from .metrics import error_stats
+from .metrics import error_stats, window_mask
 
 __all__ = ["plot_result", "plot_error_distribution", "plot_bode",
            "plot_nyquist", "plot_step", "save_figure", "PANELS",
@@ -116,18 +116,11 @@ def plot_result(result, fig=None, label=None, compare=None,
                          "in one figure")
     runs = [(result, label or result.controller)] + list(zip(others,
                                                              other_labels))
-    if time_range is not None:
-        lo, hi = (float(x) for x in time_range)
-        if not lo < hi:
-            raise ValueError(f"time_range must have t_start < t_end, got "
-                             f"{time_range}")
     for k, (res, name) in enumerate(runs):
         t = res.signal("time")
-        m = slice(None) if time_range is None else (t >= lo) & (t <= hi)
+        m = slice(None) if time_range is None else window_mask(
+            t, tuple(float(x) for x in time_range), f"the {name} run")
         t = t[m]
-        if t.size == 0:
-            raise ValueError(f"no samples of the {name} run in time_range "
-                             f"{time_range}")
 
         def sig(key, scale=1.0):
             return res.signal(key)[m] / scale
@@ -155,7 +148,7 @@ def plot_result(result, fig=None, label=None, compare=None,
                     ls=":", lw=0.8, label="T_g command limit")
     tf = result.options.fault_time
     if result.scenario.startswith("fault") and (
-            time_range is None or lo <= tf <= hi):
+            time_range is None or time_range[0] <= tf <= time_range[1]):
         for i, ax in enumerate(axes[:len(PANELS)]):
             ax.axvline(tf, color="0.5", ls="--", lw=0.8,
                        label=f"fault at {tf:g} s" if i == 0 else None)
@@ -191,13 +184,8 @@ def _labelled(results, labels):
 def _signed_error(res, signal, window):
     """(t, e, unit, symbol) of the run's signed error over a window."""
     t = res.signal("time")
-    lo, hi = res.options.window if window is None else window
-    if not lo < hi:
-        raise ValueError(f"window must have t_start < t_end, got "
-                         f"{(lo, hi)}")
-    m = (t >= lo) & (t <= hi)
-    if not m.any():
-        raise ValueError(f"no samples of the run in the window {(lo, hi)}")
+    m = window_mask(t, res.options.window if window is None else window,
+                    "the run")
     if signal == "omega":
         e = res.signal("omega") - np.asarray(res.omega_ref)
         return e[m], "rad/s", "ω − ω*"

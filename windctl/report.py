@@ -342,7 +342,6 @@ def _zn_section():
 def write_report(results, path, fig_dir=None):
     """Write the Markdown reproduction report (deterministic: the same
     results give the same file)."""
-    from .scenarios import SCENARIOS as scens
     parts = ["# windctl reproduction of Lafont et al. (arXiv:2011.06415)",
              "", "Written by `windctl reproduce`; every number below comes "
              "from that run.", ""]
@@ -383,7 +382,7 @@ def write_report(results, path, fig_dir=None):
     allm = ("omega_mae", "omega_std", "omega_rms", "pt_mean_kw",
             "pe_mae_kw", "pe_std_kw", "tg_saturation", "beta_saturation",
             "tg_travel_knm", "beta_travel_deg")
-    entries = [("main", s, c, m) for s in scens
+    entries = [("main", s, c, m) for s in SCENARIOS
                for c, m in results[s].items()]
     parts += ["## Every metric of the main runs", "",
               "Saturation is the fraction of time at a limit; travel is "
