@@ -33,8 +33,8 @@ import tracemalloc
 import numpy as np
 
 from windctl import kernels
-from windctl.engine import high_wind_response
-from windctl.scenarios import (run_scenario, ScenarioOptions,
+from windctl.sim.fast import high_wind_response
+from windctl.studies.scenarios import (run_scenario, ScenarioOptions,
                                paper_ip_params)
 from windctl.wind import paper_high_wind
 
@@ -82,7 +82,7 @@ def high_wind(dt=0.05, duration=600.0, window=20.0, form="auto"):
 
 
 _STARTUP = ("import time; t0 = time.perf_counter(); "
-            "from windctl.scenarios import run_scenario; "
+            "from windctl.studies.scenarios import run_scenario; "
             "run_scenario('high-wind', 'ip', engine='fast'); "
             "t1 = time.perf_counter(); "
             "run_scenario('high-wind', 'ip', engine='fast'); "

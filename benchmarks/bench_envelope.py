@@ -5,7 +5,7 @@
 In one process, on `rated-crossing` (the hardest case for the switching)
 of the NREL 5 MW at dt = 0.05 s, for each controller (baseline, ip with a
 2 s window, Z–N pi): best-of-`repeat` wall time per run of
-:func:`windctl.full_envelope.envelope_response` with ``engine="control"``,
+:func:`windctl.studies.envelope.envelope_response` with ``engine="control"``,
 ``engine="fast"`` plain Python and compiled (numba, warm cache), and the
 largest difference between the paths (relative, every signal).  Timings
 depend on the machine's load: compare the ratios of one run.
@@ -17,7 +17,7 @@ import time
 import numpy as np
 
 from windctl import kernels
-from windctl.full_envelope import (envelope_control, envelope_response,
+from windctl.studies.envelope import (envelope_control, envelope_response,
                                    envelope_wind)
 
 

@@ -10,7 +10,7 @@ one after the other in this process (no parallelism).
 import argparse
 import time
 
-from windctl.scenarios import CONTROLLERS, SCENARIOS, run_scenario
+from windctl.studies.scenarios import CONTROLLERS, SCENARIOS, run_scenario
 
 
 def main():

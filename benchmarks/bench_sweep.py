@@ -6,7 +6,7 @@
 
 The high-wind iP over a grid of its two gains, pitch.K_P × torque.K_P
 (40 × 25 = 1000 runs of 600 s at dt = 0.05 s), through
-:func:`windctl.sweep.sweep`, once on a ``ProcessPoolExecutor`` and once on
+:func:`windctl.studies.sweep.sweep`, once on a ``ProcessPoolExecutor`` and once on
 a Dask ``LocalCluster`` of as many worker processes, from the same call.
 Each time includes the start-up of the workers (and, with numba, the
 loading or compiling of the kernels in each of them): it is the wall
@@ -39,7 +39,7 @@ def main():
     args = parser.parse_args()
 
     t_import = time.perf_counter()
-    from windctl.sweep import sweep
+    from windctl.studies.sweep import sweep
     from windctl import kernels
     t_import = time.perf_counter() - t_import
     axes = _grid(args.runs)
@@ -48,7 +48,7 @@ def main():
           f"{len(axes['torque.K_P'])} = {n} runs of {args.duration:g} s, "
           f"engine {args.engine} (numba: {kernels.numba_available()}), "
           f"{args.jobs} workers on {os.cpu_count()} cores")
-    print(f"import windctl.sweep: {t_import:.2f} s")
+    print(f"import windctl.studies.sweep: {t_import:.2f} s")
     kw = dict(engine=args.engine, duration=args.duration, progress=False)
 
     t0 = time.perf_counter()

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import windctl
-from windctl.aero import CpCoefficients
+from windctl.model.aero import CpCoefficients
 
 
 def cp_by_hand(lam, beta):
@@ -102,7 +102,7 @@ def test_domain_error_is_value_error_with_signal():
 def test_pitch_domain_bound_is_where_the_surface_turns_unphysical():
     """BETA_MIN = -0.5 deg: above it |Cp| < 1 over lambda in [0.5, 20];
     0.1 deg below it Cp already falls under -1 (and -1e12 at -0.99)."""
-    from windctl.aero import BETA_MIN, _cp, CpCoefficients
+    from windctl.model.aero import BETA_MIN, _cp, CpCoefficients
     lam = np.linspace(0.5, 20, 4000)
     c = CpCoefficients()
     for beta in np.linspace(BETA_MIN, 2.0, 26):

@@ -33,7 +33,7 @@ def test_operating_points_table():
     assert lines[0].split()[:2] == ["V", "(m/s)"]
     assert len(lines) == 1 + 4 + 1
     row16 = lines[3].split()
-    assert row16[0] == "16.00" and row16[-1] == "above-rated"
+    assert row16[0] == "16.00" and row16[-1] == "3"
     np.testing.assert_allclose(float(row16[2]), 21.27, atol=0.01)   # beta
 
 
@@ -187,7 +187,7 @@ def test_unknown_arguments_show_the_subcommand_usage(argv, capsys):
     (["operating-points", "--omega-ref", "50"],
      "--omega-ref 50 rad/s is held only from V = 32.7"),
     (["operating-points", "--omega-ref", "1"],
-     "needs Tg = 183975 N*m > torque_max"),
+     "needs Tg = 164105 N*m > torque_max"),
     (["run", "low-wind", "--dt", "1e-9"], "at most MAX_SAMPLES = 1000000"),
     (["run", "low-wind", "--duration", "1e300"], "is 2e+301 samples"),
     (["run", "low-wind", "--plot", ""], "--plot needs a file name, got ''"),
@@ -208,7 +208,7 @@ def test_omega_ref_held_is_honoured():
                         "--step", "1", "--omega-ref", "8", "--json"])
     data = json.loads(text)
     assert status == 0 and [d["region"] for d in data] == [
-        "transition", "above-rated"]
+        "2.5", "3"]
     np.testing.assert_allclose(data[1]["omega"], 8.0)
     np.testing.assert_allclose(data[1]["Pe"], 600e3, rtol=1e-9)
 
@@ -224,8 +224,8 @@ def test_run_output_paths_checked_before_the_run(make, option, match,
                                                  tmp_path, capsys,
                                                  monkeypatch):
     (tmp_path / "f").write_text("a file")
-    import windctl.scenarios
-    monkeypatch.setattr(windctl.scenarios, "run_scenario",
+    import windctl.studies.scenarios
+    monkeypatch.setattr(windctl.studies.scenarios, "run_scenario",
                         lambda *a, **k: pytest.fail("the run started"))
     status, _ = run(["run", "low-wind", option, make(tmp_path)])
     line = one_error_line(capsys)
@@ -244,8 +244,8 @@ def test_reproduce_output_paths_checked_before_the_run(make, option, match,
                                                        tmp_path, capsys,
                                                        monkeypatch):
     (tmp_path / "f").write_text("a file")
-    import windctl.report
-    monkeypatch.setattr(windctl.report, "reproduce",
+    import windctl.report.reproduction
+    monkeypatch.setattr(windctl.report.reproduction, "reproduce",
                         lambda *a, **k: pytest.fail("the runs started"))
     argv = ["reproduce", "--out", str(tmp_path / "out"), "--report",
             str(tmp_path / "r.md")] + make(tmp_path)

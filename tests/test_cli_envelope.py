@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from windctl.cli import main
-from windctl.scheduling import pitch_gain_schedule
+from windctl.design.schedule import pitch_gain_schedule
 
 TOML = """
 name = "my-5mw"
@@ -50,7 +50,7 @@ def test_tune_pole_placement_is_the_constant_torque_schedule(wind):
 
 @pytest.fixture
 def toml_turbine(tmp_path):
-    from windctl.turbines import data_file
+    from windctl.model.turbines import data_file
     path = tmp_path / "my5mw.toml"
     path.write_text(TOML.format(
         table=data_file("Cp_Ct_Cq.NREL5MW.txt").replace("\\", "/")))

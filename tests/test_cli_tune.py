@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from windctl.cli import main
-from windctl.tuning import tune_loop
+from windctl.design.tuning import tune_loop
 
 
 def run(argv):
@@ -146,7 +146,7 @@ def test_tune_omega_ref():
       "pole-placement"], "speed loops"),
     (["--loop", "torque-speed", "--wind", "16.5"],
      "the torque-speed loop acts below rated wind, cut-in 3 <= V < 10.9 "
-     "m/s; V = 16.5 m/s is above-rated"),
+     "m/s; V = 16.5 m/s is in region 3 (above rated)"),
     (["--loop", "pitch-speed", "--wind", "5"],
      "the pitch-speed loop acts at or above rated wind"),
     (["--loop", "torque-speed", "--wind", "1.5"],

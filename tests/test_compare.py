@@ -1,4 +1,4 @@
-"""The Monte Carlo controller comparison (windctl.compare, windctl compare)."""
+"""The Monte Carlo controller comparison (windctl.studies.compare, windctl compare)."""
 
 import math
 import os
@@ -9,12 +9,12 @@ import pytest
 
 pd = pytest.importorskip("pandas")
 
-from windctl import loads
+from windctl.analysis import loads
 from windctl.cli import main
-from windctl.compare import (compare, paper_comparison, write_paper_report,
+from windctl.studies.compare import (compare, paper_comparison, write_paper_report,
                              plot_comparison, DEFAULT_METRICS, PAPER_ARMS,
                              PAPER_WINDS)
-from windctl.scenarios import run_scenario
+from windctl.studies.scenarios import run_scenario
 
 TINY = dict(controllers=("ip", "pi"), winds=(8.0, 16.0), seeds=2,
             duration=20.0, progress=False)
@@ -248,9 +248,9 @@ def nrel():
 
 
 def _nrel_wind(seed, wind=16.0, duration=60.0):
-    from windctl.scenarios import ScenarioOptions, load_case_wind
-    from windctl.turbine import resolve_params
-    o = ScenarioOptions(turbine=resolve_params("nrel-5mw"), wind_mean=wind,
+    from windctl.studies.scenarios import ScenarioOptions, load_case_wind
+    from windctl.model.turbine import load_turbine
+    o = ScenarioOptions(turbine=load_turbine("nrel-5mw"), wind_mean=wind,
                         seed=seed, duration=duration)
     return load_case_wind("turbulent", o)
 
@@ -279,8 +279,8 @@ def test_nrel_same_seed_same_wind_for_every_controller(nrel, controller):
     """Each controller's row at seed 1 is the envelope run on the seed-1
     wind (by hand: ω error against clip(λ_opt V/R, ω_min, ω_rated)), and
     not the run on the seed-0 wind."""
-    from windctl.full_envelope import run_envelope
-    from windctl.steady import optimal_tip_speed_ratio
+    from windctl.studies.envelope import run_envelope
+    from windctl.model.steady import optimal_tip_speed_ratio
     row = nrel.table.query(f"wind == 16.0 and seed == 1 and "
                            f"controller == '{controller}'").iloc[0]
 

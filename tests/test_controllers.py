@@ -4,9 +4,9 @@ import numpy as np
 import pytest
 import control as ct
 
-from windctl.controllers import (IPParams, PIParams, ip_controller,
+from windctl.control import (IPParams, PIParams, ip_controller,
                                  ip_design, ip_initial_state, pi_controller)
-from windctl.controllers.ip import ip_output
+from windctl.control.ip import ip_output
 
 
 def _drive(sys, y, y_ref, x0):

@@ -8,9 +8,9 @@ import control as ct
 
 import windctl
 from windctl import kernels
-from windctl.controllers import IPParams, PIParams, ip_design
-from windctl.engine import low_wind_response, high_wind_response
-from windctl.scenarios import run_scenario, SCENARIOS
+from windctl.control import IPParams, PIParams, ip_design
+from windctl.sim.fast import low_wind_response, high_wind_response
+from windctl.studies.scenarios import run_scenario, SCENARIOS
 
 HAS_NUMBA = kernels.numba_available()
 JITS = [pytest.param(True, id="compiled", marks=pytest.mark.skipif(
@@ -92,7 +92,7 @@ def test_unknown_engine():
 
 
 def test_custom_block_is_refused():
-    block = windctl.controllers.pi_controller(PIParams(Kp=5e5, Ki=1e4),
+    block = windctl.control.pi_controller(PIParams(Kp=5e5, Ki=1e4),
                                               0.05, u="Tg_cmd",
                                               name="mine")
     with pytest.raises(TypeError, match="fast engine runs windctl's "
@@ -156,7 +156,7 @@ def test_sliding_matches_direct_in_a_long_run():
     """600 s at dt = 0.01 s (60,000 samples, N = 2000): the engine with
     the sliding estimator against the engine with the direct one."""
     o = dict(dt=0.01, duration=600.0)
-    from windctl.scenarios import ScenarioOptions, paper_ip_params
+    from windctl.studies.scenarios import ScenarioOptions, paper_ip_params
     opts = ScenarioOptions(**o)
     ctrl = paper_ip_params("high-wind", opts)
     T = 0.01 * np.arange(60_001)
@@ -220,7 +220,7 @@ def test_engine_bad_grid():
 def test_kernels_import_nothing_of_windctl():
     import ast
     import inspect
-    for mod in (kernels, windctl.aero):
+    for mod in (kernels, windctl.model.aero):
         tree = ast.parse(inspect.getsource(mod))
         names = [n.module or "" for n in ast.walk(tree)
                  if isinstance(n, ast.ImportFrom) and n.level > 0]

@@ -7,11 +7,12 @@ import pytest
 
 import windctl
 from windctl import ModelDomainError
-from windctl.envelope import (optimal_tip_speed_ratio, design_optimum,
-                              grid_optimum, region2_gain, rated_wind_speed,
-                              envelope_point, envelope_points,
-                              aero_sensitivities, REGIONS)
-from windctl.turbines import load_turbine
+from windctl.model.linear import torque_sensitivities
+from windctl.model.steady import (optimal_tip_speed_ratio, surface_maximum,
+                                  grid_optimum, region2_gain,
+                                  rated_wind_speed, operating_point,
+                                  operating_points, REGIONS)
+from windctl.model.turbine import load_turbine
 
 NREL = load_turbine("nrel-5mw")
 PAPER = load_turbine("paper-600kw")
@@ -22,14 +23,14 @@ def test_design_optimum_is_the_brute_force_maximum_of_the_file():
     t = NREL.rotor.table
     i, j = np.unravel_index(np.argmax(t.cp), t.cp.shape)
     assert t.pitch[j] == NREL.pitch_min == 0.0   # the table's max: β = 0
-    assert design_optimum(NREL) == (t.tsr[i], t.cp[i, j]) == (7.5, 0.465861)
+    assert optimal_tip_speed_ratio(None, NREL) == (t.tsr[i], t.cp[i, j]) == (7.5, 0.465861)
     assert grid_optimum(t, 0.0) == (7.5, 0.465861)
     with pytest.raises(ValueError, match="beta = 0.5 deg is not a pitch"):
         grid_optimum(t, 0.5)
 
 
 def test_continuous_optimum_agrees_with_the_file_and_a_fine_search():
-    lam, cpm = optimal_tip_speed_ratio(NREL.rotor, 0.0)
+    lam, cpm = surface_maximum(NREL.surface, 0.0)
     # within one grid step of the file's maximum, and above it
     assert abs(lam - 7.5) < 0.5 and 0 <= cpm - 0.465861 < 1e-3
     # a brute-force search of the spline on a fine grid
@@ -42,9 +43,9 @@ def test_continuous_optimum_agrees_with_the_file_and_a_fine_search():
 
 
 def test_analytic_optimum_is_todays():
-    assert optimal_tip_speed_ratio(PAPER.rotor, 0.0) == \
+    assert surface_maximum(PAPER.surface, 0.0) == \
         windctl.optimal_tip_speed_ratio()
-    assert design_optimum(PAPER) == windctl.optimal_tip_speed_ratio()
+    assert optimal_tip_speed_ratio(None, PAPER) == windctl.optimal_tip_speed_ratio()
 
 
 def test_region2_gain_nrel_5mw():
@@ -64,24 +65,13 @@ def test_region2_gain_nrel_5mw():
         region2_gain(NREL, "hss")
 
 
-@pytest.mark.parametrize("v", [4.0, 6.5, 8.0, 10.0, 10.9, 11.2, 12.0, 16.0,
-                               20.0, 24.0])
-def test_paper_envelope_is_todays_operating_point(v):
-    a = envelope_point(v, PAPER)
-    b = windctl.operating_point(v)
-    region = {"below-rated": "2", "transition": "2.5", "above-rated": "3"}
-    assert a.region == region[b.region]
-    for key in ("lam", "beta", "omega", "Tg", "Pe", "Pt", "Tt", "cp"):
-        assert getattr(a, key) == getattr(b, key), key
-
-
 def test_paper_rated_wind_speed_is_todays():
     np.testing.assert_allclose(rated_wind_speed(PAPER),
                                windctl.rated_wind_speed(), rtol=1e-10)
 
 
 def test_nrel_envelope_regions_and_balances():
-    ops = envelope_points(NREL, np.arange(3.0, 25.01, 0.25))
+    ops = operating_points(turbine=NREL, v=np.arange(3.0, 25.01, 0.25))
     regions = [op.region for op in ops]
     # regions appear in order, each as one block
     order = [REGIONS.index(r) for r in regions]
@@ -113,8 +103,8 @@ def test_nrel_envelope_regions_and_balances():
     beta = np.array([op.beta for op in ops])
     assert np.all(np.diff(beta) >= 0)
     # ... and leaves the fine pitch continuously at rated
-    assert envelope_point(v_r + 1e-6, NREL).beta < 0.01
-    assert envelope_point(v_r - 1e-6, NREL).beta == 0.0
+    assert operating_point(v_r + 1e-6, NREL).beta < 0.01
+    assert operating_point(v_r - 1e-6, NREL).beta == 0.0
 
 
 def test_nrel_rated_wind_speed():
@@ -129,25 +119,25 @@ def test_nrel_rated_wind_speed():
 
 def test_region_1_5_and_leaving_the_table():
     t = dataclasses.replace(NREL, omega_min=0.6)
-    op = envelope_point(4.0, t)
+    op = operating_point(4.0, t)
     assert op.region == "1.5" and op.omega == 0.6 and op.beta == 0.0
     np.testing.assert_allclose(op.lam, 0.6 * 63 / 4.0)
-    assert envelope_point(6.0, t).region == "2"
+    assert operating_point(6.0, t).region == "2"
     t = dataclasses.replace(NREL, omega_min=0.72257)       # 6.9 rpm
     with pytest.raises(ModelDomainError, match=r"lambda = 15\.17.* the rotor "
                                                r"table covers lambda in "
                                                r"\[2, 14\.5\]"):
-        envelope_point(3.0, t)
+        operating_point(3.0, t)
 
 
 def test_torque_and_pitch_limits_are_enforced():
     with pytest.raises(ValueError, match="needs Tg = .* > torque_max"):
-        envelope_point(11.0, dataclasses.replace(NREL, torque_max=3e6))
+        operating_point(11.0, dataclasses.replace(NREL, torque_max=3e6))
     with pytest.raises(ValueError, match="needs more pitch than pitch_max "
                                          "= 15 deg"):
-        envelope_point(20.0, dataclasses.replace(NREL, pitch_max=15.0))
+        operating_point(20.0, dataclasses.replace(NREL, pitch_max=15.0))
     with pytest.raises(ValueError, match="v must be positive"):
-        envelope_point(0.0, NREL)
+        operating_point(0.0, NREL)
 
 
 def test_rated_not_reached():
@@ -159,15 +149,15 @@ def test_rated_not_reached():
 @pytest.mark.parametrize("turbine, v", [("nrel-5mw", 8.0),
                                         ("nrel-5mw", 18.0),
                                         ("paper-600kw", 16.0)])
-def test_aero_sensitivities_are_the_derivatives(turbine, v):
+def test_torque_sensitivities_are_the_derivatives(turbine, v):
     t = load_turbine(turbine)
-    op = envelope_point(v, t)
-    s = aero_sensitivities(op, t)
+    op = operating_point(v, t)
+    s = torque_sensitivities(op, t)
 
     def torque(omega, vv, beta):
         lam = t.radius * omega / vv
         return 0.5 * t.rho * np.pi * t.radius ** 2 * vv ** 3 \
-            * t.rotor.cp(lam, beta) / omega
+            * t.surface.cp(lam, beta) / omega
 
     h = 1e-5
     for got, fd in (
@@ -178,9 +168,3 @@ def test_aero_sensitivities_are_the_derivatives(turbine, v):
             (s.dTt_dv, (torque(op.omega, v + h, op.beta)
                         - torque(op.omega, v - h, op.beta)) / (2 * h))):
         np.testing.assert_allclose(got, fd, rtol=1e-6)
-    if turbine == "paper-600kw":
-        from windctl.linearize import torque_sensitivities
-        ref = torque_sensitivities(windctl.operating_point(v))
-        np.testing.assert_allclose(
-            [s.dTt_domega, s.dTt_dbeta, s.dTt_dv],
-            [ref.dTt_domega, ref.dTt_dbeta, ref.dTt_dv], rtol=1e-12)

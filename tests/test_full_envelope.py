@@ -5,17 +5,17 @@ import pytest
 
 import windctl
 from windctl import kernels
-from windctl.controllers.baseline import (baseline_control, BaselineParams,
+from windctl.design.baseline import (baseline_control, BaselineParams,
                                           torque_pi_gains)
-from windctl.controllers.switching import ip_envelope_control
-from windctl.envelope import region2_gain
-from windctl.full_envelope import (run_envelope, envelope_control,
+from windctl.design.envelope import ip_envelope_control
+from windctl.model.steady import region2_gain
+from windctl.studies.envelope import (run_envelope, envelope_control,
                                    envelope_response, envelope_wind,
                                    ENVELOPE_SCENARIOS)
-from windctl.scheduling import pitch_gain_schedule
-from windctl.turbine import TurbineParams
+from windctl.design.schedule import pitch_gain_schedule
+from windctl.model.turbine import TurbineParams, load_turbine
 
-NREL = TurbineParams.from_spec("nrel-5mw")
+NREL = load_turbine("nrel-5mw")
 
 
 @pytest.fixture(scope="module")
@@ -106,7 +106,7 @@ def test_baseline_pitch_schedule_is_the_pole_placement_schedule():
 def test_torque_pi_gains_by_pole_placement():
     kp, ki = torque_pi_gains(NREL, 0.7, 0.15)
     op = windctl.operating_point(1.26711 * 63 / 7.5, NREL)
-    s = windctl.linearize.torque_sensitivities(op, NREL)
+    s = windctl.model.linear.torque_sensitivities(op, NREL)
     a = (s.dTt_domega - NREL.damping) / NREL.inertia
     b = -1.0 / NREL.inertia
     # closed loop s² − (a − b Kp') s + b Ki' with Kp' = −Kp (e = r − y)
@@ -178,7 +178,7 @@ def test_winds_stay_in_the_envelope(scenario):
     (dict(pitch_schedule=None), "exactly one of pitch_schedule"),
 ])
 def test_envelope_control_refuses_bad_laws(kw, match):
-    from windctl.controllers.switching import EnvelopeControl
+    from windctl.control.envelope import EnvelopeControl
     base = dict(name="x", turbine=NREL, torque_mode="baseline",
                 torque_law="constant-power", torque_gains=(1.0, 1.0),
                 pitch_schedule=(np.zeros(1), np.ones(1), np.ones(1)))
@@ -188,7 +188,7 @@ def test_envelope_control_refuses_bad_laws(kw, match):
 
 
 def test_envelope_loop_needs_an_envelope_control():
-    from windctl.full_envelope import envelope_loop
+    from windctl.studies.envelope import envelope_loop
     with pytest.raises(TypeError, match="control must be an EnvelopeControl"):
         envelope_loop("baseline", 0.05, 8.0)
 
@@ -211,7 +211,7 @@ def test_rate_limits_hold_when_crossing_rated_all_the_time(
 
 
 def test_ip_alpha_schedule_keeps_the_papers_ratio():
-    from windctl.linearize import torque_sensitivities
+    from windctl.model.linear import torque_sensitivities
     c = ip_envelope_control(NREL, window=2.0, scheduled=True)
     beta, alpha = c.pitch_alpha_schedule
     paper = TurbineParams()

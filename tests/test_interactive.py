@@ -7,9 +7,9 @@ import pytest
 
 pytest.importorskip("ipywidgets")
 
-from windctl import scenarios  # noqa: E402
-from windctl.interactive import LiveTuner, live_tuner  # noqa: E402
-from windctl.sweep import DEFAULT_ENGINE  # noqa: E402
+from windctl.studies import scenarios  # noqa: E402
+from windctl.report.interactive import LiveTuner, live_tuner  # noqa: E402
+from windctl.studies.sweep import DEFAULT_ENGINE  # noqa: E402
 
 SHORT = dict(duration=20.0)
 

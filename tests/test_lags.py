@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from scipy.linalg import expm
 
-from windctl.lags import (ANALYSES, LAG_KEYS, LoopLags, default_lags,
+from windctl.design.lags import (ANALYSES, LAG_KEYS, LoopLags, default_lags,
                           first_order_lag, pade_delay, parse_lags,
                           second_order_lag,
                           sensor_filter, zoh_delay)

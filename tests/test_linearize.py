@@ -5,9 +5,9 @@ import pytest
 import control as ct
 
 import windctl
-from windctl.linearize import (LOOPS, linear_schedule, linearize_turbine,
+from windctl.model.linear import (LOOPS, linear_schedule, linearize_turbine,
                                plant_transfer_function, torque_sensitivities)
-from windctl.turbine import TurbineParams
+from windctl.model.turbine import TurbineParams
 
 P = TurbineParams()
 # below rated, transition side, above rated
@@ -191,7 +191,7 @@ def test_linear_schedule_rows():
         np.testing.assert_allclose(r.dc_pitch, G.dcgain(), rtol=1e-12)
         np.testing.assert_allclose(r.b_wind * P.inertia, r.sens.dTt_dv)
         assert r.A < 0                      # stable open loop everywhere
-    above = [r for r in rows if r.op.region == "above-rated"]
+    above = [r for r in rows if r.op.region == "3"]
     # pitch sensitivity grows with the wind: why the pitch loop is scheduled
     assert np.all(np.diff([abs(r.b_pitch) for r in above]) > 0)
 
@@ -209,7 +209,7 @@ def test_linear_schedule_errors():
 def test_plant_names_at_fractional_winds(loop, v):
     """python-control refuses '.' in system names (issue 8: 'tune --wind
     8.5' failed)."""
-    from windctl.linearize import system_name
+    from windctl.model.linear import system_name
     G = plant_transfer_function(loop, windctl.operating_point(v))
     assert G.name == system_name(loop, v) and "." not in G.name
     assert G.name == f"{loop}@{v:g}".replace(".", "p")

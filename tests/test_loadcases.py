@@ -9,12 +9,12 @@ import numpy as np
 import pytest
 from scipy.integrate import trapezoid
 
-from windctl import loads
-from windctl.scenarios import (run_scenario, ScenarioOptions, eog_wind_speeds,
+from windctl.analysis import loads
+from windctl.studies.scenarios import (run_scenario, ScenarioOptions, eog_wind_speeds,
                                load_case_loop, load_case_wind, controller_params,
                                RATED_BAND, CUT_OUT, MIN_WIND)
-from windctl.steady import operating_point, rated_wind_speed
-from windctl.turbine import TurbineParams
+from windctl.model.steady import operating_point, rated_wind_speed
+from windctl.model.turbine import TurbineParams
 from windctl.wind import TurbulenceParams, turbulent_wind
 
 SHORT = dict(duration=40.0)

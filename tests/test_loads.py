@@ -1,4 +1,4 @@
-"""Tests of windctl.loads: travel, duty cycle, rainflow DEL, energy.
+"""Tests of windctl.analysis.loads: travel, duty cycle, rainflow DEL, energy.
 
 Hand formulas (ASTM E1049-85 rainflow, Palmgren-Miner):
 DEL = (Σ n_i S_i^m / N_eq)^(1/m).
@@ -9,8 +9,8 @@ import sys
 import numpy as np
 import pytest
 
-from windctl import loads
-from windctl.loads import (WOHLER_EXPONENTS, EQUIVALENT_FREQUENCY,
+from windctl.analysis import loads
+from windctl.analysis.loads import (WOHLER_EXPONENTS, EQUIVALENT_FREQUENCY,
                            travel_rate, direction_changes_rate,
                            rainflow_cycles, damage_equivalent_load,
                            time_at_limits, energy, cost_metrics, COST_UNITS)

@@ -5,13 +5,13 @@ import pytest
 import control as ct
 
 import windctl
-from windctl.controllers import IPParams, PIParams, ip_controller
-from windctl.faults import (bias_fault, efficiency_fault, torque_actuator,
+from windctl.control import IPParams, PIParams, ip_controller
+from windctl.control.faults import (bias_fault, efficiency_fault, torque_actuator,
                             TorqueFault)
-from windctl.loops import (high_wind_loop, initial_state, low_wind_loop,
+from windctl.sim.loops import (high_wind_loop, initial_state, low_wind_loop,
                            wiring)
-from windctl.references import optimal_speed_reference, rated_reference
-from windctl.sensors import power_sensor
+from windctl.control.references import optimal_speed_reference, rated_reference
+from windctl.control.sensors import power_sensor
 
 IP_T = IPParams(K_P=0.45, alpha=-5e-7, window=1.0, u_min=0, u_max=162e3)
 PI_T = PIParams(Kp=5e5, Ki=1e4, u_min=0, u_max=162e3)

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from windctl.metrics import (error_stats, run_metrics, saturation_fraction,
+from windctl.analysis.metrics import (error_stats, run_metrics, saturation_fraction,
                              travel)
 
 
@@ -84,6 +84,6 @@ def test_without_applied_torque_no_applied_range():
 
 
 def test_rate_rms_needs_two_samples():
-    from windctl.metrics import rate_rms
+    from windctl.analysis.metrics import rate_rms
     with pytest.raises(ValueError, match="at least 2 samples"):
         rate_rms([0.0], [1.0])

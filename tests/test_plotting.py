@@ -10,12 +10,12 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt          # noqa: E402
 import control as ct                     # noqa: E402
 
-from windctl.plotting import (FIGURE_FORMATS, PANELS, plot_bode,  # noqa: E402
+from windctl.report.plots import (FIGURE_FORMATS, PANELS, plot_bode,  # noqa: E402
                               plot_error_distribution, plot_nyquist,
                               plot_result, plot_step, save_figure,
                               moving_mean, chatter, MOVING_MEAN_WINDOW)
-from windctl.scenarios import run_scenario     # noqa: E402
-from windctl.tuning import tune_loop           # noqa: E402
+from windctl.studies.scenarios import run_scenario     # noqa: E402
+from windctl.design.tuning import tune_loop           # noqa: E402
 
 SHORT = dict(duration=20.0, dt=0.1)
 

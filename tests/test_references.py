@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 from scipy.optimize import minimize_scalar
 
-from windctl.aero import cp
-from windctl.references import optimal_pitch, optimal_pitch_reference
+from windctl.model.aero import cp
+from windctl.control.references import optimal_pitch, optimal_pitch_reference
 
 
 def brute_force(lam, lo=0.0, hi=2.0):
@@ -29,7 +29,7 @@ def test_optimal_pitch_matches_brute_force(lam):
 
 def test_global_peak_of_the_surface():
     # the surface's global peak: Cp = 0.4995 at β ≈ 1.51°, λ ≈ 11.04
-    from windctl.steady import max_power_coefficient
+    from windctl.model.steady import max_power_coefficient
     lam, beta, cpm = max_power_coefficient()
     np.testing.assert_allclose([lam, beta, cpm], [11.04, 1.51, 0.4995],
                                atol=5e-3)
@@ -60,7 +60,7 @@ def test_block_range_within_pitch_limits():
 
 
 def test_low_wind_run_with_optimal_pitch():
-    from windctl.scenarios import run_scenario
+    from windctl.studies.scenarios import run_scenario
     r = run_scenario("low-wind", "pi", duration=30, low_wind_pitch="optimal")
     beta, lam = r.signal("beta"), r.signal("lambda")
     assert 0.0 <= beta.min() and beta.max() <= 2.0
@@ -74,13 +74,13 @@ def test_low_wind_run_with_optimal_pitch():
                                           ("fault_wind", "gusty"),
                                           ("ip_signs", "flipped")])
 def test_new_options_refuse_unknown_values(field, value):
-    from windctl.scenarios import ScenarioOptions
+    from windctl.studies.scenarios import ScenarioOptions
     with pytest.raises(ValueError, match=f"{field}"):
         ScenarioOptions(**{field: value})
 
 
 def test_constant_fault_wind_and_literal_signs():
-    from windctl.scenarios import run_scenario, paper_ip_params, \
+    from windctl.studies.scenarios import run_scenario, paper_ip_params, \
         ScenarioOptions
     r = run_scenario("fault-bias", "pi", duration=20, fault_time=10,
                      fault_wind="constant")

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from windctl.report import (PAPER_TABLES, PAPER_TABLE_NUMBERS, format_tables,
+from windctl.report.reproduction import (PAPER_TABLES, PAPER_TABLE_NUMBERS, format_tables,
                             report_text, reproduce, write_report)
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -118,7 +118,7 @@ def test_literal_signs_sentence_uses_the_extra_row():
 
 
 def test_zn_ratios_computed_from_the_gains():
-    from windctl.scenarios import paper_pi_params, zn_pi_params
+    from windctl.studies.scenarios import paper_pi_params, zn_pi_params
     ratios = []
     for scen in ("low-wind", "high-wind"):
         paper, zn = paper_pi_params(scen), zn_pi_params(scen)
@@ -179,13 +179,13 @@ def test_reproduce_checks_paths_before_running(tmp_path, args, match):
 ])
 def test_run_checks_output_paths_before_running(tmp_path, args, match,
                                                 monkeypatch, capsys):
-    import windctl.scenarios
+    import windctl.studies.scenarios
     from windctl.cli import main
 
     def no_run(*a, **k):
         raise AssertionError("the run started before the paths were checked")
 
-    monkeypatch.setattr(windctl.scenarios, "run_scenario", no_run)
+    monkeypatch.setattr(windctl.studies.scenarios, "run_scenario", no_run)
     (tmp_path / "afile").write_text("x")
     monkeypatch.chdir(tmp_path)
     assert main(["run", "low-wind", *args]) == 2
@@ -258,7 +258,7 @@ def test_committed_report_tables_come_from_the_committed_code():
     ("2", TypeError, "jobs must be an integer, got '2'"),
 ])
 def test_reproduce_refuses_bad_jobs(jobs, error, match, tmp_path):
-    from windctl.report import reproduce
+    from windctl.report.reproduction import reproduce
     with pytest.raises(error, match=match):
         reproduce(str(tmp_path), jobs=jobs)
     assert not any(tmp_path.iterdir())          # refused before any work

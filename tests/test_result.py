@@ -6,10 +6,10 @@ import numpy as np
 import pytest
 
 import windctl
-from windctl.metrics import run_metrics
-from windctl.result import (METRIC_NAMES, METRIC_UNITS, TIMESERIES_COLUMNS,
+from windctl.analysis.metrics import run_metrics
+from windctl.sim.result import (METRIC_NAMES, METRIC_UNITS, TIMESERIES_COLUMNS,
                             TIMESERIES_UNITS, ScenarioResult)
-from windctl.scenarios import run_scenario
+from windctl.studies.scenarios import run_scenario
 
 
 @pytest.fixture(scope="module")
@@ -24,7 +24,7 @@ def fault():
 
 
 def test_moved_but_still_exported_by_scenarios():
-    import windctl.scenarios as sc
+    import windctl.studies.scenarios as sc
     assert sc.ScenarioResult is ScenarioResult
     assert sc.TIMESERIES_COLUMNS is TIMESERIES_COLUMNS
     assert set(TIMESERIES_UNITS) == set(TIMESERIES_COLUMNS)

@@ -6,11 +6,11 @@ from scipy.interpolate import CubicSpline
 
 import windctl
 from windctl import ModelDomainError
-from windctl.rotor import (AnalyticSurface, TableSurface, RotorTable,
+from windctl.model.rotor import (AnalyticSurface, TableSurface, RotorTable,
                            RotorTableError, read_rotor_table,
                            write_rotor_table, is_rotor_surface,
                            bicubic_eval, bicubic_kernels)
-from windctl.turbines import data_file
+from windctl.model.turbines import data_file
 
 PATH = data_file("Cp_Ct_Cq.NREL5MW.txt")
 LINES = open(PATH, encoding="utf-8").read().splitlines(keepends=True)
@@ -326,7 +326,7 @@ def test_rotor_table_checks_its_arguments():
 
 def test_both_surfaces_follow_the_protocol(surface):
     assert is_rotor_surface(surface) and is_rotor_surface(AnalyticSurface())
-    assert not is_rotor_surface(windctl.aero.CpCoefficients())
+    assert not is_rotor_surface(windctl.model.aero.CpCoefficients())
 
 
 def test_analytic_surface_is_todays_formula():

@@ -7,7 +7,7 @@ import pytest
 
 import windctl
 
-from windctl.scenarios import (CONTROLLERS, SCENARIOS, ScenarioOptions,
+from windctl.studies.scenarios import (CONTROLLERS, SCENARIOS, ScenarioOptions,
                                paper_ip_params, paper_pi_params,
                                run_scenario)
 
@@ -196,7 +196,7 @@ def test_run_scenario_high_wind_loop_names():
 
 
 @pytest.mark.parametrize("func", [paper_ip_params, paper_pi_params,
-                                  windctl.scenarios.zn_pi_params])
+                                  windctl.studies.scenarios.zn_pi_params])
 def test_presets_check_options(func):
     with pytest.raises(TypeError, match="options must be a ScenarioOptions, "
                                         "got 'x'"):
@@ -210,5 +210,5 @@ def test_presets_check_options(func):
 ])
 def test_register_controller_checks(key, factory, match):
     with pytest.raises(TypeError, match=match):
-        windctl.scenarios.register_controller(key, factory)
+        windctl.studies.scenarios.register_controller(key, factory)
     assert key not in CONTROLLERS

@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 
 from windctl.cli import main
-from windctl.envelope import envelope_point, rated_wind_speed
-from windctl.scheduling import pitch_gain_schedule
-from windctl.turbines import load_turbine
+from windctl.model.steady import operating_point, rated_wind_speed
+from windctl.design.schedule import pitch_gain_schedule
+from windctl.model.turbine import load_turbine
 
 NREL = load_turbine("nrel-5mw")
 
@@ -68,7 +68,7 @@ def test_A_and_B_linearise_the_rotor(v, law):
     """Finite differences of the nonlinear rotor J ω' = T_t − K_t ω − T_g
     with the region-3 torque law."""
     t = NREL
-    op = envelope_point(v, t)
+    op = operating_point(v, t)
     s = pitch_gain_schedule(t, v=[v], torque_law=law)
 
     def accel(omega, beta):

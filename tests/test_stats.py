@@ -1,4 +1,4 @@
-"""Tests of windctl.stats against independent computations."""
+"""Tests of windctl.analysis.stats against independent computations."""
 
 import math
 
@@ -9,7 +9,7 @@ from numpy.testing import assert_allclose
 pd = pytest.importorskip("pandas")
 scipy_stats = pytest.importorskip("scipy.stats")
 
-from windctl.stats import (annual_energy, paired_differences, summarize,
+from windctl.analysis.stats import (annual_energy, paired_differences, summarize,
                            wind_distribution, HOURS_PER_YEAR)
 
 

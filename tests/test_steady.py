@@ -6,7 +6,7 @@ import control as ct
 from scipy.optimize import brentq
 
 import windctl
-from windctl.turbine import turbine_rhs, TurbineParams
+from windctl.model.turbine import turbine_rhs, TurbineParams
 
 
 def test_lambda_opt_and_cp_max():
@@ -56,7 +56,7 @@ def test_operating_point_is_an_equilibrium(v):
 @pytest.mark.parametrize("v, beta_paper", [(16.0, 21.0), (20.0, 29.0)])
 def test_high_wind_points_match_paper_text(v, beta_paper):
     op = windctl.operating_point(v)
-    assert op.region == "above-rated"
+    assert op.region == "3"
     np.testing.assert_allclose(op.omega, 4.6)
     np.testing.assert_allclose(op.beta, beta_paper, atol=0.5)   # "≈ 21°"
     np.testing.assert_allclose(op.Tg, 130e3, rtol=0.01)         # "≈ 130"
@@ -75,7 +75,7 @@ def test_high_wind_pitch_against_independent_root():
 def test_below_rated_point():
     op = windctl.operating_point(8.0)
     lam, cpm = windctl.optimal_tip_speed_ratio()
-    assert op.region == "below-rated" and op.beta == 0.0
+    assert op.region == "2" and op.beta == 0.0
     np.testing.assert_allclose([op.lam, op.cp], [lam, cpm], rtol=1e-12)
 
 
@@ -116,7 +116,7 @@ def test_operating_point_errors(v, kwargs, match):
 
 def test_operating_points_vectorised():
     ops = windctl.operating_points([6.0, 16.0])
-    assert [o.region for o in ops] == ["below-rated", "above-rated"]
+    assert [o.region for o in ops] == ["2", "3"]
 
 
 @pytest.mark.parametrize("call, error, match", [

@@ -16,9 +16,9 @@ import pytest
 
 pd = pytest.importorskip("pandas")
 
-from windctl import scenarios  # noqa: E402
+from windctl.studies import scenarios  # noqa: E402
 from windctl.cli import main  # noqa: E402
-from windctl.sweep import (parse_values, parse_vary, grid, resolve_run,  # noqa: E402
+from windctl.studies.sweep import (parse_values, parse_vary, grid, resolve_run,  # noqa: E402
                            preset_values, parameter_unit, sweep,
                            DEFAULT_ENGINE)
 

@@ -5,7 +5,7 @@ import pytest
 
 pd = pytest.importorskip("pandas")
 
-from windctl.sweep_plots import plot_heatmap, plot_metric_distribution  # noqa: E402
+from windctl.report.sweep_plots import plot_heatmap, plot_metric_distribution  # noqa: E402
 
 
 def _grid_frame(failed=None):

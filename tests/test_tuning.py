@@ -10,13 +10,13 @@ import control as ct
 from scipy.optimize import brentq
 
 import windctl
-from windctl.lags import LoopLags, first_order_lag, pade_delay
-from windctl.linearize import plant_transfer_function
-from windctl.tuning import (NoPhaseCrossoverError, PIDGains, fopdt_fit,
+from windctl.design.lags import LoopLags, first_order_lag, pade_delay
+from windctl.model.linear import plant_transfer_function
+from windctl.design.tuning import (NoPhaseCrossoverError, PIDGains, fopdt_fit,
                             pole_placement_pi, simc_pi, tune_loop,
                             ultimate_gain, ziegler_nichols_step,
                             ziegler_nichols_ultimate)
-from windctl.turbine import TurbineParams
+from windctl.model.turbine import TurbineParams
 
 P = TurbineParams()
 LOOP_WINDS = [("torque-speed", 8.0), ("pitch-speed", 16.0),
@@ -66,7 +66,7 @@ def test_ultimate_gain_of_the_torque_loop_by_hand_continuous():
     independently: atan(ωJ/B) + 2 atan2(ωL/2, 1 − (ωL)²/12) + atan(ωτ) = π
     (L = Ts/2)."""
     op = windctl.operating_point(8.0)
-    s = windctl.linearize.torque_sensitivities(op)
+    s = windctl.model.linear.torque_sensitivities(op)
     J, B, L, tau = P.inertia, P.damping - s.dTt_domega, 0.025, 0.02
 
     def phase(w):
@@ -103,7 +103,7 @@ def test_ultimate_gain_of_the_torque_loop_by_hand_sampled():
     τ = 0.02 s), sampled: the plant-and-actuator states discretised by hand
     (expm), the phase crossover on the unit circle by brentq."""
     op = windctl.operating_point(8.0)
-    s = windctl.linearize.torque_sensitivities(op)
+    s = windctl.model.linear.torque_sensitivities(op)
     J, B, T, tau = P.inertia, P.damping - s.dTt_domega, 0.05, 0.02
     # x = (ω, T_g): J ω̇ = −B ω + T_g·1 (sign-normalised), τ Ṫ_g = u − T_g
     H = zoh_by_hand([[-B / J, 1 / J], [0.0, -1 / tau]], [[0.0], [1 / tau]],
@@ -137,14 +137,14 @@ def test_ultimate_gain_of_a_sampled_first_order_plant(a, b, T):
                                rtol=1e-12)
     if a * T < 0.1:     # Ku ≈ 2/(b T); the half-sample model: ≈ π/(b T)
         np.testing.assert_allclose(Ku * b * T, 2.0, rtol=0.01)
-        Kc, _, _ = ultimate_gain(G * windctl.lags.zoh_delay(T, 8))
+        Kc, _, _ = ultimate_gain(G * windctl.design.lags.zoh_delay(T, 8))
         np.testing.assert_allclose(Kc * b * T, math.pi, rtol=0.05)
 
 
 @pytest.mark.parametrize("v", [5.0, 8.0, 8.5, 9.73])
 def test_torque_loop_with_matched_lags_meets_the_closed_form(v):
     """The rotor T_g → ω is −1/(J s + B): a = B/J, b = 1/J."""
-    row = windctl.linearize.linear_schedule([v])[0]
+    row = windctl.model.linear.linear_schedule([v])[0]
     a, b, T = -row.A, 1 / P.inertia, 0.05
     p = math.exp(-a * T)
     r = tune_loop("torque-speed", v, lags="zoh=0.05")
@@ -219,7 +219,7 @@ def test_torque_power_loop_oscillates_at_nyquist():
     np.testing.assert_allclose(w180, 225.8, rtol=1e-3)
     # the exact sensor T_g(k−1)·ω0... differs from z⁻¹·ZOH(G) only in the
     # small T_g0 δω term: Ku within 0.4 %
-    row = windctl.linearize.linear_schedule([16.0])[0]
+    row = windctl.model.linear.linear_schedule([16.0])[0]
     Gw = ct.sample_system(ct.tf([-1.0], [P.inertia, row.damping]), 0.05)
     exact = row.op.omega * ct.tf([1.0], [1.0, 0.0], 0.05) + row.op.Tg * Gw
     np.testing.assert_allclose(r.Ku, 1 / abs(complex(exact(-1.0))),
@@ -267,9 +267,9 @@ def test_margin_pitfall_of_negative_gain_loops():
     true crossover near 37 rad/s."""
     op = windctl.operating_point(8.0)
     G = plant_transfer_function("torque-speed", op)
-    H = windctl.lags.default_lags("torque-speed").transfer_function()
+    H = windctl.design.lags.default_lags("torque-speed").transfer_function()
     gm, _, _, wpc, _, _ = ct.stability_margins(G * H)
-    B = P.damping - windctl.linearize.torque_sensitivities(op).dTt_domega
+    B = P.damping - windctl.model.linear.torque_sensitivities(op).dTt_domega
     assert wpc == 0.0
     np.testing.assert_allclose(gm, B, rtol=1e-6)
     Ku, _, w180 = ultimate_gain(-G * H)
@@ -326,7 +326,7 @@ def test_pole_placement_places_the_poles():
     r = tune_loop("torque-speed", 8.0, "pole-placement", lags="none")
     # block convention e = y − r: the negatives, −(2ζω_n + A)/b and
     # −ω_n²/b with b = −1/J, positive for the torque
-    A8 = windctl.linearize.linear_schedule([8.0])[0].A
+    A8 = windctl.model.linear.linear_schedule([8.0])[0].A
     np.testing.assert_allclose([r.gains.Kp, r.gains.Ki],
                                [(0.7 + A8) * P.inertia, 0.25 * P.inertia],
                                rtol=1e-12)
@@ -431,8 +431,8 @@ def max_pole(cl):
 
 def test_sampled_pi_is_the_pi_block():
     """C(z) = Kp + Ki T z/(z − 1) is windctl's PI block (unsaturated)."""
-    from windctl.controllers import PIParams
-    from windctl.controllers.pi import pi_output, pi_update
+    from windctl.control import PIParams
+    from windctl.control.pi import pi_output, pi_update
     g, T = PIDGains(3.0, 2.0), 0.05
     prm = PIParams(Kp=g.Kp, Ki=g.Ki)
     e = np.sin(0.7 * np.arange(40)) + 0.3
@@ -535,10 +535,10 @@ def test_old_zn_gains_have_a_true_gain_margin_near_one():
     old = ziegler_nichols_ultimate(Ku, Tu)
     np.testing.assert_allclose([old.Kp, old.Ki], [1.109e7, 1.341e8],
                                rtol=1e-3)
-    gm_c = windctl.tuning.loop_margins(Lc * old.transfer_function())[0]
+    gm_c = windctl.design.tuning.loop_margins(Lc * old.transfer_function())[0]
     np.testing.assert_allclose(gm_c, 1.861, rtol=1e-3)
     L = r.lags.open_loop(Gn) * old.sampled_transfer_function(0.05)
-    np.testing.assert_allclose(windctl.tuning.loop_margins(L)[0], 1.08,
+    np.testing.assert_allclose(windctl.design.tuning.loop_margins(L)[0], 1.08,
                                rtol=0.01)
 
 
@@ -641,7 +641,7 @@ def test_result_as_dict_is_json():
             "settling_time", "lags", "op", "analysis",
             "sample_period"} <= set(d)
     assert d["analysis"] == "sampled" and d["sample_period"] == 0.05
-    B = P.damping - windctl.linearize.torque_sensitivities(r.op).dTt_domega
+    B = P.damping - windctl.model.linear.torque_sensitivities(r.op).dTt_domega
     np.testing.assert_allclose(d["plant"]["num"], [-1.0])
     np.testing.assert_allclose(d["plant"]["den"], [P.inertia, B])
     assert d["K"] is None and d["units"]["Kp"] == "N*m/(rad/s)"
@@ -678,12 +678,12 @@ def test_result_as_dict_is_json():
     (("torque-power", 16.0), {"lags": "zoh=0.05,delay=0.03"},
      "delay must be a whole number of sample periods: delay = 0.03 s"),
     (("torque-speed", 16.0), {}, "the torque-speed loop acts below rated "
-     r"wind, cut-in 3 <= V < 10.9 m/s; V = 16 m/s is above-rated"),
-    (("torque-speed", 11.5), {}, "V = 11.5 m/s is above-rated"),
+     r"wind, cut-in 3 <= V < 10.9 m/s; V = 16 m/s is in region 3 .above rated."),
+    (("torque-speed", 11.5), {}, "V = 11.5 m/s is in region 3 .above rated."),
     (("pitch-speed", 5.0), {}, "the pitch-speed loop acts at or above "
-     "rated wind, V >= 10.9 m/s; V = 5 m/s is below-rated"),
-    (("pitch-speed", 10.7), {}, "V = 10.7 m/s is below-rated"),
-    (("torque-power", 8.5), {}, "V = 8.5 m/s is below-rated"),
+     "rated wind, V >= 10.9 m/s; V = 5 m/s is in region 2 .below rated."),
+    (("pitch-speed", 10.7), {}, "V = 10.7 m/s is in region 2 .below rated."),
+    (("torque-power", 8.5), {}, "V = 8.5 m/s is in region 2 .below rated."),
     (("torque-speed", 2.5), {}, "V = 2.5 m/s is below the cut-in wind "
      "speed 3 m/s"),
     (("pitch-speed", -16.0), {}, "v must be positive"),

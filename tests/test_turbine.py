@@ -8,7 +8,7 @@ import control as ct
 from scipy.integrate import solve_ivp
 
 import windctl
-from windctl.turbine import TurbineParams, turbine_step
+from windctl.model.turbine import TurbineParams, turbine_step
 
 
 def omega_dot_by_hand(omega, v, tg, beta):

@@ -6,15 +6,16 @@ import pytest
 import control as ct
 
 import windctl
-from windctl.envelope import envelope_point
-from windctl import kernels, engine
-from windctl.controllers import PIParams
-from windctl.loops import low_wind_loop, initial_state
-from windctl.rotor import TableSurface, AnalyticSurface
-from windctl.turbine import TurbineParams, turbine_system
-from windctl.turbines import load_turbine
+from windctl.model.steady import operating_point
+from windctl import kernels
+from windctl.sim import fast as engine
+from windctl.control import PIParams
+from windctl.sim.loops import low_wind_loop, initial_state
+from windctl.model.rotor import TableSurface, AnalyticSurface
+from windctl.model.turbine import TurbineParams, turbine_system
+from windctl.model.turbine import load_turbine
 
-NREL = TurbineParams.from_spec("nrel-5mw")
+NREL = load_turbine("nrel-5mw")
 
 
 def test_from_spec_carries_the_drivetrain():
@@ -26,8 +27,8 @@ def test_from_spec_carries_the_drivetrain():
     assert NREL.torque_rate_max == 40e3 * 97
     assert NREL.beta_limits == (-5.0, 30.0)
     # and back: the envelope of the params is the spec's
-    a = envelope_point(15.0, NREL)
-    b = envelope_point(15.0, t)
+    a = operating_point(15.0, NREL)
+    b = operating_point(15.0, t)
     assert a == b
 
 
@@ -133,10 +134,10 @@ def test_fast_engine_names_the_lambda_violation():
 
 @pytest.mark.parametrize("scenario", ["low-wind", "high-wind"])
 def test_paper_preset_through_the_protocol_gives_todays_run(scenario):
-    from windctl.scenarios import run_scenario
+    from windctl.studies.scenarios import run_scenario
     a = run_scenario(scenario, "ip", engine="fast", duration=120.0)
     b = run_scenario(scenario, "ip", engine="fast", duration=120.0,
-                     turbine=TurbineParams.from_spec("paper-600kw"))
+                     turbine=load_turbine("paper-600kw"))
     np.testing.assert_array_equal(a.response.outputs, b.response.outputs)
     assert a.metrics == b.metrics
 

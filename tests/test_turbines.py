@@ -8,9 +8,10 @@ import numpy as np
 import pytest
 
 import windctl
-from windctl.rotor import AnalyticSurface, TableSurface
-from windctl.turbines import (TurbineSpec, load_turbine, PRESETS, data_file,
-                              read_turbine_file, TURBINE_FILE_KEYS)
+from windctl.model.rotor import AnalyticSurface, TableSurface
+from windctl.model.turbine import TurbineParams, load_turbine
+from windctl.model.turbines import (PRESETS, data_file, read_turbine_file,
+                                    TURBINE_FILE_KEYS)
 
 # ROSCO's NREL-5MW DISCON.IN (ROSCO 2.10.1 tuning): WE_Jtot, VS_ArSatTq,
 # VS_RefSpd, VS_MaxTq (HSS)
@@ -22,17 +23,17 @@ ROSCO_REFSPD_HSS = 122.90967
 def test_presets():
     assert PRESETS == ("paper-600kw", "nrel-5mw")
     assert load_turbine("nrel-5mw") is load_turbine("nrel-5mw")   # cached
-    assert isinstance(load_turbine("paper-600kw").rotor, AnalyticSurface)
+    assert isinstance(load_turbine("paper-600kw").surface, AnalyticSurface)
     assert isinstance(load_turbine("nrel-5mw").rotor, TableSurface)
     t = load_turbine("nrel-5mw")
     assert load_turbine(t) is t
 
 
 def test_paper_preset_is_todays_turbine_params():
-    p = load_turbine("paper-600kw").turbine_params()
+    p = load_turbine("paper-600kw")
     assert p == windctl.TurbineParams()
     assert p.rotor is None and p.kernel_params()[1] == 0   # CP_ANALYTIC
-    q = load_turbine("nrel-5mw").turbine_params()
+    q = load_turbine("nrel-5mw")
     assert q.rotor is load_turbine("nrel-5mw").rotor
     assert (q.gearbox_ratio, q.generator_efficiency) == (97.0, 0.944)
     np.testing.assert_allclose(q.inertia, ROSCO_JTOT, rtol=1e-9)
@@ -77,14 +78,14 @@ def test_shaft_helpers_round_trip(value):
 
 
 _OK = dict(name="t", rotor=AnalyticSurface(), radius=20.0,
-           rotor_inertia=1e5, power_rated=5e5, omega_rated=4.0,
+           inertia=1e5, power_rated=5e5, omega_rated=4.0,
            torque_max=2e5, pitch_min=0.0, pitch_max=40.0, v_cut_in=4.0,
            v_cut_out=25.0)
 
 
 @pytest.mark.parametrize("change, exc, match", [
     (dict(radius=-1.0), ValueError, "radius must be positive, got -1.0"),
-    (dict(rotor=1.0), TypeError, "rotor must be a rotor surface"),
+    (dict(rotor=1.0), TypeError, "rotor must be None, an AnalyticSurface or a rotor surface"),
     (dict(name=""), ValueError, "name must be a non-empty string"),
     (dict(generator_efficiency=1.2), ValueError,
      r"generator_efficiency must be in \(0, 1\], got 1.2"),
@@ -94,27 +95,27 @@ _OK = dict(name="t", rotor=AnalyticSurface(), radius=20.0,
     (dict(pitch_min=10.0, pitch_max=5.0), ValueError,
      r"pitch_min \(10.0\) must be < pitch_max \(5.0\)"),
     (dict(pitch_min=-1.0), ValueError,
-     r"the pitch range \[-1, 40\] deg must lie inside the rotor "
-     r"surface's beta range \[-0.5, inf\] deg"),
+     r"pitch_min must be >= -0.5 deg \(the Cp surface's physical domain; it "
+     r"is singular at -1 deg\), got -1.0"),
     (dict(v_cut_in=30.0), ValueError,
      r"v_cut_in \(30.0\) must be < v_cut_out \(25.0\)"),
     (dict(pitch_rate_max=0.0), ValueError,
-     r"pitch_rate_max must be > 0 \(inf for no limit\), got 0.0"),
+     r"pitch_rate_max must be positive, got 0.0"),
     (dict(torque_rate_max=float("nan")), ValueError,
-     "torque_rate_max must be > 0"),
+     "torque_rate_max must be finite, got nan"),
     (dict(damping=-1.0), ValueError, "damping must be non-negative"),
 ])
 def test_spec_checks_its_arguments(change, exc, match):
-    TurbineSpec(**_OK)
+    TurbineParams(**_OK)
     with pytest.raises(exc, match=match):
-        TurbineSpec(**{**_OK, **change})
+        TurbineParams(**{**_OK, **change})
 
 
 def test_pitch_range_must_lie_in_the_table():
     t = load_turbine("nrel-5mw")
-    with pytest.raises(ValueError, match=r"\[0, 45\] deg must lie inside "
-                                         r"the rotor surface's beta range "
-                                         r"\[-5, 30\] deg"):
+    with pytest.raises(ValueError, match=r"pitch_max must be <= 30 deg \(the "
+                                         r"rotor surface's beta range\), "
+                                         r"got 45.0"):
         dataclasses.replace(t, pitch_max=45.0)
 
 
@@ -125,7 +126,7 @@ def test_load_turbine_errors(tmp_path):
     with pytest.raises(ValueError, match="turbine file .*missing.toml.* "
                                          "does not exist"):
         load_turbine(str(tmp_path / "missing.toml"))
-    with pytest.raises(TypeError, match="turbine must be a preset name"):
+    with pytest.raises(TypeError, match="turbine must be a TurbineParams, a preset name"):
         load_turbine(5)
 
 
@@ -174,7 +175,7 @@ def test_toml_turbine(toml_dir, monkeypatch):
     np.testing.assert_allclose(t.inertia, ref.inertia, rtol=1e-15)
     assert t.rotor.table == ref.rotor.table
     # name defaults to the file's stem
-    t2 = read_turbine_file(_write(toml_dir, _TOML.replace(
+    t2 = load_turbine(_write(toml_dir, _TOML.replace(
         'name = "my-5mw"\n', ""), "stem.toml"))
     assert t2.name == "stem"
 
@@ -216,9 +217,13 @@ def test_toml_with_a_bad_table(toml_dir):
         load_turbine(path)
 
 
-def test_toml_keys_are_the_spec_fields():
-    names = {f.name for f in dataclasses.fields(TurbineSpec)}
-    assert set(TURBINE_FILE_KEYS) == (names - {"rotor"}) | {"cp_table"}
+def test_toml_keys_are_the_turbine_fields():
+    names = {f.name for f in dataclasses.fields(TurbineParams)}
+    # the file gives the rotor's own inertia and a table instead of a
+    # total inertia, analytic coefficients and an overspeed bound
+    assert set(TURBINE_FILE_KEYS) == (
+        names - {"rotor", "inertia", "cp", "omega_max"}) \
+        | {"cp_table", "rotor_inertia"}
 
 
 def test_package_data_is_declared():
@@ -228,7 +233,7 @@ def test_package_data_is_declared():
     root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
     with open(os.path.join(root, "pyproject.toml"), "rb") as f:
         conf = tomllib.load(f)
-    globs = conf["tool"]["setuptools"]["package-data"]["windctl.turbines"]
+    globs = conf["tool"]["setuptools"]["package-data"]["windctl.model.turbines"]
     assert "data/*.txt" in globs
     path = data_file("Cp_Ct_Cq.NREL5MW.txt")
     assert os.path.dirname(path).endswith(os.path.join("turbines", "data"))

@@ -49,6 +49,27 @@ import sys
 import tempfile
 
 from ._version import __version__
+from .model.steady import MAX_WIND_SPEED
+from .model.steady import operating_points, rated_wind_speed
+from .model.steady import operating_point, MAX_WIND_SPEED
+from .design.schedule import pitch_gain_schedule
+from .design.tuning import tune_loop
+from .studies.envelope import run_envelope
+from .report.envelope import envelope_comparison, envelope_markdown
+from .report.envelope import plot_envelope, VARIANTS
+from .studies.envelope import run_envelope, envelope_control, ENVELOPE_SCENARIOS
+from .report.plots import FIGURE_FORMATS
+from .studies.scenarios import run_scenario
+from .studies.envelope import ENVELOPE_SCENARIOS
+from .sim.result import METRIC_UNITS
+from .report.reproduction import reproduce, format_tables, write_report
+from .wind import TurbulenceParams, turbulent_wind
+from .studies.scenarios import SCENARIOS
+from .studies.sweep import parse_vary, sweep
+from .studies.compare import compare, paper_comparison, write_paper_report
+from .model.turbine import TurbineParams, load_turbine
+from .report.envelope import plot_envelope
+from .report.plots import plot_result, save_figure
 
 __all__ = ["main", "build_parser", "run_guarded", "check_output_file",
            "check_output_dir"]
@@ -85,7 +106,6 @@ def _positive_float(text):
 
 
 def _wind_speed(text):
-    from .steady import MAX_WIND_SPEED
     value = _positive_float(text)
     if value > MAX_WIND_SPEED:
         raise argparse.ArgumentTypeError(
@@ -176,7 +196,6 @@ def check_output_dir(path, option):
 
 def _cmd_operating_points(args, out):
     import numpy as np
-    from .steady import operating_points, rated_wind_speed
 
     if args.v_max < args.v_min:
         raise ValueError(f"--v-max ({args.v_max:g}) must be >= --v-min "
@@ -188,19 +207,14 @@ def _cmd_operating_points(args, out):
             f"{args.v_min:g} and {args.v_max:g} m/s; at most {_MAX_POINTS} "
             "are allowed (a larger --step or a shorter range)")
     speeds = args.v_min + args.step * np.arange(int(n))
-    if args.turbine is not None:
-        if args.omega_ref is not None:
-            raise ValueError("--omega-ref is not available with --turbine "
-                             "(the turbine's omega_rated is held)")
-        from .envelope import envelope_points
-        from .envelope import rated_wind_speed as _rated
-        ops = envelope_points(args.turbine, speeds)
-        rated = _rated(args.turbine)
-    else:
-        ops = operating_points(speeds, omega_ref=args.omega_ref)
-        rated = rated_wind_speed()
-        if args.omega_ref is not None:
-            _check_omega_ref_held(ops, args, rated)
+    if args.turbine is not None and args.omega_ref is not None:
+        raise ValueError("--omega-ref is not available with --turbine "
+                         "(the turbine's omega_rated is held)")
+    turbine = load_turbine(args.turbine)
+    ops = operating_points(speeds, turbine, omega_ref=args.omega_ref)
+    rated = rated_wind_speed(turbine)
+    if args.omega_ref is not None:
+        _check_omega_ref_held(ops, args, rated)
     if args.json:
         json.dump([op.as_dict() for op in ops], out, indent=2)
         out.write("\n")
@@ -227,18 +241,17 @@ def _cmd_operating_points(args, out):
 
 def _check_omega_ref_held(ops, args, v_rated):
     """Refuse an ``--omega-ref`` that no point above rated wind holds
-    (each is then a "transition" point, at a lower speed), naming the wind
+    (each is then a region-2.5 point, at a lower speed), naming the wind
     from which it would be held."""
-    from .steady import operating_point, MAX_WIND_SPEED
     above = [op for op in ops if op.v >= v_rated]
-    if not above or any(op.region != "transition" for op in above):
+    if not above or any(op.region != "2.5" for op in above):
         return
     top = above[-1]
 
     def held(v):
         try:
             return operating_point(v, omega_ref=args.omega_ref).region \
-                == "above-rated"
+                == "3"
         except ValueError:          # more pitch or torque than allowed
             return None
     lo, hi, state = top.v, None, False
@@ -282,7 +295,6 @@ _SCHEDULE_COLUMNS = (
 
 
 def _cmd_schedule(args, out):
-    from .scheduling import pitch_gain_schedule
 
     sched = pitch_gain_schedule(args.turbine, zeta=args.zeta,
                                 omega_n=args.omega_n,
@@ -318,15 +330,13 @@ def _cmd_schedule(args, out):
 
 
 def _cmd_tune(args, out):
-    from .tuning import tune_loop
 
     options = {name: value for name, value in (
         ("zeta", args.zeta), ("omega_n", args.omega_n),
         ("tau_c", args.tau_c), ("model", args.model)) if value is not None}
     turbine = None
     if args.turbine is not None:
-        from .turbine import TurbineParams
-        turbine = TurbineParams.from_spec(args.turbine)
+        turbine = load_turbine(args.turbine)
     res = tune_loop(args.loop, args.wind, method=args.method,
                     kind=args.kind, lags=args.lags, turbine=turbine,
                     omega_ref=args.omega_ref, analysis=args.analysis,
@@ -383,7 +393,6 @@ def _cmd_tune(args, out):
 
 
 def _cmd_run_envelope(args, out):
-    from .full_envelope import run_envelope
     if args.plot is not None:
         check_output_file(args.plot, "--plot", (".png", ".pdf"))
     ctrl = args.controller or "baseline"
@@ -414,7 +423,6 @@ def _cmd_run_envelope(args, out):
         import matplotlib
         matplotlib.use("Agg")
         import matplotlib.pyplot as plt
-        from .envelope_report import plot_envelope
         fig = plot_envelope({ctrl: res}, f"{res.scenario} with {ctrl}")
         fig.savefig(args.plot, dpi=100)
         plt.close(fig)
@@ -422,7 +430,6 @@ def _cmd_run_envelope(args, out):
 
 
 def _cmd_envelope(args, out):
-    from .envelope_report import envelope_comparison, envelope_markdown
     if args.report != "-":
         check_output_file(args.report, "--report", (".md",), make_folder=True)
     if args.json is not None:
@@ -454,9 +461,6 @@ def _envelope_figures(args, out):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    from .envelope_report import plot_envelope, VARIANTS
-    from .full_envelope import (run_envelope, envelope_control,
-                                ENVELOPE_SCENARIOS)
     os.makedirs(args.out, exist_ok=True)
     for name in args.turbine or ("paper-600kw", "nrel-5mw"):
         controls = {lab: envelope_control(kind, name, **opts)
@@ -478,9 +482,6 @@ def _envelope_figures(args, out):
 
 
 def _cmd_run(args, out):
-    from .plotting import FIGURE_FORMATS
-    from .scenarios import run_scenario
-    from .full_envelope import ENVELOPE_SCENARIOS
 
     if args.csv is not None:
         check_output_file(args.csv, "--csv", (".csv",))
@@ -492,8 +493,7 @@ def _cmd_run(args, out):
         ("dt", args.dt), ("duration", args.duration),
         ("fault_time", args.fault_time)) if value is not None}
     if args.turbine is not None:
-        from .turbine import TurbineParams
-        options["turbine"] = TurbineParams.from_spec(args.turbine)
+        options["turbine"] = load_turbine(args.turbine)
     args.controller = args.controller or "ip"
     options.update((k, v) for k, v in (("wind_mean", args.wind_mean),
                                        ("seed", args.seed),
@@ -518,7 +518,6 @@ def _cmd_run(args, out):
         import matplotlib
         matplotlib.use("Agg")
         import matplotlib.pyplot as plt
-        from .plotting import plot_result, save_figure
         fig = plot_result(res)
         save_figure(fig, args.plot)
         plt.close(fig)
@@ -526,7 +525,6 @@ def _cmd_run(args, out):
 
 
 def _write_metrics(m, out, indent=""):
-    from .result import METRIC_UNITS
     for key, unit in METRIC_UNITS.items():
         if key in m:
             out.write(f"{indent}  {key:22s} {m[key]:12.4f}  {unit}\n")
@@ -555,7 +553,6 @@ def _progress_line(run, seconds, n_done, n_total):
 
 def _cmd_reproduce(args, out):
     import time
-    from .report import reproduce, format_tables, write_report
 
     out_dir, report, data = _reproduce_paths(args)
     t0 = time.perf_counter()
@@ -574,7 +571,6 @@ def _cmd_reproduce(args, out):
 
 
 def _cmd_wind(args, out):
-    from .wind import TurbulenceParams, turbulent_wind
 
     params = TurbulenceParams(args.mean, args.turbulence_class,
                               args.wind_class, args.model, args.hub_height)
@@ -605,8 +601,6 @@ def _cmd_wind(args, out):
 
 
 def _cmd_sweep(args, out):
-    from .scenarios import SCENARIOS
-    from .sweep import parse_vary, sweep
 
     folder = os.path.dirname(os.path.abspath(args.out))
     if not os.path.isdir(folder):
@@ -654,7 +648,6 @@ def _cmd_sweep(args, out):
 
 
 def _cmd_compare(args, out):
-    from .compare import compare, paper_comparison, write_paper_report
 
     if args.paper and not args.report:
         raise ValueError("--paper needs --report FILE.md (the Markdown "
@@ -977,7 +970,7 @@ def build_parser():
                         "then comes at half the run, the metrics are over "
                         "its last 90 %%)")
     p.add_argument("--engine", choices=("fast", "control"), default="fast",
-                   help="fast (default, windctl.engine) or control "
+                   help="fast (default, windctl.sim.fast) or control "
                         "(python-control)")
     p.add_argument("--out", required=True, metavar="FILE.csv",
                    help="CSV file of the results")

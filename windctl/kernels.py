@@ -4,11 +4,11 @@ This is the ground floor of windctl: every formula of the sampled loops is
 written here once, in the subset of Python that numba compiles, and
 imports nothing of windctl.  Two users call the same functions:
 
-* the python-control blocks (:mod:`windctl.turbine`,
-  :mod:`windctl.controllers`, :mod:`windctl.faults`,
-  :mod:`windctl.sensors`, :mod:`windctl.references`), which call them as
+* the python-control blocks (:mod:`windctl.model.turbine`,
+  :mod:`windctl.control`, :mod:`windctl.control.faults`,
+  :mod:`windctl.control.sensors`, :mod:`windctl.control.references`), which call them as
   plain Python;
-* the fast engine (:mod:`windctl.engine`), which runs :func:`run_loop`
+* the fast engine (:mod:`windctl.sim.fast`), which runs :func:`run_loop`
   compiled by numba when it is installed (``pip install "windctl[fast]"``)
   and the environment variable ``WINDCTL_NO_NUMBA`` is not set, and as
   plain Python otherwise — same code, same numbers to round-off.
@@ -219,7 +219,7 @@ def bicubic_eval_point(coeffs, x_nodes, y_nodes, x, y):
     Parameters
     ----------
     coeffs : ndarray, shape (nx − 1, ny − 1, 4, 4)
-        C-contiguous, from :func:`windctl.rotor.hermite_patches`; in the
+        C-contiguous, from :func:`windctl.model.rotor.hermite_patches`; in the
         cell [x_i, x_i+1] × [y_j, y_j+1], f = Σ c[i, j, p, q] t^p u^q with
         t = (x − x_i)/h_x, u = (y − y_j)/h_y.
     x_nodes, y_nodes : ndarray
@@ -235,7 +235,7 @@ def bicubic_eval_point(coeffs, x_nodes, y_nodes, x, y):
     ------
     ValueError
         If the point is outside the grid (the caller names the value:
-        :meth:`windctl.rotor.TableSurface.check_domain`).
+        :meth:`windctl.model.rotor.TableSurface.check_domain`).
     """
     nx = x_nodes.shape[0]
     ny = y_nodes.shape[0]
@@ -458,7 +458,7 @@ def ip_sliding_estimate(estimator, n, dt, alpha, sums, y_oldest, y):
 
     Algebraic: a_j = (j − N/2)/(dt S), b_i = (N − i)(i + 1)/(2 S), with
     S = Σ_{j=0}^{N} (j − N/2)² — the weights of the direct form
-    (:func:`windctl.controllers.ip_design`) written as polynomials in the
+    (:func:`windctl.control.ip_design`) written as polynomials in the
     window index.  Mean: F = (y_k − y_{k−N})/τ − α Σu/N.
     """
     fn = float(n)

@@ -1,0 +1,169 @@
+"""Performance metrics of a run, as in the paper's Tables VI and IX.
+
+Over t ∈ [t_start, t_end] (the paper: [60, 600] s, "where the steady
+state is established"):
+
+* ``mae`` = mean |e| and ``std`` = standard deviation of the *signed*
+  error e (the ratio std/MAE ≈ 1.15–1.3 of every row of the paper's tables
+  fits this reading, not the standard deviation of |e|), and ``rms``;
+* ω: e = ω − ω* (rad/s); P_e: e = P_e − P_rated (reported in kW);
+* the low-wind objective: the mean aerodynamic power P_t (kW) — what the
+  paper's Table VI calls "P_t MAE";
+* time in saturation of each actuator, and actuator travel Σ|Δu|;
+* what the actuators did: the range of the torque command and of the
+  applied torque (they differ under an actuator fault), the mean command
+  and pitch, and the RMS rates of ω and P_e (the size of dy/dt that the
+  iP's α is chosen against).
+
+All functions are pure functions of arrays.
+"""
+
+import numpy as np
+
+from .._checks import check_finite, check_time_grid
+
+__all__ = ["error_stats", "saturation_fraction", "travel", "window_mask",
+           "rate_rms", "run_metrics", "METRIC_WINDOW"]
+
+#: The paper's evaluation window (s).
+METRIC_WINDOW = (60.0, 600.0)
+
+
+def error_stats(e):
+    """(MAE, standard deviation of the signed error, RMS) of `e`.
+
+    Examples
+    --------
+    >>> windctl.analysis.metrics.error_stats([1.0, -1.0, 3.0])
+    (1.6666666666666667, 1.632993161855452, 1.9148542155126762)
+    """
+    e = check_finite("e", e)
+    if e.size == 0:
+        raise ValueError("no samples in the metric window")
+    return (float(np.mean(np.abs(e))), float(np.std(e)),
+            float(np.sqrt(np.mean(e ** 2))))
+
+
+def saturation_fraction(u, u_min, u_max, rtol=1e-6):
+    """Fraction of samples at (within rtol of the range of) a limit."""
+    u = check_finite("u", u)
+    tol = rtol * (u_max - u_min) if np.isfinite(u_max - u_min) else 0.0
+    return float(np.mean((u <= u_min + tol) | (u >= u_max - tol)))
+
+
+def travel(u):
+    """Total variation Σ |u_k − u_{k−1}| (units of u)."""
+    return float(np.sum(np.abs(np.diff(check_finite("u", u)))))
+
+
+def window_mask(t, window, what="t"):
+    """Boolean mask of the samples of `t` in [t_start, t_end].
+
+    Raises
+    ------
+    ValueError
+        If t_start >= t_end, or no sample of `t` falls in the window
+        (`what` names the samples in the message).
+
+    Examples
+    --------
+    >>> windctl.analysis.metrics.window_mask(np.arange(5.0), (1, 3)).tolist()
+    [False, True, True, True, False]
+    """
+    lo, hi = window
+    if not lo < hi:
+        raise ValueError(f"the window needs t_start < t_end, got "
+                         f"{(lo, hi)}")
+    m = (t >= lo) & (t <= hi)
+    if not m.any():
+        raise ValueError(f"no samples of {what} in the window {(lo, hi)}")
+    return m
+
+
+def rate_rms(t, y):
+    """RMS of the backward-difference rate Δy/Δt of samples `y` on `t`.
+
+    Examples
+    --------
+    >>> windctl.analysis.metrics.rate_rms(np.arange(4.0), [0.0, 2.0, 0.0, 2.0])
+    2.0
+    """
+    t, y = np.asarray(t, dtype=float), check_finite("y", y)
+    if y.size < 2:
+        raise ValueError("a rate needs at least 2 samples in the window")
+    return float(np.sqrt(np.mean((np.diff(y) / np.diff(t)) ** 2)))
+
+
+def run_metrics(t, signals, omega_ref, power_ref=None, torque_max=162e3,
+                pitch_limits=(0.0, 45.0), window=METRIC_WINDOW):
+    """The metrics of one run over a time window.
+
+    Parameters
+    ----------
+    t : array_like
+        Time grid (s).
+    signals : dict of array_like
+        At least ``omega`` (rad/s), ``Pt``, ``Pe`` (W), ``Tg_cmd`` (N·m)
+        and ``beta`` (deg) on `t`; optionally ``Tg``, the applied torque
+        (N·m), for its range.
+    omega_ref : array_like
+        Speed reference the error is taken against (rad/s).
+    power_ref : float, optional
+        Rated power (W): adds the P_e error metrics (high wind).
+    torque_max : float
+        Torque limit (N·m) for the saturation fraction.
+    pitch_limits : (float, float)
+        Pitch limits (deg).
+    window : (float, float)
+        Evaluation window [t_start, t_end] (s).
+
+    Returns
+    -------
+    metrics : dict
+        ``omega_mae``, ``omega_std``, ``omega_rms``, ``omega_mean``
+        (rad/s);
+        ``pt_mean_kw``, ``pe_mean_kw``; with `power_ref` also
+        ``pe_mae_kw``, ``pe_std_kw``, ``pe_rms_kw``; ``tg_saturation``
+        (fraction of time the torque *command* is at 0 or `torque_max`)
+        and ``beta_saturation`` (fractions); ``tg_travel_knm`` (kN·m) and
+        ``beta_travel_deg``; ``tg_cmd_min_knm``, ``tg_cmd_max_knm``,
+        ``tg_cmd_mean_knm`` (the command) and, with ``Tg``,
+        ``tg_min_knm``, ``tg_max_knm`` (the applied torque);
+        ``beta_mean_deg``; ``omega_rate_rms`` (rad/s²) and
+        ``pe_rate_rms_kw`` (kW/s), RMS of Δy/Δt.
+
+    Raises
+    ------
+    ValueError
+        If the window holds no sample, or a signal is not finite.
+    """
+    m = window_mask(check_time_grid(t), window)
+
+    def sig(name):
+        return np.asarray(signals[name], dtype=float)[m]
+
+    e = sig("omega") - np.asarray(omega_ref, dtype=float)[m]
+    out = dict(zip(("omega_mae", "omega_std", "omega_rms"), error_stats(e)))
+    out["omega_mean"] = float(np.mean(sig("omega")))
+    out["pt_mean_kw"] = float(np.mean(sig("Pt"))) / 1e3
+    out["pe_mean_kw"] = float(np.mean(sig("Pe"))) / 1e3
+    if power_ref is not None:
+        stats = error_stats((sig("Pe") - power_ref) / 1e3)
+        out.update(zip(("pe_mae_kw", "pe_std_kw", "pe_rms_kw"), stats))
+    out["tg_saturation"] = saturation_fraction(sig("Tg_cmd"), 0.0,
+                                               torque_max)
+    out["beta_saturation"] = saturation_fraction(sig("beta"), *pitch_limits)
+    out["tg_travel_knm"] = travel(sig("Tg_cmd")) / 1e3
+    out["beta_travel_deg"] = travel(sig("beta"))
+    cmd = sig("Tg_cmd") / 1e3
+    out.update(tg_cmd_min_knm=float(cmd.min()),
+               tg_cmd_max_knm=float(cmd.max()),
+               tg_cmd_mean_knm=float(cmd.mean()))
+    if "Tg" in signals:
+        tg = sig("Tg") / 1e3
+        out.update(tg_min_knm=float(tg.min()), tg_max_knm=float(tg.max()))
+    out["beta_mean_deg"] = float(np.mean(sig("beta")))
+    tw = np.asarray(t, dtype=float)[m]
+    out["omega_rate_rms"] = rate_rms(tw, sig("omega"))
+    out["pe_rate_rms_kw"] = rate_rms(tw, sig("Pe")) / 1e3
+    return out

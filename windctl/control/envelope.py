@@ -1,0 +1,266 @@
+"""Full-envelope control: a torque law and a pitch law with one switching rule.
+
+One controller block runs the whole envelope, cut-in to cut-out, for any
+turbine (signals on the rotor shaft, pitch in degrees).  Its math is
+:func:`windctl.kernels.env_output` / :func:`~windctl.kernels.env_update`,
+which the fast engine (:func:`windctl.studies.envelope.envelope_response`)
+runs too.
+
+Switching rule — "pitch at fine pitch ⇒ torque loop active", with its
+converse:
+
+* while the previous pitch command is at fine pitch β_min, the torque
+  loop acts (region 2 / 2.5) and the pitch is held at β_min unless the
+  torque is at rated (T_g(k−1) ≥ T_rated = P_rated/(η ω_rated));
+* once the pitch leaves β_min (region 3) the torque follows the region-3
+  law — constant power P_rated/(η ω) or constant torque T_rated — until
+  the pitch is back at β_min, and the torque loop resumes from the
+  applied torque (its integral, or the iP's window, holds the applied
+  value: bumpless).
+
+Why this rule and not ROSCO's set-point smoothing: the two loops can never
+act at once (no tuning of a smoothing gain, no fight between the two
+speed loops around rated), the hand-over happens only at a saturation of
+the other actuator, so it is bumpless by construction, and the same rule
+serves the three controllers compared here (baseline, iP, PI) unchanged.
+The price: between "torque reaches rated" and "pitch leaves fine pitch"
+the speed overshoots ω_rated a little (the pitch loop must first see a
+positive speed error); set-point smoothing would start pitching earlier.
+
+Each command is rate limited (the turbine's ``torque_rate_max``,
+``pitch_rate_max``) and saturated (torque in [lower, T_rated] in the
+torque loop, [0, T_max] in region 3; pitch in [β_min, β_max]).
+
+The laws (:class:`EnvelopeControl`, built by
+:func:`windctl.design.baseline.baseline_control`,
+:func:`ip_envelope_control` and :func:`pi_envelope_control`):
+
+torque ``"baseline"``
+    PI on e = ω − ω_rated with ROSCO's integrator saturation, output in
+    [K ω², T_rated]: at low speed the lower limit K ω² is the region-2
+    law, near rated the PI holds ω_rated (region 2.5).  With ω_min > 0 a
+    second PI (same gains) on e = ω − ω_min, between 0 and K ω², lowers
+    that floor below ω_min (region 1.5); above ω_min it sits at K ω².
+torque ``"track"``
+    iP or PI on e = ω − ω*, ω* = clip(λ_opt V / R, ω_min, ω_rated) (the
+    paper's reference, from the measured wind), output in [0, T_rated].
+pitch
+    PI on e = ω − ω_rated, gains scheduled on the previous pitch command
+    (linear between points, constant beyond), or an iP.
+"""
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import control as ct
+
+from .._checks import check_positive
+from .ip import IPParams, ip_design
+from .. import kernels as _k
+
+__all__ = ["EnvelopeControl", "envelope_controller", "controller_arrays",
+           "TORQUE_LAWS", "ENVELOPE_OUTPUTS"]
+
+TORQUE_LAWS = ("constant-power", "constant-torque")
+
+#: Outputs of :func:`envelope_controller`.
+ENVELOPE_OUTPUTS = ("Tg", "beta", "omega_ref", "mode")
+
+
+@dataclass(frozen=True, eq=False)
+class EnvelopeControl:
+    """A full-envelope controller bound to a turbine (see the module).
+
+    Attributes
+    ----------
+    name : str
+        ``"baseline"``, ``"ip"``, ``"pi"`` or a user's name.
+    turbine : TurbineParams
+    torque_mode : {"baseline", "track"}
+    torque_law : {"constant-power", "constant-torque"}
+        Region-3 torque law.
+    K : float
+        Region-2 gain K (N·m/(rad/s)², rotor shaft), baseline only (0
+        otherwise).
+    torque_gains : (float, float)
+        (Kp, Ki) of the torque PI (N·m per rad/s, N·m per rad), e = ω − ω*;
+        None with an iP.
+    torque_ip : IPParams or None
+    pitch_schedule : (ndarray, ndarray, ndarray)
+        (β, Kp, Ki) of the pitch PI (deg; deg per rad/s; deg per rad); one
+        point for fixed gains; None with an iP.
+    pitch_ip : IPParams or None
+    lam_opt : float
+        λ_opt of the speed reference ω* of the ``"track"`` torque.
+    pitch_alpha_schedule : (ndarray, ndarray) or None
+        (β, α) of a pitch iP whose α is scheduled on the previous pitch
+        command (linear between points, constant beyond); None: the iP's
+        own α.
+    """
+
+    name: str
+    turbine: object
+    torque_mode: str
+    torque_law: str
+    K: float = 0.0
+    torque_gains: tuple = None
+    torque_ip: IPParams = None
+    pitch_schedule: tuple = None
+    pitch_ip: IPParams = None
+    lam_opt: float = 0.0
+    pitch_alpha_schedule: tuple = None
+    notes: dict = field(default_factory=dict)
+
+    def __post_init__(self):
+        if self.torque_mode not in ("baseline", "track"):
+            raise ValueError(f"torque_mode must be 'baseline' or 'track', "
+                             f"got {self.torque_mode!r}")
+        if self.torque_law not in TORQUE_LAWS:
+            raise ValueError(f"torque_law must be one of {TORQUE_LAWS}, got "
+                             f"{self.torque_law!r}")
+        if (self.torque_gains is None) == (self.torque_ip is None):
+            raise ValueError("give exactly one of torque_gains and "
+                             "torque_ip")
+        if (self.pitch_schedule is None) == (self.pitch_ip is None):
+            raise ValueError("give exactly one of pitch_schedule and "
+                             "pitch_ip")
+        if self.torque_mode == "baseline" and self.torque_ip is not None:
+            raise ValueError("the baseline torque law is a PI")
+        if self.pitch_alpha_schedule is not None and self.pitch_ip is None:
+            raise ValueError("pitch_alpha_schedule needs a pitch iP")
+
+    def parameter_array(self, dt):
+        """The ``EP_*`` float array of the kernels for sample period dt."""
+        p = self.turbine
+        ep = np.zeros(_k.EP_SIZE)
+        ep[_k.EP_DT] = dt
+        ep[_k.EP_WRATED] = p.omega_rated
+        ep[_k.EP_TRATED] = p.torque_rated
+        ep[_k.EP_TMAX] = p.torque_max
+        ep[_k.EP_PRATED] = p.power_rated
+        ep[_k.EP_ETA] = p.generator_efficiency
+        ep[_k.EP_BMIN] = p.pitch_min
+        ep[_k.EP_BMAX] = p.pitch_max
+        ep[_k.EP_TSTEP] = p.torque_rate_max * dt
+        ep[_k.EP_BSTEP] = p.pitch_rate_max * dt
+        ep[_k.EP_K] = self.K
+        ep[_k.EP_WMIN] = p.omega_min
+        ep[_k.EP_LAMR] = self.lam_opt / p.radius
+        ep[_k.EP_TLAW] = (_k.TLAW_POWER if self.torque_law ==
+                          "constant-power" else _k.TLAW_TORQUE)
+        ep[_k.EP_TMODE] = (_k.TQ_BASELINE if self.torque_mode == "baseline"
+                           else _k.TQ_TRACK)
+        if self.torque_gains is not None:
+            ep[_k.EP_QKP], ep[_k.EP_QKI] = self.torque_gains
+        ep[_k.EP_PKIND] = _k.CTRL_IP if self.pitch_ip else _k.CTRL_PI
+        ep[_k.EP_QKIND] = _k.CTRL_IP if self.torque_ip else _k.CTRL_PI
+        ep[_k.EP_PALPHA] = float(self.pitch_alpha_schedule is not None)
+        return ep
+
+
+def _ip_arrays(spec, dt, y0, u0):
+    """(prm, a, b, ybuf, ubuf, st) of an iP started from (y0, u0) (the
+    layout of :func:`windctl.kernels.run_loop`; direct estimator)."""
+    if spec is None:
+        z = np.zeros(2)
+        return (np.zeros(_k.IP_SIZE), z, z.copy(), z.copy(), z.copy(),
+                np.zeros(_k.IS_SIZE))
+    d = ip_design(spec, dt)
+    n = d.n
+    est = _k.EST_ALGEBRAIC if spec.estimator == "algebraic" else _k.EST_MEAN
+    prm = np.array([spec.K_P, spec.alpha, dt, spec.u_min, spec.u_max,
+                    np.inf if d.max_step is None else d.max_step,
+                    float(spec.reference_derivative), est, n, 0.0])
+    st = np.zeros(_k.IS_SIZE)
+    st[_k.IS_YREF] = y0
+    return (prm, np.ascontiguousarray(d.y_weights),
+            np.ascontiguousarray(d.u_weights), np.full(2 * n, float(y0)),
+            np.full(2 * n, float(u0)), st)
+
+
+def controller_arrays(control, dt, omega0, tg0, beta0):
+    """The kernel arguments of a controller started at a steady point.
+
+    Returns
+    -------
+    args : tuple
+        ``(ep, sb, skp, ski, es, p_prm, p_a, p_b, p_ybuf, p_ubuf, p_st,
+        q_prm, q_a, q_b, q_ybuf, q_ubuf, q_st)`` for
+        :func:`windctl.kernels.env_output` (fresh, writable arrays).
+    """
+    dt = check_positive("dt", dt)
+    ep = control.parameter_array(dt)
+    if control.pitch_schedule is not None:
+        sb, skp, ski = (np.array(a, dtype=float).ravel()
+                        for a in control.pitch_schedule)
+    elif control.pitch_alpha_schedule is not None:
+        sb, skp = (np.array(a, dtype=float).ravel()
+                   for a in control.pitch_alpha_schedule)
+        ski = np.zeros_like(skp)
+    else:
+        sb = skp = ski = np.zeros(1)
+    es = np.array([tg0, beta0, tg0, beta0, tg0], dtype=float)
+    pitch = _ip_arrays(control.pitch_ip, dt, omega0, beta0)
+    torque = _ip_arrays(control.torque_ip, dt, omega0, tg0)
+    return (ep, sb, skp, ski, es) + pitch + torque
+
+
+_STATE_PARTS = (4, 8, 9, 10, 14, 15, 16)     # mutable arrays among args
+
+
+def envelope_controller(control, dt, omega0, tg0, beta0, name="controller"):
+    """The full-envelope controller as a discrete-time python-control block.
+
+    Parameters
+    ----------
+    control : EnvelopeControl
+    dt : float
+        Sample period (s).
+    omega0, tg0, beta0 : float
+        The steady point it starts from (rad/s, N·m, deg): previous
+        commands, integrals and iP windows as if it had been there.
+    name : str
+
+    Returns
+    -------
+    sys : control.NonlinearIOSystem
+        Inputs ``omega`` (rad/s) and ``v`` (m/s); outputs
+        :data:`ENVELOPE_OUTPUTS` (T_g in N·m on the rotor shaft, β in deg,
+        the torque loop's speed reference, 1 when the pitch is active);
+        ``sys.windctl_x0`` its initial state.
+
+    Examples
+    --------
+    >>> from windctl.design.baseline import baseline_control
+    >>> c = baseline_control("paper-600kw")
+    >>> sys = envelope_controller(c, 0.05, 3.0, 50e3, 0.0)
+    >>> sys.input_labels, sys.output_labels
+    (['omega', 'v'], ['Tg', 'beta', 'omega_ref', 'mode'])
+    """
+    args = controller_arrays(control, dt, omega0, tg0, beta0)
+    sizes = [args[i].size for i in _STATE_PARTS]
+    cuts = np.cumsum(sizes)[:-1]
+    x0 = np.concatenate([args[i] for i in _STATE_PARTS])
+
+    def unpack(x):
+        a = list(args)
+        for i, part in zip(_STATE_PARTS, np.split(np.array(x, float), cuts)):
+            a[i] = part
+        return a
+
+    def outfcn(t, x, u, params):
+        a = unpack(x)
+        tg, beta, w_ref, _, _, _, mode = _k.env_output(*a, float(u[0]),
+                                                       float(u[1]))
+        return np.array([tg, beta, w_ref, mode])
+
+    def updfcn(t, x, u, params):
+        a = unpack(x)
+        _k.env_update(*a, float(u[0]), float(u[1]))
+        return np.concatenate([a[i] for i in _STATE_PARTS])
+
+    sys = ct.nlsys(updfcn, outfcn, inputs=["omega", "v"],
+                   outputs=list(ENVELOPE_OUTPUTS), states=x0.size, dt=dt,
+                   name=name)
+    sys.windctl_x0 = x0
+    return sys

@@ -1,0 +1,309 @@
+"""Linearisation of the turbine at a steady operating point.
+
+Around an :class:`~windctl.model.steady.OperatingPoint` the one-mass model
+J_t ω̇ = T_t(ω, V, β) − K_t ω − T_g becomes, in deviations,
+
+    J_t δω̇ = −B δω − δT_g + (∂T_t/∂β) δβ + (∂T_t/∂V) δV,
+    B = K_t − ∂T_t/∂ω,
+
+a first-order plant with pole −B/J_t.  The partial derivatives of
+T_t = ½ ρ π R³ V² Cp(λ, β)/λ, λ = R ω/V, are written out in closed form
+(:func:`torque_sensitivities`) from the analytic Cp surface of
+:mod:`windctl.model.aero`; :func:`linearize_turbine` linearises the nonlinear
+block with :func:`control.linearize` instead, and the tests check one
+against the other and both against finite differences.
+
+The pitch derivative is **per degree**, as β enters the Cp formula.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+import control as ct
+
+from .._checks import check_choice, check_finite
+from .steady import OperatingPoint, operating_point
+from .turbine import load_turbine
+from .turbine import turbine_system
+
+__all__ = ["TorqueSensitivities", "torque_sensitivities",
+           "linearize_turbine", "plant_transfer_function", "LinearPoint",
+           "linear_schedule", "system_name", "LOOPS"]
+
+#: The single-loop plants: (input, output) of each loop.
+LOOPS = {"torque-speed": ("Tg", "omega"),
+         "pitch-speed": ("beta", "omega"),
+         "torque-power": ("Tg", "Pe")}
+
+
+@dataclass(frozen=True)
+class TorqueSensitivities:
+    """Partial derivatives of the aerodynamic torque at a point.
+
+    Attributes
+    ----------
+    dcp_dlam : float
+        ∂Cp/∂λ (dimensionless).
+    dcp_dbeta : float
+        ∂Cp/∂β (1/deg).
+    dTt_domega : float
+        ∂T_t/∂ω (N·m·s/rad); negative on the stable side of the Cp curve.
+    dTt_dbeta : float
+        ∂T_t/∂β (N·m/deg); negative on the feathering branch.
+    dTt_dv : float
+        ∂T_t/∂V (N·m·s/m).
+    """
+
+    dcp_dlam: float
+    dcp_dbeta: float
+    dTt_domega: float
+    dTt_dbeta: float
+    dTt_dv: float
+
+
+def _check_point(op):
+    if not isinstance(op, OperatingPoint):
+        raise TypeError("op must be an OperatingPoint (windctl."
+                        f"operating_point), got {type(op).__name__}")
+    return op
+
+
+def torque_sensitivities(op, turbine=None):
+    """Closed-form ∂T_t/∂ω, ∂T_t/∂β and ∂T_t/∂V at an operating point.
+
+    With k = ½ ρ π R³, T_t = k V² Cp/λ and λ = R ω/V:
+
+    * ∂T_t/∂ω = k V R (λ ∂Cp/∂λ − Cp)/λ²
+    * ∂T_t/∂β = k V² (∂Cp/∂β)/λ          (per degree)
+    * ∂T_t/∂V = k V (3 Cp − λ ∂Cp/∂λ)/λ
+
+    Parameters
+    ----------
+    op : OperatingPoint
+        The point (from :func:`windctl.operating_point`).
+    turbine : TurbineParams, optional
+        Turbine; default the paper's.  Must be the one `op` was computed
+        for.
+
+    Returns
+    -------
+    sens : TorqueSensitivities
+
+    Examples
+    --------
+    >>> op = windctl.operating_point(8.0)
+    >>> s = windctl.model.linear.torque_sensitivities(op)
+    >>> abs(s.dcp_dlam) < 1e-9          # λ_opt: Cp is flat in λ
+    True
+    >>> round(s.dTt_domega)             # N·m·s/rad
+    -24191
+    """
+    p = load_turbine(turbine)
+    op = _check_point(op)
+    lam, beta, v = op.lam, op.beta, op.v
+    dcl, dcb = p.surface.gradient(lam, beta)
+    k = 0.5 * p.rho * np.pi * p.radius ** 3
+    return TorqueSensitivities(
+        dcp_dlam=float(dcl), dcp_dbeta=float(dcb),
+        dTt_domega=float(k * v * p.radius * (lam * dcl - op.cp) / lam ** 2),
+        dTt_dbeta=float(k * v ** 2 * dcb / lam),
+        dTt_dv=float(k * v * (3 * op.cp - lam * dcl) / lam))
+
+
+def linearize_turbine(op, turbine=None):
+    """The turbine block linearised at an operating point.
+
+    :func:`control.linearize` (forward differences, ``copy_names=True``)
+    of :func:`windctl.turbine_system` at x = ω₀, u = (V₀, T_g0, β₀).
+
+    Parameters
+    ----------
+    op : OperatingPoint
+        The point.
+    turbine : TurbineParams, optional
+        Turbine; default the paper's.
+
+    Returns
+    -------
+    sys : control.StateSpace
+        Inputs ``v``, ``Tg``, ``beta``; state ``omega``; outputs ``omega``,
+        ``Pe``, ``Pt``, ``Tt``, ``lambda`` (deviations, SI units, pitch in
+        degrees).
+
+    Examples
+    --------
+    >>> lin = windctl.model.linear.linearize_turbine(windctl.operating_point(8.0))
+    >>> lin.input_labels, lin.state_labels
+    (['v', 'Tg', 'beta'], ['omega'])
+    """
+    p = load_turbine(turbine)
+    op = _check_point(op)
+    return ct.linearize(turbine_system(p), [op.omega], [op.v, op.Tg, op.beta],
+                        copy_names=True)
+
+
+def _damping(op, p, sens):
+    """B = K_t − ∂T_t/∂ω (N·m·s/rad)."""
+    return p.damping - sens.dTt_domega
+
+
+def plant_transfer_function(loop, op, turbine=None):
+    """Transfer function of one single-loop plant at an operating point.
+
+    =================  ============  =====================================
+    loop               unit          transfer function
+    =================  ============  =====================================
+    ``torque-speed``   rad/s / N·m   T_g → ω: −1/(J s + B)
+    ``pitch-speed``    rad/s / deg   β → ω: (∂T_t/∂β)/(J s + B)
+    ``torque-power``   W / N·m       T_g → P_e: ω₀ − T_g0/(J s + B)
+    =================  ============  =====================================
+
+    with B = K_t − ∂T_t/∂ω (closed form, :func:`torque_sensitivities`);
+    the last one linearises P_e = T_g ω.  The other inputs are held at
+    the point (no pitch loop in ``torque-power``).
+
+    Parameters
+    ----------
+    loop : str
+        One of :data:`LOOPS`.
+    op : OperatingPoint
+        The point.
+    turbine : TurbineParams, optional
+        Turbine; default the paper's.
+
+    Returns
+    -------
+    G : control.TransferFunction
+        SISO, with the loop's input and output names.
+
+    Raises
+    ------
+    ValueError
+        If `loop` is unknown (the message lists the allowed loops).
+
+    Examples
+    --------
+    >>> op = windctl.operating_point(8.0)
+    >>> G = windctl.model.linear.plant_transfer_function("torque-speed", op)
+    >>> G.input_labels, G.output_labels
+    (['Tg'], ['omega'])
+    >>> float(G.poles()[0].real) < 0
+    True
+    """
+    check_choice("loop", loop, tuple(LOOPS))
+    p = load_turbine(turbine)
+    op = _check_point(op)
+    sens = torque_sensitivities(op, p)
+    J, B = p.inertia, _damping(op, p, sens)
+    if loop == "torque-speed":
+        num, den = [-1.0], [J, B]
+    elif loop == "pitch-speed":
+        num, den = [sens.dTt_dbeta], [J, B]
+    else:
+        num, den = [op.omega * J, op.omega * B - op.Tg], [J, B]
+    u, y = LOOPS[loop]
+    return ct.tf(num, den, inputs=u, outputs=y, name=system_name(loop, op.v))
+
+
+def system_name(loop, v):
+    """A python-control system name for a loop at a wind speed.
+
+    python-control refuses '.' in names, so the decimal point of the wind
+    speed is written ``p``.
+
+    Examples
+    --------
+    >>> windctl.model.linear.system_name("torque-speed", 8.5)
+    'torque-speed@8p5'
+    """
+    return f"{loop}@{float(v):g}".replace(".", "p")
+
+
+@dataclass(frozen=True)
+class LinearPoint:
+    """The first-order linear model at one wind speed (gain scheduling).
+
+    δω̇ = A δω + b_torque δT_g + b_pitch δβ + b_wind δV.
+
+    Attributes
+    ----------
+    v : float
+        Wind speed (m/s).
+    op : OperatingPoint
+        The steady point.
+    sens : TorqueSensitivities
+        ∂T_t/∂ω, ∂T_t/∂β, ∂T_t/∂V there.
+    damping : float
+        B = K_t − ∂T_t/∂ω (N·m·s/rad).
+    A : float
+        Pole −B/J_t (1/s).
+    b_torque : float
+        −1/J_t (rad/s² per N·m).
+    b_pitch : float
+        (∂T_t/∂β)/J_t (rad/s² per deg).
+    b_wind : float
+        (∂T_t/∂V)/J_t (rad/s² per m/s).
+    dc_torque : float
+        DC gain of T_g → ω, −1/B (rad/s per N·m).
+    dc_pitch : float
+        DC gain of β → ω, (∂T_t/∂β)/B (rad/s per deg).
+    dc_power : float
+        DC gain of T_g → P_e, ω₀ − T_g0/B (W per N·m).
+    """
+
+    v: float
+    op: OperatingPoint
+    sens: TorqueSensitivities
+    damping: float
+    A: float
+    b_torque: float
+    b_pitch: float
+    b_wind: float
+    dc_torque: float
+    dc_pitch: float
+    dc_power: float
+
+
+def linear_schedule(speeds, turbine=None, omega_ref=None):
+    """The linear model over a range of wind speeds.
+
+    Parameters
+    ----------
+    speeds : array_like
+        Wind speeds (m/s), each > 0.
+    turbine : TurbineParams, optional
+        Turbine; default the paper's.
+    omega_ref : float, optional
+        Speed held above rated (rad/s), as :func:`windctl.operating_point`.
+
+    Returns
+    -------
+    rows : list of LinearPoint
+        One per wind speed, in the order given.
+
+    Raises
+    ------
+    ValueError
+        If a speed is not a valid wind speed (as
+        :func:`windctl.operating_point`).
+
+    Examples
+    --------
+    >>> rows = windctl.model.linear.linear_schedule([8.0, 16.0])
+    >>> [r.op.region for r in rows]
+    ['2', '3']
+    >>> all(r.A < 0 for r in rows)          # stable open loop
+    True
+    """
+    p = load_turbine(turbine)
+    rows = []
+    for v in np.atleast_1d(check_finite("speeds", speeds)):
+        op = operating_point(float(v), p, omega_ref)
+        sens = torque_sensitivities(op, p)
+        B, J = _damping(op, p, sens), p.inertia
+        rows.append(LinearPoint(
+            v=float(v), op=op, sens=sens, damping=B, A=-B / J,
+            b_torque=-1.0 / J, b_pitch=sens.dTt_dbeta / J,
+            b_wind=sens.dTt_dv / J, dc_torque=-1.0 / B,
+            dc_pitch=sens.dTt_dbeta / B, dc_power=op.omega - op.Tg / B))
+    return rows

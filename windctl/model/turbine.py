@@ -1,0 +1,675 @@
+"""The one-mass turbine model of Section II as a python-control block.
+
+    J_t dω/dt = T_t(ω, V, β) − K_t ω − T_g
+
+with T_t the aerodynamic torque of :mod:`windctl.model.aero`, T_g the generator
+torque referred to the low-speed (rotor) shaft, and the gearbox folded into
+J_t and K_t (see ``shared/notes/model-notes.md``).
+
+:func:`turbine_system` returns a :class:`control.NonlinearIOSystem` with
+
+========  =======  ==================================================
+signal    unit     meaning
+========  =======  ==================================================
+``v``     m/s      wind speed (input)
+``Tg``    N·m      generator torque applied on the rotor shaft (input)
+``beta``  deg      blade pitch angle (input)
+``omega`` rad/s    rotor speed (state and output)
+``Pe``    W        electrical power η T_g ω (output; η = 1 by default)
+``Pt``    W        aerodynamic power (output)
+``Tt``    N·m      aerodynamic torque (output)
+``lambda`` –       tip-speed ratio R ω / V (output)
+========  =======  ==================================================
+
+The block functions :func:`turbine_rhs`, :func:`turbine_outputs` and
+:func:`turbine_step` (signature ``(t, x, u, turbine)``) check the model's
+domain and call the kernels of :mod:`windctl.kernels`, which the fast
+engine (:mod:`windctl.sim.fast`) calls too.
+
+The model's domain: ω in (0, ω_max] (:attr:`TurbineParams.omega_limit`),
+V > 0, β >= :data:`windctl.model.aero.BETA_MIN` (−0.5°), T_g finite.  T_g may
+be negative (motoring); a run that motoring torque drives past ω_max
+stops with a :class:`~windctl.ModelDomainError` instead of producing
+absurd numbers.  The
+parameters are bound to the block when it is built: python-control's
+``params`` dictionary is not used, so that blocks never share parameters
+through :func:`control.interconnect` (which merges every block's params).
+"""
+
+import functools
+import os
+from dataclasses import dataclass, field
+
+import numpy as np
+import control as ct
+
+from .._checks import check_finite, check_positive, ModelDomainError
+from .aero import CpCoefficients, BETA_MIN, tip_speed_ratio
+from .. import kernels as _k
+from .rotor import AnalyticSurface, is_rotor_surface
+from .turbines import PRESETS, preset, read_turbine_file
+
+__all__ = ["TurbineParams", "load_turbine", "turbine_system", "turbine_rhs",
+           "aero_state", "domain_error",
+           "turbine_outputs", "turbine_step", "aero_power", "aero_torque",
+           "TURBINE_INPUTS", "TURBINE_OUTPUTS", "OVERSPEED_FACTOR"]
+
+#: Default overspeed bound ω_max as a multiple of ω_rated (see
+#: :class:`TurbineParams`).
+OVERSPEED_FACTOR = 2.0
+
+TURBINE_INPUTS = ("v", "Tg", "beta")
+TURBINE_OUTPUTS = ("omega", "Pe", "Pt", "Tt", "lambda")
+
+
+@dataclass(frozen=True)
+class TurbineParams:
+    """Parameters of the one-mass turbine (SI units, pitch in degrees).
+
+    Defaults are the paper's 600 kW turbine (Table I).
+
+    Parameters
+    ----------
+    inertia : float
+        Combined inertia J_t on the rotor shaft (kg·m²), default 3.89e5.
+    damping : float
+        Damping K_t (N·m·s/rad), default 400.
+    rho : float
+        Air density (kg/m³), default 1.29.
+    radius : float
+        Blade radius R (m), default 21.65.
+    torque_max : float
+        Maximum generator torque (N·m), default 162e3.
+    power_rated : float
+        Rated electrical power P_rated (W), default 600e3.
+    omega_rated : float
+        Rated rotor speed (rad/s), the speed reference above rated wind.
+        The paper does not state it; the default 4.6 rad/s is the value
+        that its text fits (β ≈ 21° at 16 m/s, ≈ 29° at 20 m/s,
+        T_g ≈ 130 kN·m).
+    pitch_min, pitch_max : float
+        Pitch range (deg), default 0 and 45; pitch_min >= −0.5
+        (:data:`windctl.model.aero.BETA_MIN`, the Cp surface's physical domain).
+    cp : CpCoefficients
+        The coefficients of the analytic Cp(λ, β) surface (Table II),
+        used when `rotor` is None.
+    omega_max : float or None
+        Overspeed bound (rad/s) of the model's domain: a simulation that
+        reaches ω > ω_max stops with a ModelDomainError.  Default None:
+        :data:`OVERSPEED_FACTOR` × ω_rated (9.2 rad/s), twice the highest
+        speed the loops aim at, and below the free-wheeling speed
+        λ₀ V / R (λ₀ = 15.24, where Cp(λ, 0°) = 0) at every wind above
+        13.1 m/s — so a run that motoring torque (T_g < 0, allowed) or a
+        lost torque drives away stops, instead of reaching ω = 5e3 rad/s
+        with P_e = −5e11 W.  Must exceed ω_rated.
+    rotor : RotorSurface or None
+        Another rotor surface (:mod:`windctl.model.rotor`), e.g. a
+        :class:`~windctl.model.rotor.TableSurface`; default None: the analytic
+        surface of `cp` (an :class:`~windctl.model.rotor.AnalyticSurface` given
+        here is stored as its coefficients).  A table is evaluated in the
+        simulations by its bicubic patches (``hermite_patches()``), and
+        its λ and β ranges are the model's domain.
+    generator_efficiency : float
+        η in (0, 1]: the electrical power is P_e = η T_g ω (default 1, the
+        paper's P_e = T_g ω).
+    gearbox_ratio : float
+        N = ω_g / ω ≥ 1 (default 1).  Signals stay on the rotor shaft;
+        :meth:`to_generator_speed` and friends convert.
+    omega_min : float
+        Minimum rotor speed (rad/s) of region 1.5, default 0 (none).
+    torque_rate_max : float
+        Largest generator-torque rate on the rotor shaft (N·m/s), default
+        inf; enforced by the envelope controllers.
+    pitch_rate_max : float
+        Largest pitch rate (deg/s), default inf.
+    v_cut_in, v_cut_out : float
+        Cut-in and cut-out wind speeds (m/s), default 4 and 24 (the
+        ``paper-600kw`` preset; the paper gives none).
+    name : str
+        The turbine's name, default ``"paper-600kw"`` (not compared: two
+        turbines with the same parameters are equal).
+    generator_inertia : float
+        The generator's inertia J_g on the high-speed shaft (kg·m²),
+        default 0: the part N² J_g of `inertia` that sits on the generator
+        side (:attr:`rotor_inertia` is the rest).
+    v_rated : float or None
+        The published rated wind speed (m/s), for information; the steady
+        state computes its own (:func:`windctl.model.steady.rated_wind_speed`).
+
+    Generator-side helpers: the gearbox maps ω_g = N ω and T_g,hss = T_g/N
+    (:meth:`to_generator_speed`, :meth:`to_rotor_speed`,
+    :meth:`to_generator_torque`, :meth:`to_rotor_torque`).
+    :func:`load_turbine` gives the presets and turbine files.
+
+    Raises
+    ------
+    ValueError
+        If a parameter is not finite and positive, the pitch range is
+        empty or leaves the surface's domain (below −0.5° for the analytic
+        surface), or omega_max <= omega_rated.
+    TypeError
+        If `rotor` is not a rotor surface the kernels can evaluate.
+
+    Examples
+    --------
+    >>> p = windctl.TurbineParams(inertia=4e5)
+    >>> p.radius
+    21.65
+    """
+
+    inertia: float = 3.89e5
+    damping: float = 400.0
+    rho: float = 1.29
+    radius: float = 21.65
+    torque_max: float = 162e3
+    power_rated: float = 600e3
+    omega_rated: float = 4.6
+    pitch_min: float = 0.0
+    pitch_max: float = 45.0
+    cp: CpCoefficients = field(default_factory=CpCoefficients)
+    omega_max: float = None
+    rotor: object = None
+    generator_efficiency: float = 1.0
+    gearbox_ratio: float = 1.0
+    omega_min: float = 0.0
+    torque_rate_max: float = np.inf
+    pitch_rate_max: float = np.inf
+    v_cut_in: float = 4.0
+    v_cut_out: float = 24.0
+    name: str = field(default="paper-600kw", compare=False)
+    generator_inertia: float = 0.0
+    v_rated: float = None
+
+    def __post_init__(self):
+        if not isinstance(self.name, str) or not self.name:
+            raise ValueError(f"name must be a non-empty string, got "
+                             f"{self.name!r}")
+        if isinstance(self.rotor, AnalyticSurface):
+            object.__setattr__(self, "cp", self.rotor.coeffs)
+            object.__setattr__(self, "rotor", None)
+        if self.rotor is not None and not (
+                is_rotor_surface(self.rotor)
+                and hasattr(self.rotor, "hermite_patches")):
+            raise TypeError(
+                "rotor must be None, an AnalyticSurface or a rotor surface "
+                "with hermite_patches() (e.g. windctl.model.rotor.TableSurface), "
+                f"got {type(self.rotor).__name__}")
+        for name in ("inertia", "rho", "radius", "torque_max",
+                     "power_rated", "omega_rated"):
+            object.__setattr__(self, name,
+                               check_positive(name, getattr(self, name)))
+        object.__setattr__(self, "damping", check_positive(
+            "damping", self.damping, allow_zero=True))
+        for name in ("generator_efficiency", "gearbox_ratio", "v_cut_in",
+                     "v_cut_out", "torque_rate_max", "pitch_rate_max"):
+            value = getattr(self, name)
+            if not (isinstance(value, float) and value == np.inf):
+                value = check_positive(name, value)
+            object.__setattr__(self, name, float(value))
+        object.__setattr__(self, "omega_min", check_positive(
+            "omega_min", self.omega_min, allow_zero=True))
+        object.__setattr__(self, "generator_inertia", check_positive(
+            "generator_inertia", self.generator_inertia, allow_zero=True))
+        if self.v_rated is not None:
+            object.__setattr__(self, "v_rated",
+                               check_positive("v_rated", self.v_rated))
+        if self.generator_efficiency > 1:
+            raise ValueError(f"generator_efficiency must be in (0, 1], got "
+                             f"{self.generator_efficiency!r}")
+        if self.gearbox_ratio < 1:
+            raise ValueError(f"gearbox_ratio must be >= 1, got "
+                             f"{self.gearbox_ratio!r}")
+        if self.gearbox_ratio ** 2 * self.generator_inertia >= self.inertia:
+            raise ValueError(
+                f"the generator's inertia N^2 J_g = "
+                f"{self.gearbox_ratio ** 2 * self.generator_inertia:g} "
+                f"kg*m^2 must be < inertia ({self.inertia:g} kg*m^2)")
+        if self.omega_min >= self.omega_rated:
+            raise ValueError(f"omega_min ({self.omega_min!r}) must be < "
+                             f"omega_rated ({self.omega_rated!r})")
+        if self.v_cut_in >= self.v_cut_out:
+            raise ValueError(f"v_cut_in ({self.v_cut_in!r}) must be < "
+                             f"v_cut_out ({self.v_cut_out!r})")
+        if self.rotor is None:
+            b_lo, b_hi, rule = BETA_MIN, np.inf, (
+                "the Cp surface's physical domain; it is singular at -1 "
+                "deg")
+        else:
+            b_lo, b_hi = (float(b) for b in self.rotor.beta_range)
+            rule = "the rotor surface's beta range"
+        for name in ("pitch_min", "pitch_max"):
+            value = getattr(self, name)
+            if isinstance(value, (str, bool)):
+                raise ValueError(f"{name} must be a number, got {value!r}")
+            value = float(check_finite(name, value))
+            if value < b_lo:
+                raise ValueError(
+                    f"{name} must be >= {b_lo:g} deg ({rule}), got "
+                    f"{value!r}")
+            if value > b_hi:
+                raise ValueError(
+                    f"{name} must be <= {b_hi:g} deg ({rule}), got "
+                    f"{value!r}")
+            object.__setattr__(self, name, value)
+        if self.pitch_min >= self.pitch_max:
+            raise ValueError(
+                f"pitch_min ({self.pitch_min}) must be < pitch_max "
+                f"({self.pitch_max})")
+        if not isinstance(self.cp, CpCoefficients):
+            raise TypeError("cp must be a CpCoefficients")
+        if self.omega_max is not None:
+            w = check_positive("omega_max", self.omega_max)
+            if w <= self.omega_rated:
+                raise ValueError(f"omega_max ({w!r}) must be > omega_rated "
+                                 f"({self.omega_rated!r})")
+            object.__setattr__(self, "omega_max", w)
+        # the float arrays of the kernels (not fields: no repr, no eq)
+        if self.rotor is None:
+            lam_lo, lam_hi = 0.0, np.inf
+            kind, coeffs = _k.CP_ANALYTIC, self.cp.as_array()
+        else:
+            lam_lo, lam_hi = (float(x) for x in self.rotor.lambda_range)
+            kind, coeffs = _k.CP_TABLE, _packed(self.rotor)
+        object.__setattr__(self, "_kernel_params", np.array(
+            [self.inertia, self.damping, self.rho, self.radius, b_lo,
+             self.omega_limit, lam_lo, lam_hi, b_hi,
+             self.generator_efficiency]))
+        object.__setattr__(self, "_cp_kind", kind)
+        object.__setattr__(self, "_cp_coeffs", coeffs)
+
+    @property
+    def omega_limit(self):
+        """The overspeed bound in force (rad/s): ``omega_max`` or
+        :data:`OVERSPEED_FACTOR` × ``omega_rated``."""
+        return (OVERSPEED_FACTOR * self.omega_rated if self.omega_max is None
+                else self.omega_max)
+
+    def kernel_params(self):
+        """``(tp, cp_kind, cp_coeffs)``: the arguments of the turbine
+        kernels of :mod:`windctl.kernels`."""
+        return self._kernel_params, self._cp_kind, self._cp_coeffs
+
+    @property
+    def surface(self):
+        """The rotor surface in force: `rotor`, or the
+        :class:`~windctl.model.rotor.AnalyticSurface` of `cp`."""
+        if self.rotor is not None:
+            return self.rotor
+        return AnalyticSurface(self.cp)
+
+    @property
+    def beta_limits(self):
+        """The model's pitch domain (deg): the surface's β range (the
+        analytic surface: [−0.5, inf))."""
+        tp = self._kernel_params
+        return float(tp[_k.TP_BETA_MIN]), float(tp[_k.TP_BETA_MAX])
+
+    @property
+    def torque_rated(self):
+        """Generator torque at rated power and speed, P_rated/(η ω_rated)
+        on the rotor shaft (N·m)."""
+        return self.power_rated / (self.generator_efficiency
+                                   * self.omega_rated)
+
+    def to_generator_speed(self, omega):
+        """Rotor speed (rad/s) → generator speed N ω (rad/s).
+
+        Examples
+        --------
+        >>> p = windctl.TurbineParams(gearbox_ratio=97.0)
+        >>> p.to_generator_speed(1.2671), p.to_rotor_speed(97.0)
+        (122.9087, 1.0)
+        """
+        return self.gearbox_ratio * np.asarray(omega, dtype=float) \
+            if np.ndim(omega) else self.gearbox_ratio * float(omega)
+
+    def to_rotor_speed(self, omega_g):
+        """Generator speed (rad/s) → rotor speed ω_g / N (rad/s)."""
+        return np.asarray(omega_g, dtype=float) / self.gearbox_ratio \
+            if np.ndim(omega_g) else float(omega_g) / self.gearbox_ratio
+
+    def to_generator_torque(self, torque):
+        """Torque on the rotor shaft (N·m) → on the generator shaft T/N."""
+        return np.asarray(torque, dtype=float) / self.gearbox_ratio \
+            if np.ndim(torque) else float(torque) / self.gearbox_ratio
+
+    def to_rotor_torque(self, torque_g):
+        """Torque on the generator shaft (N·m) → on the rotor shaft N T."""
+        return self.gearbox_ratio * np.asarray(torque_g, dtype=float) \
+            if np.ndim(torque_g) else self.gearbox_ratio * float(torque_g)
+
+    @property
+    def rotor_inertia(self):
+        """The rotor's inertia on the low-speed shaft, J − N² J_g (kg·m²)."""
+        return self.inertia - self.gearbox_ratio ** 2 * self.generator_inertia
+
+    @property
+    def swept_area(self):
+        """Rotor swept area π R² (m²)."""
+        return np.pi * self.radius ** 2
+
+
+def _packed(rotor):
+    """The packed bicubic patches of a tabulated surface (computed once
+    per surface object)."""
+    packed = getattr(rotor, "_windctl_packed", None)
+    if packed is None:
+        packed = _k.pack_table(*rotor.hermite_patches())
+        try:
+            rotor._windctl_packed = packed
+        except AttributeError:           # frozen or slotted surface
+            pass
+    return packed
+
+
+@functools.lru_cache(maxsize=None)
+def _preset_turbine(name):
+    return TurbineParams(**preset(name))
+
+
+def load_turbine(turbine=None):
+    """The turbine: a preset by name, from a TOML file, or as given.
+
+    Parameters
+    ----------
+    turbine : TurbineParams or str or os.PathLike, optional
+        A :class:`TurbineParams` (returned as is), a preset name
+        (:data:`windctl.model.turbines.PRESETS`) or the path of a ``.toml``
+        turbine file (:func:`windctl.model.turbines.read_turbine_file`);
+        default None: the paper's turbine, ``TurbineParams()``.
+
+    Returns
+    -------
+    turbine : TurbineParams
+
+    Raises
+    ------
+    ValueError
+        If `turbine` is neither a preset nor an existing ``.toml`` file, or
+        the file is malformed (the message names the file).
+    TypeError
+        If `turbine` is of another type.
+
+    Examples
+    --------
+    >>> load_turbine("nrel-5mw").gearbox_ratio
+    97.0
+    >>> load_turbine("nrel-6mw")
+    Traceback (most recent call last):
+    ...
+    ValueError: unknown turbine 'nrel-6mw': not a preset ('paper-600kw', 'nrel-5mw') nor a .toml file
+    """
+    if turbine is None:
+        return TurbineParams()
+    if isinstance(turbine, TurbineParams):
+        return turbine
+    if not isinstance(turbine, (str, os.PathLike)):
+        raise TypeError("turbine must be a TurbineParams, a preset name or a "
+                        f".toml path, got {type(turbine).__name__}")
+    if isinstance(turbine, str) and turbine in PRESETS:
+        return _preset_turbine(turbine)
+    path = os.fspath(turbine)
+    if path.lower().endswith(".toml"):
+        if not os.path.isfile(path):
+            raise ValueError(f"turbine file {path!r} does not exist")
+        try:
+            return TurbineParams(**read_turbine_file(path))
+        except (ValueError, TypeError) as err:
+            if str(err).startswith(path):
+                raise
+            raise ValueError(f"{path}: {err}") from None
+    raise ValueError(f"unknown turbine {path!r}: not a preset ("
+                     + ", ".join(repr(p) for p in PRESETS)
+                     + ") nor a .toml file")
+
+
+_DOMAIN_RULES = {
+    _k.DOM_OMEGA: ("omega", "the rotor speed must be > 0 rad/s"),
+    _k.DOM_WIND: ("v", "the wind speed must be > 0 m/s"),
+    _k.DOM_PITCH: ("beta", f"the pitch must be >= {BETA_MIN} deg (the Cp "
+                           "surface's physical domain)"),
+    _k.DOM_TORQUE: ("Tg", "the generator torque must be finite"),
+}
+
+
+def domain_error(code, t, value, turbine, block="turbine"):
+    """The :class:`ModelDomainError` of a ``kernels.DOM_*`` code and the
+    offending value (:func:`windctl.kernels.domain_value`)."""
+    if code == _k.DOM_OVERSPEED:
+        return ModelDomainError(
+            "omega", float(value), f"overspeed: the rotor speed must be <= "
+            f"omega_max = {turbine.omega_limit:g} rad/s (TurbineParams."
+            "omega_max)", t, block=block)
+    if code == _k.DOM_LAMBDA:
+        lo, hi = turbine.rotor.lambda_range
+        return ModelDomainError(
+            "lambda", float(value) * turbine.radius,
+            f"the rotor table covers lambda in [{lo:g}, {hi:g}]", t,
+            block=block)
+    if (code == _k.DOM_PITCH and turbine.rotor is not None) \
+            or code == _k.DOM_PITCH_MAX:
+        lo, hi = turbine.beta_limits
+        return ModelDomainError(
+            "beta", float(value), f"the rotor table covers beta in "
+            f"[{lo:g}, {hi:g}] deg", t, block=block)
+    signal, rule = _DOMAIN_RULES[code]
+    return ModelDomainError(signal, float(value), rule, t, block=block)
+
+
+def _check_signals(t, omega, v, tg, beta, turbine):
+    """Domain checks for one evaluation inside a simulation (floats)."""
+    code = _k.turbine_domain(omega, v, tg, beta, turbine._kernel_params)
+    if code != _k.DOM_OK:
+        raise domain_error(code, t, _k.domain_value(code, omega, v, tg,
+                                                    beta), turbine)
+
+
+def aero_state(omega, v, beta, p):
+    """(λ, T_t, P_t) without checks (:func:`windctl.kernels.turbine_aero`,
+    broadcast over arrays)."""
+    if np.ndim(omega) == 0 and np.ndim(v) == 0 and np.ndim(beta) == 0:
+        return _k.turbine_aero(float(omega), float(v), float(beta),
+                               *p.kernel_params())
+    return _AERO_VECTORISED(omega, v, beta, *p.kernel_params())
+
+
+_AERO_VECTORISED = np.vectorize(_k.turbine_aero, otypes=[float] * 3,
+                                excluded={3, 4, 5})
+
+
+def aero_power(omega, v, beta, turbine=None):
+    """Aerodynamic power P_t = ½ ρ π R² Cp(λ, β) V³ (W).
+
+    Parameters
+    ----------
+    omega : array_like
+        Rotor speed (rad/s), > 0.
+    v : array_like
+        Wind speed (m/s), > 0.
+    beta : array_like
+        Pitch angle (deg), >= −0.5.
+    turbine : TurbineParams, optional
+        Turbine parameters; default the paper's 600 kW turbine.
+
+    Returns
+    -------
+    Pt : ndarray or float
+        Aerodynamic power in W.
+
+    Raises
+    ------
+    ValueError
+        If an input is outside the model's domain or not finite.
+
+    Examples
+    --------
+    >>> round(windctl.aero_power(4.0, 10.0, 0.0) / 1e3, 1)    # kW
+    468.4
+    """
+    out = _aero_checked(omega, v, beta, turbine)[2]
+    return out if np.ndim(out) else float(out)
+
+
+def aero_torque(omega, v, beta, turbine=None):
+    """Aerodynamic torque T_t = P_t / ω = ½ ρ π R³ V² Cp(λ, β)/λ (N·m).
+
+    Parameters and errors as :func:`aero_power`.
+
+    Returns
+    -------
+    Tt : ndarray or float
+        Aerodynamic torque on the low-speed shaft in N·m.
+    """
+    out = _aero_checked(omega, v, beta, turbine)[1]
+    return out if np.ndim(out) else float(out)
+
+
+def _aero_checked(omega, v, beta, turbine):
+    p = load_turbine(turbine)
+    lam = tip_speed_ratio(omega, v, p.radius)
+    p.surface.cp(lam, beta)                   # the surface's domain checks
+    return aero_state(omega, v, beta, p)
+
+
+def turbine_rhs(t, x, u, turbine):
+    """dω/dt of the one-mass model (pure block function).
+
+    Parameters
+    ----------
+    t : float
+        Time (s), used only in error messages.
+    x : array_like
+        State ``[omega]`` (rad/s).
+    u : array_like
+        Inputs ``[v, Tg, beta]`` (m/s, N·m, deg).
+    turbine : TurbineParams
+        Turbine parameters.
+
+    Returns
+    -------
+    xdot : ndarray
+        ``[domega/dt]`` in rad/s².
+
+    Raises
+    ------
+    ModelDomainError
+        If ω ≤ 0, ω > ω_max, V ≤ 0, β < −0.5° or T_g is not finite (names
+        t and the signal).
+    """
+    omega, (v, tg, beta) = float(x[0]), (float(a) for a in u)
+    _check_signals(t, omega, v, tg, beta, turbine)
+    return np.array([_k.turbine_rhs(omega, v, tg, beta,
+                                    *turbine.kernel_params())])
+
+
+def turbine_outputs(t, x, u, turbine):
+    """Outputs ``[omega, Pe, Pt, Tt, lambda]`` (pure block function).
+
+    Same arguments and errors as :func:`turbine_rhs`.
+    """
+    omega, (v, tg, beta) = float(x[0]), (float(a) for a in u)
+    _check_signals(t, omega, v, tg, beta, turbine)
+    lam, tt, pt = aero_state(omega, v, beta, turbine)
+    return np.array([omega, turbine.generator_efficiency * tg * omega, pt,
+                     tt, lam])
+
+
+def turbine_step(t, x, u, turbine, dt, substeps=1):
+    """State after one sample period with the inputs held (zero-order hold).
+
+    Integrates the ODE over ``dt`` with ``substeps`` steps of the classical
+    4th-order Runge–Kutta method (:func:`windctl.kernels.turbine_step`):
+    the global error is O((dt/substeps)⁴).  At dt = 0.05 s one step is
+    within 1e-9 rad/s of a tight-tolerance solver over 600 s of the
+    paper's winds (``tests/test_turbine.py``).
+
+    Parameters
+    ----------
+    t : float
+        Time at the start of the sample (s).
+    x, u, turbine
+        As :func:`turbine_rhs`.
+    dt : float
+        Sample period (s).
+    substeps : int
+        Number of RK4 steps per sample.
+
+    Returns
+    -------
+    x_next : ndarray
+        ``[omega]`` at t + dt.
+
+    Raises
+    ------
+    ModelDomainError
+        If an RK4 stage leaves the model's domain (names its time).
+    """
+    omega, (v, tg, beta) = float(x[0]), (float(a) for a in u)
+    y, code, value, offset = _k.turbine_step(
+        omega, v, tg, beta, float(dt), int(substeps),
+        *turbine.kernel_params())
+    if code != _k.DOM_OK:
+        raise domain_error(code, t + offset, value, turbine)
+    return np.array([y])
+
+
+def turbine_system(turbine=None, dt=0, substeps=1, name="turbine"):
+    """The one-mass turbine as a :class:`control.NonlinearIOSystem`.
+
+    Parameters
+    ----------
+    turbine : TurbineParams, optional
+        Turbine parameters; default the paper's 600 kW turbine.
+    dt : float, optional
+        0 (default) for the continuous-time block; Ts > 0 for a sampled
+        block whose update integrates the ODE over one sample with the
+        inputs held (RK4, see :func:`turbine_step`).  Use the sampled
+        block in loops with discrete-time controllers (python-control
+        cannot mix the two time bases in one interconnection).
+    substeps : int, optional
+        RK4 steps per sample of the sampled block (default 1).
+    name : str, optional
+        System name (default ``"turbine"``).
+
+    Returns
+    -------
+    sys : control.NonlinearIOSystem
+        Inputs ``v`` (m/s), ``Tg`` (N·m), ``beta`` (deg); state ``omega``
+        (rad/s); outputs ``omega`` (rad/s), ``Pe`` (W), ``Pt`` (W),
+        ``Tt`` (N·m), ``lambda``.
+
+    Raises
+    ------
+    ValueError
+        If dt < 0 or substeps is not a positive integer.
+
+    Examples
+    --------
+    >>> import control as ct, numpy as np
+    >>> sys = windctl.turbine_system()
+    >>> T = np.linspace(0, 10, 101)
+    >>> U = [np.full_like(T, 8.0), np.full_like(T, 50e3), np.zeros_like(T)]
+    >>> resp = ct.input_output_response(sys, T, U, X0=[3.0])
+    >>> float(resp.outputs[0, -1]) > 3.0     # 50 kN·m is below T_t
+    True
+    """
+    p = load_turbine(turbine)
+    dt = check_positive("dt", dt, allow_zero=True)
+    if isinstance(substeps, bool) or not isinstance(substeps, int) \
+            or substeps < 1:
+        raise ValueError(
+            f"substeps must be a positive integer, got {substeps!r}")
+
+    def outfcn(t, x, u, params):
+        return turbine_outputs(t, x, u, p)
+
+    if dt == 0:
+        def updfcn(t, x, u, params):
+            return turbine_rhs(t, x, u, p)
+    else:
+        def updfcn(t, x, u, params):
+            return turbine_step(t, x, u, p, dt, substeps)
+
+    return ct.nlsys(updfcn, outfcn, inputs=list(TURBINE_INPUTS),
+                    states=["omega"], outputs=list(TURBINE_OUTPUTS),
+                    dt=dt, name=name)

@@ -1,0 +1,6 @@
+"""Reports and figures: plots (:mod:`~windctl.report.plots`,
+:mod:`~windctl.report.sweep_plots`), the reproduction of the paper
+(:mod:`~windctl.report.reproduction`), the envelope report
+(:mod:`~windctl.report.envelope`) and live tuning in Jupyter
+(:mod:`~windctl.report.interactive`).
+"""

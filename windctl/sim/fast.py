@@ -1,0 +1,332 @@
+"""The fast engine: the loops of :mod:`windctl.sim.loops` stepped on the kernels.
+
+The python-control path (:func:`control.input_output_response` on the
+interconnected loop) is the reference; this engine runs the *same sampled
+loop* — same blocks, same order of evaluation, same kernels of
+:mod:`windctl.kernels` — sample by sample with no python-control inside
+the step, for the many runs of sweeps and live tuning.  At each sample k
+it evaluates the outputs from the state at k and the inputs at k (the
+references, the controllers, the actuator, the sensor, the turbine), then
+updates every state (the turbine's RK4 step over the held sample, the
+controllers' windows or integrals, the ω* filter, the sensor's T_g(k−1)).
+
+With numba installed (``pip install "windctl[fast]"``) and the
+environment variable ``WINDCTL_NO_NUMBA`` unset the loop is compiled (and
+cached on disk); otherwise it runs as plain Python — same code, same
+numbers to round-off.  It stores the signals, not the estimator windows:
+the iP's windows are ring buffers of N values.
+
+Controllers are :class:`~windctl.control.IPParams` or
+:class:`~windctl.control.PIParams`; an arbitrary
+:class:`control.NonlinearIOSystem` stays on the python-control path.
+
+The iP estimators have two forms here: ``"direct"`` (the weighted sums of
+the window, O(N) per sample, the form of the python-control block) and
+``"sliding"`` (O(1) per sample: running sums Σy, Σjy, Σu, Σiu, Σi²u,
+re-synchronised from the window once per window so that round-off cannot
+accumulate).  ``estimator_form="auto"`` (default) uses the sliding form for
+windows longer than :data:`SLIDING_MIN_N` samples.
+"""
+
+import math
+
+import numpy as np
+import control as ct
+
+from .._checks import check_positive, check_choice, ModelDomainError
+from ..control import IPParams, PIParams
+from ..control.ip import ip_design
+from ..control.pi import _AW_CODES
+from ..control.faults import TorqueFault
+from .loops import LOW_WIND_OUTPUTS, HIGH_WIND_OUTPUTS, DEFAULT_DT
+from ..model.steady import optimal_tip_speed_ratio
+from ..model.turbine import load_turbine
+from ..model.turbine import domain_error
+from .. import kernels as _plain
+
+__all__ = ["low_wind_response", "high_wind_response", "kernels_module",
+           "ESTIMATOR_FORMS", "SLIDING_MIN_N"]
+
+ESTIMATOR_FORMS = ("auto", "direct", "sliding")
+
+#: Window length (samples) above which ``estimator_form="auto"`` uses the
+#: O(1) sliding sums.
+SLIDING_MIN_N = 64
+
+_ROWS = {"omega": _plain.ROW_OMEGA, "omega_ref": _plain.ROW_OMEGA_REF,
+         "Pe": _plain.ROW_PE, "Pe_meas": _plain.ROW_PE_MEAS,
+         "Pe_ref": _plain.ROW_PE_REF, "Pt": _plain.ROW_PT,
+         "Tg_cmd": _plain.ROW_TG_CMD, "Tg": _plain.ROW_TG,
+         "beta": _plain.ROW_BETA, "Tt": _plain.ROW_TT,
+         "lambda": _plain.ROW_LAMBDA, "pitch_F": _plain.ROW_PITCH_F,
+         "torque_F": _plain.ROW_TORQUE_F}
+_ROW_NAMES = {row: name for name, row in _ROWS.items()}
+_BLOCKS = {_plain.BLK_REFERENCE: "reference", _plain.BLK_PITCH: "pitch",
+           _plain.BLK_TORQUE: "torque", _plain.BLK_ACTUATOR: "actuator",
+           _plain.BLK_SENSOR: "power_sensor",
+           _plain.BLK_TURBINE: "turbine"}
+
+
+def kernels_module(jit=None):
+    """The kernels the engine runs: compiled or plain.
+
+    Parameters
+    ----------
+    jit : bool or None
+        None (default): compiled when numba is available
+        (:func:`windctl.kernels.numba_available`), else plain Python;
+        True: compiled (ImportError without numba); False: plain Python.
+
+    Returns
+    -------
+    module : module
+        :mod:`windctl.kernels` or its compiled copy.
+    """
+    if jit is None:
+        jit = _plain.numba_available()
+    return _plain.compiled() if jit else _plain
+
+
+def _controller(spec, dt, y0, u0, y_ref0, name, form):
+    """(kind, prm, a, b, ybuf, ubuf, st) of a controller for run_loop."""
+    if isinstance(spec, IPParams):
+        d = ip_design(spec, dt)
+        n = d.n
+        sliding = form == "sliding" or (form == "auto"
+                                        and n > SLIDING_MIN_N)
+        est = _plain.EST_ALGEBRAIC if spec.estimator == "algebraic" \
+            else _plain.EST_MEAN
+        prm = np.array([spec.K_P, spec.alpha, dt, spec.u_min, spec.u_max,
+                        math.inf if d.max_step is None else d.max_step,
+                        float(spec.reference_derivative), est, n,
+                        float(sliding)])
+        ybuf, ubuf = np.full(2 * n, float(y0)), np.full(2 * n, float(u0))
+        st = np.zeros(_plain.IS_SIZE)
+        st[_plain.IS_YREF] = y_ref0
+        _plain.ip_sliding_sums(ybuf[:n], ubuf[:n],
+                               st[_plain.IS_SY0:_plain.IS_SU2 + 1])
+        return (_plain.CTRL_IP, prm, np.ascontiguousarray(d.y_weights),
+                np.ascontiguousarray(d.u_weights), ybuf, ubuf, st)
+    if isinstance(spec, PIParams):
+        prm = np.array([spec.Kp, spec.Ki, dt, spec.u_min, spec.u_max,
+                        math.inf if spec.rate_limit is None
+                        else spec.rate_limit * dt,
+                        _AW_CODES[spec.anti_windup],
+                        math.nan if spec.tracking_time is None
+                        else spec.tracking_time])
+        dummy = np.zeros(2)
+        return (_plain.CTRL_PI, prm, dummy, dummy.copy(), dummy.copy(),
+                dummy.copy(), np.array([float(u0), float(u0)]))
+    if isinstance(spec, ct.InputOutputSystem):
+        raise TypeError(
+            f"the fast engine runs windctl's IPParams/PIParams controllers; "
+            f"the {name} controller is a {type(spec).__name__} "
+            f"({spec.name!r}): use engine='control' for it")
+    raise TypeError(f"the {name} controller must be IPParams or PIParams, "
+                    f"got {type(spec).__name__}")
+
+
+def _fault(fault):
+    if fault is None:
+        return _plain.FAULT_NONE, 0.0, 0.0
+    if not isinstance(fault, TorqueFault):
+        raise TypeError(f"fault must be a TorqueFault, got "
+                        f"{type(fault).__name__}")
+    return fault.kernel_kind, fault.value, fault.time
+
+
+def _grid(T, dt, v):
+    T = np.array(T, dtype=float)
+    if T.ndim != 1 or T.size < 2:
+        raise ValueError("T must be a 1-D time grid with at least two "
+                         "points")
+    if not np.allclose(np.diff(T), dt):
+        raise ValueError(f"T must be uniformly spaced with the sample "
+                         f"period dt = {dt:g} s")
+    return T, _samples(v, T)
+
+
+def _samples(x, T):
+    """A writable contiguous float copy of `x` broadcast to T (one numba
+    signature for every call)."""
+    return np.array(np.broadcast_to(np.asarray(x, dtype=float), T.shape))
+
+
+def _signal(signals, name):
+    try:
+        return float(signals[name])
+    except KeyError:
+        raise ValueError(f"the fast engine needs the initial signal "
+                         f"{name!r}") from None
+
+
+_LAW_SIGNALS = {_plain.CTRL_IP: "u (iP law)",
+                _plain.CTRL_PI: "u (unsaturated PI output)"}
+
+
+def _run(loop_kind, T, v, beta, p, substeps, ref, refs, fault, pitch,
+         torque, jit):
+    k = kernels_module(jit)
+    tp, cp_kind, cp_coeffs = p.kernel_params()
+    out = np.full((_plain.N_ROWS, T.size), np.nan)
+    # non-finite values are detected and reported by run_loop itself
+    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+        status = k.run_loop(loop_kind, T, v, beta, refs["omega0"], tp,
+                            cp_kind, cp_coeffs, int(substeps), ref[0],
+                            ref[1], ref[2], refs["omega_ref"],
+                            refs["power_ref"], *fault, refs["sensor0"],
+                            *pitch, *torque, out)
+    block, signal, i, value, offset = status
+    if block != _plain.BLK_NONE:
+        t = float(T[i]) + offset
+        if block == _plain.BLK_TURBINE:
+            raise domain_error(signal, t, value, p)
+        name = _ROW_NAMES[signal]
+        if block == _plain.BLK_PITCH and signal == _plain.ROW_BETA:
+            name = _LAW_SIGNALS[pitch[0]]
+        elif block == _plain.BLK_TORQUE and signal == _plain.ROW_TG_CMD:
+            name = _LAW_SIGNALS[torque[0]]
+        raise ModelDomainError(name, float(value),
+                               "the block produced a non-finite value", t,
+                               block=_BLOCKS[block])
+    return out
+
+
+def _response(T, out, labels, U, input_labels, name):
+    Y = out[[_ROWS[s] for s in labels]]
+    return ct.TimeResponseData(T, Y, None, np.atleast_2d(U),
+                               output_labels=list(labels),
+                               input_labels=list(input_labels),
+                               sysname=name)
+
+
+def low_wind_response(torque, T, v, beta, signals, dt=DEFAULT_DT,
+                      turbine=None, fault=None, reference_filter=None,
+                      substeps=1, jit=None, estimator_form="auto",
+                      name="low-wind"):
+    """Response of :func:`windctl.sim.loops.low_wind_loop` on the kernels.
+
+    Parameters
+    ----------
+    torque : IPParams or PIParams
+        Torque controller (y = ω, u = T_g command).
+    T : array_like
+        Time grid (s), uniform with step `dt`.
+    v, beta : array_like
+        Wind speed (m/s) and held pitch (deg) at the samples (or scalars).
+    signals : dict
+        Signal values at t = 0 as for :func:`windctl.sim.loops.initial_state`
+        (``v``, ``omega``, ``Tg_cmd``, optionally ``omega_ref``).
+    dt, turbine, fault, reference_filter, substeps, name
+        As :func:`windctl.sim.loops.low_wind_loop`.
+    jit : bool or None
+        Compiled or plain kernels (:func:`kernels_module`).
+    estimator_form : str
+        ``"auto"`` (default), ``"direct"`` or ``"sliding"`` (see the
+        module docstring).
+
+    Returns
+    -------
+    resp : control.TimeResponseData
+        Outputs :data:`windctl.sim.loops.LOW_WIND_OUTPUTS` (and ``torque_F``
+        for an iP), inputs ``v`` and ``beta``, like
+        :func:`control.input_output_response` on the loop (no states).
+
+    Raises
+    ------
+    TypeError
+        If the controller is not IPParams or PIParams.
+    ModelDomainError
+        If a block leaves the model's domain (names block, signal, time).
+
+    Examples
+    --------
+    >>> from windctl.control import PIParams
+    >>> T = 0.05 * np.arange(201)
+    >>> r = windctl.sim.fast.low_wind_response(
+    ...     PIParams(Kp=5e5, Ki=1e4, u_min=0, u_max=162e3), T, 8.0, 0.0,
+    ...     dict(v=8.0, omega=3.15, Tg_cmd=60e3), jit=False)
+    >>> r.output_labels[:3], r.outputs["omega"].shape
+    (['omega', 'omega_ref', 'Pe'], (201,))
+    """
+    dt = check_positive("dt", dt)
+    check_choice("estimator_form", estimator_form, ESTIMATOR_FORMS)
+    p = load_turbine(turbine)
+    T, v = _grid(T, dt, v)
+    beta = _samples(beta, T)
+    gain = optimal_tip_speed_ratio(p.pitch_min, p)[0] / p.radius
+    if reference_filter is None:
+        ref = (gain, -1.0, 0.0)
+    else:
+        tau = check_positive("reference_filter", reference_filter)
+        ref = (gain, math.exp(-dt / tau), gain * _signal(signals, "v"))
+    w0 = _signal(signals, "omega")
+    q = _controller(torque, dt, w0, _signal(signals, "Tg_cmd"),
+                    float(signals.get("omega_ref", w0)), "torque",
+                    estimator_form)
+    dummy = (_plain.CTRL_PI, np.zeros(_plain.PI_SIZE)) + tuple(
+        np.zeros(2) for _ in range(5))
+    refs = dict(omega0=w0, omega_ref=math.nan, power_ref=math.nan,
+                sensor0=0.0)
+    out = _run(_plain.LOOP_LOW, T, v, beta, p, substeps, ref, refs,
+               _fault(fault), dummy, q, jit)
+    labels = list(LOW_WIND_OUTPUTS) + (["torque_F"]
+                                       if isinstance(torque, IPParams)
+                                       else [])
+    return _response(T, out, labels, np.vstack([v, beta]), ["v", "beta"],
+                     name)
+
+
+def high_wind_response(pitch, torque, T, v, signals, dt=DEFAULT_DT,
+                       turbine=None, fault=None, omega_ref=None,
+                       power_ref=None, substeps=1, jit=None,
+                       estimator_form="auto", name="high-wind"):
+    """Response of :func:`windctl.sim.loops.high_wind_loop` on the kernels.
+
+    Parameters
+    ----------
+    pitch, torque : IPParams or PIParams
+        Pitch controller (ω → β) and torque controller (P_e,meas → T_g).
+    T, v, signals, jit, estimator_form
+        As :func:`low_wind_response`; `signals` needs ``omega``, ``beta``,
+        ``Tg_cmd``, ``Tg``, ``Pe_meas`` (and optionally ``omega_ref``,
+        ``Pe_ref``).
+    dt, turbine, fault, omega_ref, power_ref, substeps, name
+        As :func:`windctl.sim.loops.high_wind_loop`.
+
+    Returns
+    -------
+    resp : control.TimeResponseData
+        Outputs :data:`windctl.sim.loops.HIGH_WIND_OUTPUTS` (and ``pitch_F``,
+        ``torque_F`` for iPs), input ``v``.
+
+    Raises
+    ------
+    TypeError, ModelDomainError
+        As :func:`low_wind_response`.
+    """
+    dt = check_positive("dt", dt)
+    check_choice("estimator_form", estimator_form, ESTIMATOR_FORMS)
+    p = load_turbine(turbine)
+    T, v = _grid(T, dt, v)
+    w_ref = p.omega_rated if omega_ref is None else check_positive(
+        "omega_ref", omega_ref)
+    p_ref = p.power_rated if power_ref is None else check_positive(
+        "power_ref", power_ref)
+    w0 = _signal(signals, "omega")
+    c_pitch = _controller(pitch, dt, w0, _signal(signals, "beta"),
+                          float(signals.get("omega_ref", w0)), "pitch",
+                          estimator_form)
+    pe0 = _signal(signals, "Pe_meas")
+    c_torque = _controller(torque, dt, pe0, _signal(signals, "Tg_cmd"),
+                           float(signals.get("Pe_ref", pe0)), "torque",
+                           estimator_form)
+    refs = dict(omega0=w0, omega_ref=w_ref, power_ref=p_ref,
+                sensor0=_signal(signals, "Tg"))
+    out = _run(_plain.LOOP_HIGH, T, v, np.zeros_like(T), p, substeps,
+               (0.0, -1.0, 0.0), refs, _fault(fault), c_pitch, c_torque,
+               jit)
+    labels = list(HIGH_WIND_OUTPUTS) + [
+        f"{n}_F" for n, c in (("pitch", pitch), ("torque", torque))
+        if isinstance(c, IPParams)]
+    return _response(T, out, labels, v, ["v"], name)

@@ -1,0 +1,261 @@
+"""Closed loops joined with :func:`control.interconnect` and named signals.
+
+Low wind (SISO, Section IV.A, the paper's Fig. 3)::
+
+    v ──► reference ──omega_ref──► torque ──Tg_cmd──► actuator ──Tg──► turbine
+    beta (held, loop input) ───────────────────────────────────────────► turbine
+          turbine ──omega──► torque
+
+High wind (2×2 MIMO, Section IV.B, Fig. 7): pitch → ω and T_g → P_e::
+
+    reference ──omega_ref──► pitch ──beta──► turbine
+    reference ──Pe_ref────► torque ──Tg_cmd──► actuator ──Tg──► turbine
+    turbine ──omega──► pitch
+    turbine ──omega──► power_sensor ◄──Tg── actuator
+    power_sensor ──Pe_meas──► torque
+
+The torque controller is fed the sampled power T_g(k−1)·ω(k)
+(:func:`windctl.control.sensors.power_sensor`): P_e = T_g ω has no delay, so
+feeding back T_g(k)·ω(k) would be an algebraic loop.
+
+Controllers are given as :class:`~windctl.control.IPParams` or
+:class:`~windctl.control.PIParams` (the loop builds the block) or as
+any discrete-time block with the loop's signal names — so users can put
+their own controller in.  Each block keeps its own parameters (they are
+bound at construction, see :mod:`windctl.control`): python-control's
+``interconnect`` merges the ``params`` dicts of its blocks, which would make
+two controllers share gains.
+
+Every block is discrete-time with the same sample period, except the
+static actuator and reference blocks (dt = None); python-control cannot
+mix continuous and discrete blocks in one interconnection.
+"""
+
+import numpy as np
+import control as ct
+
+from .._checks import check_positive
+from ..control import IPParams, PIParams, ip_controller, pi_controller
+from ..control.faults import torque_actuator
+from ..control.sensors import power_sensor
+from ..control.references import (optimal_speed_reference, rated_reference,
+                         optimal_pitch_reference)
+from ..model.turbine import load_turbine
+from ..model.turbine import turbine_system
+
+__all__ = ["low_wind_loop", "high_wind_loop", "initial_state", "wiring",
+           "LOW_WIND_OUTPUTS", "HIGH_WIND_OUTPUTS", "DEFAULT_DT"]
+
+#: Default sample period (s); see :mod:`windctl.studies.scenarios` for why.
+DEFAULT_DT = 0.05
+
+LOW_WIND_OUTPUTS = ("omega", "omega_ref", "Pe", "Pt", "Tg_cmd", "Tg",
+                    "Tt", "lambda")
+HIGH_WIND_OUTPUTS = ("omega", "omega_ref", "Pe", "Pe_meas", "Pe_ref", "Pt",
+                     "Tg_cmd", "Tg", "beta", "Tt", "lambda")
+
+
+def _controller(spec, dt, y, y_ref, u, name):
+    if isinstance(spec, IPParams):
+        return ip_controller(spec, dt, y=y, y_ref=y_ref, u=u, name=name)
+    if isinstance(spec, PIParams):
+        return pi_controller(spec, dt, y=y, y_ref=y_ref, u=u, name=name)
+    if isinstance(spec, ct.NonlinearIOSystem):
+        missing = {y, y_ref} - set(spec.input_labels) or (
+            {u} - set(spec.output_labels))
+        if missing:
+            raise ValueError(
+                f"the {name} controller block must have inputs {y!r}, "
+                f"{y_ref!r} and output {u!r}; missing {sorted(missing)}")
+        if spec.dt != dt:
+            raise ValueError(f"the {name} controller block has dt = "
+                             f"{spec.dt}, the loop dt = {dt}")
+        return spec
+    raise TypeError(f"the {name} controller must be IPParams, PIParams or a "
+                    f"NonlinearIOSystem, got {type(spec).__name__}")
+
+
+def _extra_outputs(*blocks):
+    return [s for b in blocks for s in b.output_labels
+            if s not in ("Tg_cmd", "beta")]
+
+
+def low_wind_loop(torque, dt=DEFAULT_DT, turbine=None, fault=None,
+                  reference_filter=None, substeps=1, name="low-wind",
+                  optimal_pitch=False):
+    """The SISO low-wind loop: T_g from the speed error, pitch held (or
+    set to the best pitch at the measured λ).
+
+    Parameters
+    ----------
+    torque : IPParams, PIParams or control.NonlinearIOSystem
+        The torque controller (inputs ``omega``, ``omega_ref``; output
+        ``Tg_cmd`` in N·m).
+    dt : float, optional
+        Sample period (s), default :data:`DEFAULT_DT`.
+    turbine : TurbineParams, optional
+        Default the paper's turbine.
+    fault : TorqueFault, optional
+        Actuator fault on T_g; default none.
+    reference_filter : float, optional
+        Time constant (s) of a low-pass filter on ω* (default none, as the
+        paper).
+    substeps : int, optional
+        RK4 steps per sample in the turbine block.
+    name : str, optional
+        System name.
+    optimal_pitch : bool, optional
+        Default False: the pitch is a loop input (held, as windctl reads
+        the paper).  True: β = argmax Cp(λ, β) over [0°, 2°] at the
+        turbine's measured λ, from the static block
+        :func:`windctl.control.references.optimal_pitch_reference` (the paper's
+        "β varies between 0 and 2 degrees … to recover the maximum
+        energy"); the loop then has the input ``v`` only and outputs
+        ``beta`` too.
+
+    Returns
+    -------
+    loop : control.InterconnectedSystem
+        Inputs ``v`` (m/s) and ``beta`` (deg); outputs
+        :data:`LOW_WIND_OUTPUTS` and the controller's extra outputs
+        (e.g. ``torque_F``, the iP's estimate of F).
+
+    Examples
+    --------
+    >>> from windctl.control import PIParams
+    >>> loop = windctl.sim.loops.low_wind_loop(PIParams(Kp=5e5, Ki=1e4))
+    >>> loop.input_labels
+    ['v', 'beta']
+    """
+    dt = check_positive("dt", dt)
+    p = load_turbine(turbine)
+    ctrl = _controller(torque, dt, "omega", "omega_ref", "Tg_cmd", "torque")
+    blocks = [turbine_system(p, dt=dt, substeps=substeps),
+              optimal_speed_reference(p, dt=dt, filter_tau=reference_filter),
+              ctrl, torque_actuator(fault)]
+    inputs, outputs = ["v", "beta"], list(LOW_WIND_OUTPUTS)
+    if optimal_pitch:
+        blocks.append(optimal_pitch_reference(p))
+        inputs, outputs = ["v"], outputs + ["beta"]
+    return ct.interconnect(
+        blocks, inputs=inputs, outputs=outputs + _extra_outputs(ctrl),
+        name=name)
+
+
+def high_wind_loop(pitch, torque, dt=DEFAULT_DT, turbine=None, fault=None,
+                   omega_ref=None, power_ref=None, substeps=1,
+                   name="high-wind"):
+    """The 2×2 MIMO high-wind loop: pitch → ω and T_g → P_e.
+
+    Parameters
+    ----------
+    pitch : IPParams, PIParams or control.NonlinearIOSystem
+        Pitch controller (inputs ``omega``, ``omega_ref``; output ``beta``
+        in degrees).
+    torque : IPParams, PIParams or control.NonlinearIOSystem
+        Torque controller (inputs ``Pe_meas``, ``Pe_ref``; output
+        ``Tg_cmd``).
+    dt, turbine, fault, substeps, name
+        As :func:`low_wind_loop`.
+    omega_ref, power_ref : float, optional
+        References (rad/s, W); default the turbine's ω_rated and P_rated.
+
+    Returns
+    -------
+    loop : control.InterconnectedSystem
+        Input ``v`` (m/s); outputs :data:`HIGH_WIND_OUTPUTS` and the
+        controllers' extra outputs (``pitch_F``, ``torque_F`` for iPs).
+    """
+    dt = check_positive("dt", dt)
+    p = load_turbine(turbine)
+    c_pitch = _controller(pitch, dt, "omega", "omega_ref", "beta", "pitch")
+    c_torque = _controller(torque, dt, "Pe_meas", "Pe_ref", "Tg_cmd",
+                           "torque")
+    blocks = [turbine_system(p, dt=dt, substeps=substeps),
+              rated_reference(p, omega_ref, power_ref), c_pitch, c_torque,
+              torque_actuator(fault), power_sensor(dt)]
+    return ct.interconnect(
+        blocks, inputs=["v"],
+        outputs=list(HIGH_WIND_OUTPUTS) + _extra_outputs(c_pitch, c_torque),
+        name=name)
+
+
+def initial_state(loop, signals, extra=None):
+    """The loop's initial state from the values of its signals at t = 0.
+
+    Each windctl block knows how to start from its signals (the turbine
+    from ``omega``; an iP as if it had seen its y and u for a whole
+    window; a PI without bump from its output).
+
+    Parameters
+    ----------
+    loop : control.InterconnectedSystem
+    signals : dict
+        Signal values at t = 0, e.g. ``{"v": 7, "omega": 2.76,
+        "Tg_cmd": 45e3, "beta": 0, "Pe": ...}``.
+    extra : dict, optional
+        Initial states of other blocks with states, by block name.
+
+    Returns
+    -------
+    x0 : ndarray
+
+    Raises
+    ------
+    ValueError
+        If a block with states is neither a windctl block nor in `extra`,
+        or a needed signal is missing.
+    """
+    extra = {} if extra is None else extra
+    parts = []
+    for sys in loop.syslist:
+        if sys.name in extra:
+            parts.append(np.atleast_1d(np.asarray(extra[sys.name], float)))
+        elif sys.nstates == 0:
+            continue
+        elif sys.name == "turbine" or hasattr(sys, "windctl_initial_state"):
+            try:
+                x = ([signals["omega"]] if not hasattr(
+                    sys, "windctl_initial_state")
+                    else sys.windctl_initial_state(signals))
+            except KeyError as err:
+                raise ValueError(f"initial_state: block {sys.name!r} needs "
+                                 f"the signal {err.args[0]!r}") from None
+            parts.append(np.asarray(x, dtype=float))
+        else:
+            raise ValueError(f"block {sys.name!r} has {sys.nstates} states: "
+                             "give them in extra={name: x0}")
+        if parts[-1].size != sys.nstates:
+            raise ValueError(f"initial state of {sys.name!r} has "
+                             f"{parts[-1].size} values, needs {sys.nstates}")
+    return np.concatenate(parts) if parts else np.zeros(0)
+
+
+def wiring(loop):
+    """The connections of an interconnected system, by block and signal.
+
+    Parameters
+    ----------
+    loop : control.InterconnectedSystem
+
+    Returns
+    -------
+    edges : list of (str, str)
+        Sorted ``(source, destination)`` pairs such as
+        ``("turbine.omega", "torque.omega")``; external inputs appear as
+        ``("input.v", "turbine.v")``.
+
+    Examples
+    --------
+    >>> from windctl.control import PIParams
+    >>> loop = windctl.sim.loops.low_wind_loop(PIParams(Kp=5e5, Ki=1e4))
+    >>> ("actuator.Tg", "turbine.Tg") in windctl.sim.loops.wiring(loop)
+    True
+    """
+    ins = [f"{s.name}.{lab}" for s in loop.syslist for lab in s.input_labels]
+    outs = [f"{s.name}.{lab}" for s in loop.syslist
+            for lab in s.output_labels]
+    edges = [(outs[j], ins[i]) for i, j in zip(*np.nonzero(loop.connect_map))]
+    edges += [(f"input.{loop.input_labels[j]}", ins[i])
+              for i, j in zip(*np.nonzero(loop.input_map))]
+    return sorted(edges)
