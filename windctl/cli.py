@@ -21,8 +21,9 @@
                       [--engine control|fast]
     windctl wind turbulent --mean V --class A+|A|B|C [--model ntm|etm]
                  [--hub-height Z] [--wind-class I|II|III] --seed S
-                 --duration T --dt DT [--rotor-filter --radius R]
-                 [--exact-sigma] --csv FILE
+                 --duration T --dt DT
+                 [--rotor-filter [coherence|first-order] --radius R]
+                 [--no-exact-sigma] [--stream per-wind|shared] --csv FILE
     windctl sweep SCENARIO [--controller ip] --vary PATH=START:STOP:STEP
                   [--vary PATH=A,B,...] [--jobs N | --scheduler ADDRESS]
                   [--duration S] [--engine fast|control] --out FILE.csv
@@ -585,9 +586,11 @@ def _cmd_wind(args, out):
     radius = args.radius if args.rotor_filter else None
     if args.seed < 0:
         raise ValueError(f"--seed must be an integer >= 0, got {args.seed}")
+    rotor_filter = args.rotor_filter or "coherence"
     check_output_file(args.csv, "--csv")
     t, v = turbulent_wind(params, args.duration, args.dt, args.seed,
-                          rotor_radius=radius, exact_sigma=args.exact_sigma)
+                          rotor_radius=radius, exact_sigma=args.exact_sigma,
+                          rotor_filter=rotor_filter, stream=args.stream)
     try:
         with open(args.csv, "w", encoding="utf-8", newline="") as f:
             f.write("time,v\n")
@@ -596,8 +599,8 @@ def _cmd_wind(args, out):
     except OSError as err:
         raise ValueError(f"cannot write --csv {args.csv!r}: "
                          f"{err.strerror}") from None
-    kind = (f"rotor-effective (R = {radius:g} m)" if radius is not None
-            else "point")
+    kind = (f"rotor-effective (R = {radius:g} m, {rotor_filter} filter)"
+            if radius is not None else "point")
     out.write(f"{args.csv}: {t.size} samples, t = 0 .. {t[-1]:g} s, "
               f"{kind} turbulence, {params.model.upper()} class "
               f"{params.turbulence_class}: mean {v.mean():.4f} m/s, std "
@@ -915,8 +918,9 @@ def build_parser():
         description="Turbulent hub-height wind of IEC 61400-1 (Kaimal "
                     "spectrum, NTM or ETM) by the spectral representation "
                     "method (random phases, inverse FFT), written as CSV "
-                    "columns time (s), v (m/s). Point turbulence unless "
-                    "--rotor-filter is given.")
+                    "columns time (s), v (m/s). The point record's std is "
+                    "sigma1 unless --no-exact-sigma; point turbulence "
+                    "unless --rotor-filter is given.")
     p.add_argument("--mean", type=_positive_float, required=True,
                    help="mean wind speed at hub height, m/s")
     p.add_argument("--class", dest="turbulence_class", required=True,
@@ -929,20 +933,30 @@ def build_parser():
     p.add_argument("--wind-class", default="I",
                    help="wind class I (default), II or III (used by etm)")
     p.add_argument("--seed", type=int, required=True,
-                   help="random seed (integer >= 0): same seed, same series")
+                   help="random seed (integer >= 0): same seed and --mean, "
+                        "same series")
     p.add_argument("--duration", type=_positive_float, required=True,
                    help="duration, s")
     p.add_argument("--dt", type=_positive_float, required=True,
                    help="sample period, s")
-    p.add_argument("--rotor-filter", action="store_true",
-                   help="rotor-effective wind: first-order low-pass with "
-                        "time constant R/V (needs --radius)")
+    p.add_argument("--rotor-filter", nargs="?", const="coherence",
+                   default=None, metavar="coherence|first-order",
+                   help="rotor-effective wind (needs --radius): coherence "
+                        "(default) the disc average under the IEC "
+                        "exponential coherence; first-order a low-pass "
+                        "with time constant R/V")
     p.add_argument("--radius", type=_positive_float, default=None,
                    help="rotor radius R for --rotor-filter, m")
-    p.add_argument("--exact-sigma", action="store_true",
-                   help="scale the spectrum so that the series' std is "
-                        "exactly sigma1 (default: the discretised Kaimal "
-                        "spectrum, slightly below sigma1)")
+    p.add_argument("--exact-sigma", action=argparse.BooleanOptionalAction,
+                   default=True,
+                   help="scale the spectrum so that the point series' std "
+                        "is exactly sigma1 (default); --no-exact-sigma: "
+                        "the unscaled discretised Kaimal spectrum, std "
+                        "3-7 %% below sigma1 for 600 s at 8-20 m/s")
+    p.add_argument("--stream", default="per-wind",
+                   help="random stream: per-wind (default, one per mean "
+                        "wind and seed) or shared (one per seed, the same "
+                        "phases at every mean wind)")
     p.add_argument("--csv", metavar="FILE", required=True,
                    help="output CSV file (columns time, v)")
     p.set_defaults(func=_cmd_wind, parser=p)
