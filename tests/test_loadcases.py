@@ -141,11 +141,12 @@ def test_the_run_starts_at_the_operating_point_of_the_first_sample(wind):
 def test_high_wind_loop_can_stall_below_rated():
     """The paper's MIMO loop has no below-rated logic: in a dip far below
     rated the power loop drives the torque up and stalls the rotor; the
-    run stops with a ModelDomainError naming the signal."""
+    run stops with a ModelDomainError naming the signal (seed 15 is the
+    first of seeds 0-15 at 16 m/s that stalls, at t = 183 s)."""
     from windctl import ModelDomainError
     with pytest.raises(ModelDomainError, match="omega"):
         run_scenario("turbulent", "ip", engine="fast", wind_mean=16.0,
-                     seed=0, duration=600.0)
+                     seed=15, duration=600.0)
 
 
 @pytest.mark.parametrize("field, value, error, match", [

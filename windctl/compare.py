@@ -755,8 +755,9 @@ def write_paper_report(comparison, path):
     L.append(
         f"* Wind: IEC 61400-1 normal turbulence, Kaimal spectrum, class "
         f"{i['turbulence_class']}, "
-        + ("rotor-effective (first-order filter τ = R/V, the one-mass "
-           "model feels the disc-averaged wind)" if i["rotor_filter"]
+        + ("rotor-effective (disc average under the IEC exponential "
+           "coherence: the one-mass model feels the disc-averaged wind)"
+           if i["rotor_filter"]
            else "point wind")
         + f"; {n_seeds} seeds (0 … {n_seeds - 1}) per mean wind, each "
         f"{i['duration']:g} s at dt = {i['dt']:g} s; metrics over "

@@ -32,14 +32,16 @@ refused (:func:`load_case_loop`).  The run starts at the steady operating
 point (:func:`windctl.steady.operating_point`) of its first wind sample.
 
 The turbulent wind is rotor-effective by default (``rotor_filter=True``:
-the first-order filter τ = R/V of :mod:`windctl.wind.turbulence`): the
+the disc average under the IEC exponential coherence, the default filter
+of :mod:`windctl.wind.turbulence`): the
 one-mass model has one rigid rotor, which feels the wind averaged over its
 disc, not the point wind at the hub; point turbulence would drive it, its
 actuators and the DELs with eddies smaller than the rotor that it does not
 feel.  ``rotor_filter=False`` gives the point wind.  Speeds are kept above
 :data:`MIN_WIND` (a low mean at class A can touch 0 m/s).  The seed fixes
-the wind: every controller run with the same seed, duration and dt sees
-the same wind.
+the wind: every controller run with the same seed, mean wind, duration
+and dt sees the same wind, and each mean wind has its own random stream
+(the same seed at two means gives independent records).
 
 Controllers: ``ip`` (the paper's Tables IV and VII), ``pi`` (Tables V
 and VIII) and ``pi-zn`` (windctl's Ziegler–Nichols PI gains, :func:`zn_pi_params`).
