@@ -445,6 +445,34 @@ def test_admittance_against_adaptive_quadrature():
         2 / (radius * s) ** 2, rel=1e-3)
 
 
+def test_coherence_and_admittance_against_pyconturb():
+    """PyConTurb's IEC coherence matrix (an independent implementation):
+    the same coherence for a pair of points (1e-12), and its mean over the
+    1264 points of a 40 × 40 grid inside the disc (cell centres), the
+    midpoint rule of the disc-pair integral, within 1 % of |χ|² at 0, 0.05
+    and 0.2 Hz (measured 0.02 %, 0.18 %, 0.40 %: the grid's error)."""
+    pd = pytest.importorskip("pandas")
+    coherence = pytest.importorskip("pyconturb.coherence")
+    p, radius = TurbulenceParams(16.0, "B"), 21.65
+
+    def cor_mat(f, y, z):
+        spat = pd.DataFrame([np.zeros(y.size), np.arange(y.size), y, z],
+                            index=["k", "p_id", "y", "z"])
+        return coherence.get_iec_cor_mat(f, spat, u_ref=p.v_hub,
+                                         l_c=p.coherence_scale)
+    pair = cor_mat([0.2], np.array([0.0, 30.0]), np.array([0.0, 0.0]))
+    assert pair[0, 0, 1] == pytest.approx(float(iec_coherence(30.0, 0.2, p)),
+                                          rel=1e-12)
+    m = 40
+    g = (np.arange(m) + 0.5) * 2 * radius / m - radius
+    y, z = np.meshgrid(g, g)
+    inside = y ** 2 + z ** 2 < radius ** 2
+    f = np.array([0.0, 0.05, 0.2])
+    grid = cor_mat(f, y[inside], z[inside]).mean(axis=(1, 2))
+    np.testing.assert_allclose(grid, rotor_admittance(f, p, radius),
+                               rtol=0.01)
+
+
 def test_admittance_figures():
     """At 16 m/s, R = 21.65 m: |χ|² = 0.506 at 0.05 Hz and 0.514 at the
     Welch bin 50/1024 Hz = 0.0488 Hz, where the first-order filter passes

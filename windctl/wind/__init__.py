@@ -5,7 +5,8 @@
 * :mod:`windctl.wind.files` — series from CSV files and from TurbSim/OpenFAST
   hub-height (``.hh``) files;
 * :mod:`windctl.wind.turbulence` — IEC 61400-1 turbulent hub-height wind
-  (NTM/ETM, Kaimal spectrum, optional rotor-effective filter);
+  (NTM/ETM, Kaimal spectrum, σ₁-scaled records, optional rotor-effective
+  wind from the IEC coherence disc average);
 * :mod:`windctl.wind.gusts` — IEC extreme operating gust and the speed part
   of the extreme coherent gust.
 
