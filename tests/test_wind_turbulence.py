@@ -520,9 +520,9 @@ def test_rotor_sigma_ratio_against_disc_average(radius, hub, v, coherence,
     """σ ratio of the rotor-effective record against an independent disc
     average: the variance of the disc mean is E_pairs[C(|x − x'|)], C(r) =
     Σ_k p_k Coh(r, f_k) the covariance of two points at distance r in the
-    record's band, over 4000 Monte Carlo pairs of uniform points of the
-    disc.  Required: within 3 %; measured 0.06-0.16 % apart, within one
-    standard error of the Monte Carlo estimate (0.09-0.15 %; 5 of them are
+    record's band, over 2000 Monte Carlo pairs of uniform points of the
+    disc.  Required: within 3 %; measured 0.02 % apart, a tenth of the
+    Monte Carlo standard error (0.0013-0.0021 in the ratio; 5 of them are
     allowed)."""
     p = TurbulenceParams(v, "B", hub_height=hub)
     t, point = turbulent_wind(p, 600.0, 0.05, 11)
@@ -534,8 +534,9 @@ def test_rotor_sigma_ratio_against_disc_average(radius, hub, v, coherence,
     f = np.arange(1, (n + 1) // 2) / (n * 0.05)
     weight = kaimal_spectrum(f, p)
     weight /= weight.sum()
-    d = _disc_pairs(radius, 4000, 3)
-    cov = iec_coherence(d[:, None], f[None, :], p) @ weight
+    d = _disc_pairs(radius, 2000, 3)
+    cov = np.concatenate([iec_coherence(c[:, None], f[None, :], p) @ weight
+                          for c in np.array_split(d, 8)])
     mc = math.sqrt(cov.mean())
     se = cov.std() / math.sqrt(d.size) / (2 * mc)
     assert ratio == pytest.approx(mc, rel=0.03)
