@@ -30,9 +30,18 @@ N = 97.0                                   # NREL 5MW gearbox
 J = 38677040.613 + N ** 2 * 534.116        # rotor + generator on the LSS
 RATED_GEN_SPEED = 122.90967                # rad/s, ROSCO's PC_RefSpd
 
-needs_rosco = pytest.mark.skipif(
-    __import__("importlib").util.find_spec("rosco") is None,
-    reason="the rosco package is not installed")
+
+
+def _have_rosco():
+    try:
+        import rosco  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+needs_rosco = pytest.mark.skipif(not _have_rosco(),
+                                 reason="the rosco package is not installed")
 
 
 # ------------------------------------------------------------- fixtures
@@ -74,7 +83,7 @@ def test_outputs_are_the_envelope_controllers():
 
 
 def test_record_length_covers_rosco():
-    assert discon.RECORD_LENGTH >= 2000      # ROSCO reads 1001-1018, copies 2000
+    assert discon.RECORD_LENGTH >= 2000   # ROSCO reads 1001-1018, copies 2000
 
 
 def test_read_discon_in_values(tmp_path):
@@ -115,6 +124,13 @@ def test_block_refuses_other_objects():
     with pytest.raises(TypeError, match="controller must be a "
                        "ControllerLibrary, got str"):
         discon_controller("libdiscon.so", 1.0, 0.0, 0.0)
+
+
+def test_without_rosco_says_what_to_install(monkeypatch):
+    monkeypatch.setitem(__import__("sys").modules, "rosco", None)
+    with pytest.raises(ModuleNotFoundError, match="the rosco package is not "
+                       "installed: pip install --no-deps rosco"):
+        discon.rosco_library_path()
 
 
 def test_missing_library(tmp_path):
@@ -331,6 +347,9 @@ def test_record_layout(rosco_lib, infile):
     assert c.record[59] == np.float32(1.2 * DT)          # azimuth
     with pytest.raises(ValueError, match="t = 0.05 s must be later"):
         c.step(0.05, 1.2, 11.0, 4e6, 2.0)
+    with pytest.raises(ValueError, match="v = nan at t = 0.1 s: the "
+                       "measurements must be finite"):
+        c.step(0.1, 1.2, float("nan"), 4e6, 2.0)
     c.finish(0.1, 1.2, 11.0, 4e6, 2.0)
     assert c.record[0] == -1.0
     with pytest.raises(ControllerLibraryError, match="it has finished"):

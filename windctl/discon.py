@@ -68,6 +68,11 @@ not catch (a Fortran runtime error on a file it cannot open); the files
 it is known to read are therefore checked beforehand, and with
 ``probe=True`` the first call is tried in a child process first, so that
 such an abort is reported as an exception.
+
+A library may print to the process's standard output (ROSCO prints a
+banner on its first call and, with ``LoggingLevel`` > 0, a status line
+every 10 s of simulated time and writes ``.dbg`` files, here into the
+instance's directory); it writes through its own buffers, not Python's.
 """
 
 import ctypes
@@ -111,10 +116,11 @@ _MSG_LEN, _INFILE_LEN, _OUTNAME_LEN = 48, 49, 50
 _AZIMUTH, _BLADES = 59, 60
 
 #: Files that ROSCO reads: key -> (mode key, the mode value from which on
-#: it is read).  A missing one stops ROSCO with a Fortran runtime error.
-_ROSCO_FILES = {"PerfFileName": ("WE_Mode", 1),
-                "OL_Filename": ("OL_Mode", 1),
-                "DLL_FileName": ("Ext_Mode", 1)}
+#: it is read, relative to the DISCON.IN's directory (else to the working
+#: directory)).  A missing one stops ROSCO with a Fortran runtime error.
+_ROSCO_FILES = {"PerfFileName": ("WE_Mode", 1, True),
+                "OL_Filename": ("OL_Mode", 1, True),
+                "DLL_FileName": ("Ext_Mode", 1, False)}
 
 #: Difference of sample periods accepted as equal (s).
 _DT_TOLERANCE = 1e-9
@@ -287,14 +293,14 @@ def _check_discon_in(infile, values, dt):
         if abs(file_dt - dt) > _DT_TOLERANCE:
             raise ValueError(f"dt = {dt:g} s differs from DT = {file_dt:g} s "
                              f"of DISCON.IN {infile!r}: they must be equal")
-    base = os.path.dirname(infile)
-    for key, (mode, first) in _ROSCO_FILES.items():
+    for key, (mode, first, beside) in _ROSCO_FILES.items():
         name = values.get(key)
         on = values.get(mode, first)
         if not isinstance(name, str) or not isinstance(on, (int, float)) \
                 or on < first:
             continue
-        target = os.path.join(base, name)
+        target = os.path.abspath(os.path.join(
+            os.path.dirname(infile) if beside else os.getcwd(), name))
         if not os.path.isfile(target):
             raise FileNotFoundError(
                 f"{key} = {name!r} of DISCON.IN {infile!r} does not exist "
@@ -385,6 +391,15 @@ def _message_text(raw):
 
 
 # ---------------------------------------------------------------- the class
+
+def _check_measurements(t, omega, v, Tg, beta):
+    """Refuse a non-finite measurement (named, with the time)."""
+    for name, value in (("omega", omega), ("v", v), ("Tg", Tg),
+                        ("beta", beta)):
+        if not math.isfinite(value):
+            raise ValueError(f"{name} = {value!r} at t = {t:.6g} s: the "
+                             f"measurements must be finite")
+
 
 class ControllerLibrary:
     """One Bladed-style controller library, called sample by sample.
@@ -626,19 +641,28 @@ class ControllerLibrary:
         Raises
         ------
         ControllerLibraryError
-            If the library reports a failure (its message, the time), or
-            the run has failed, finished or been closed.
+            If the library reports a failure (its message, the time) or
+            returns a non-finite demand, or the run has failed, finished or
+            been closed.
         ValueError
-            If t is not later than the previous call's.
+            If t is not later than the previous call's, or a measurement
+            is not finite.
         """
         t = check_real("t", t)
         self._check_running(t)
+        _check_measurements(t, omega, v, Tg, beta)
         status = 0 if self.calls == 0 else 1
         if status:
             self._azimuth = (self._azimuth + omega * self.dt) % (2 * math.pi)
         self._fill(status, t, omega, v, Tg, beta, extra)
         self._call(status, t)
-        return self._demands()
+        tg, beta = self._demands()
+        if not (math.isfinite(tg) and math.isfinite(beta)):
+            self._failed = True
+            raise ControllerLibraryError(
+                self.library, f"it returned a non-finite demand (T_g = "
+                f"{tg!r} N·m, pitch = {beta!r} deg)", t, status)
+        return tg, beta
 
     def finish(self, t, omega, v, Tg, beta):
         """The last call of a run (status −1): the library closes its
@@ -765,8 +789,9 @@ def discon_controller(controller, omega0, tg0, beta0, fine_pitch=None,
     --------
     >>> import tempfile
     >>> tmp = tempfile.TemporaryDirectory()
-    >>> c = ControllerLibrary(rosco_library_path(),
-    ...                       rosco_discon_in(tmp.name), 0.05)  # doctest: +SKIP
+    >>> infile = rosco_discon_in(tmp.name)                # doctest: +SKIP
+    >>> c = ControllerLibrary(rosco_library_path(), infile,
+    ...                       0.05)                          # doctest: +SKIP
     >>> sys = discon_controller(c, 1.0, 2.0e6, 0.0)      # doctest: +SKIP
     >>> sys.input_labels, sys.output_labels              # doctest: +SKIP
     (['omega', 'v'], ['Tg', 'beta', 'omega_ref', 'mode'])
