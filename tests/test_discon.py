@@ -21,7 +21,7 @@ from windctl.discon import (ControllerLibrary, ControllerLibraryError,
                             ControllerLibraryWarning, discon_controller,
                             read_discon_in, rosco_discon_in)
 from windctl.controllers.switching import ENVELOPE_OUTPUTS
-from windctl.full_envelope import ENVELOPE_SIGNALS
+from windctl.full_envelope import ENVELOPE_SIGNALS, envelope_metrics
 from windctl.turbine import (TurbineParams, aero_torque, turbine_step,
                              turbine_system)
 
@@ -270,6 +270,9 @@ def test_block_reproduces_the_step_loop(rosco_lib, infile, nrel5mw):
     mode = resp.outputs["mode"]
     assert mode[0] == 0.0 and mode[-1] == 1.0
     assert np.all(resp.outputs["omega_ref"] == RATED_GEN_SPEED / N)
+    signals = {s: resp.outputs[s] for s in ENVELOPE_SIGNALS}
+    m = envelope_metrics(T, v, signals, nrel5mw)     # windctl's metrics run
+    assert m["time_region"]["3"] > 0 and 0 < m["energy_mwh"] < 5e6 * 60 / 3.6e9
 
 
 @needs_rosco
