@@ -65,7 +65,8 @@ def infile(tmp_path_factory):
 
 def euler_loop(c, p, v, omega, tg, beta, n):
     """ROSCO's one-mass rigid rotor (forward Euler), the library called
-    once per sample: (t, ω, T_g demand, β demand) per sample."""
+    once per sample with the block's structure (a demand applies from the
+    next sample): (t, ω, T_g demand, β demand) per sample."""
     out = np.empty((n, 4))
     for k in range(n):
         t = k * c.dt

@@ -740,13 +740,20 @@ def discon_controller(controller, omega0, tg0, beta0, fine_pitch=None,
     can replace it in the envelope loop.  Its state is the demand it
     holds, ``[T_g, β]``; the library's own state stays inside the library.
 
-    One sample, at t_k (as an aeroelastic code calls a DISCON library in
-    its state update): the outputs are the held demands x_k; the update
+    One sample, at t_k: the outputs are the held demands x_k; the update
     calls the library once with the measurements at t_k — rotor speed
     ω_k, wind v_k, and the applied demands x_k as measured torque and
     pitch — and holds its new demands as x_{k+1}, applied from t_{k+1}.
     The output function does not call the library (python-control calls
-    it several times per sample); the update is called once per sample.
+    it several times per sample, with provisional inputs); the update is
+    called once per sample.  So the loop has one sample of computation
+    delay: a digital controller that samples at t_k and acts at the next
+    sample.  (OpenFAST's ServoDyn also calls the library in its state
+    update, for t_{k+1} with its inputs extrapolated to t_{k+1}; ROSCO's
+    own one-mass simulator applies the demand from the sample it was
+    computed at.  A stateful library cannot be called with provisional
+    inputs, so a block without that delay would need the plant's
+    prediction of ω_{k+1}.)  Steady states do not depend on the delay.
 
     A new run (an update at a time not later than the last call) starts
     on a fresh copy of the library (:meth:`ControllerLibrary.reset`); the
