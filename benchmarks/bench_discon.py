@@ -7,14 +7,14 @@ In one process, NREL 5MW with ROSCO's own DISCON.IN (scratch copy), dt =
 0.05 s, wind 14 m/s (region 3), best of `--repeat`:
 
 1. the bare ``DISCON`` call through ctypes on a filled record;
-2. :meth:`windctl.discon.ControllerLibrary.step` (record filled from
+2. :meth:`windctl.control.discon.ControllerLibrary.step` (record filled from
    windctl's units, demands converted back), with ``LoggingLevel`` 0 and
    with ROSCO's shipped ``LoggingLevel`` 1 (its debug file written every
    sample);
 3. a plain Python loop: ``step`` and one RK4 sample of windctl's turbine
-   (:func:`windctl.turbine.turbine_step`);
+   (:func:`windctl.model.turbine.turbine_step`);
 4. the same loop as python-control blocks (the turbine block and
-   :func:`windctl.discon.discon_controller`) through
+   :func:`windctl.control.discon.discon_controller`) through
    :func:`control.input_output_response`;
 5. for scale, windctl's own baseline in its envelope loop on python-control
    (``envelope_response(..., engine="control")``);
@@ -32,11 +32,12 @@ import time
 import numpy as np
 import control as ct
 
-from windctl.discon import (ControllerLibrary, discon_controller,
+from windctl.control.discon import (ControllerLibrary, discon_controller,
                             rosco_discon_in, rosco_library_path)
-from windctl.full_envelope import (ENVELOPE_SIGNALS, envelope_control,
+from windctl.studies.envelope import (ENVELOPE_SIGNALS, envelope_control,
                                    envelope_response)
-from windctl.turbine import TurbineParams, turbine_step, turbine_system
+from windctl.model.turbine import (TurbineParams, load_turbine, turbine_step,
+                                   turbine_system)
 
 DT = 0.05
 V = 14.0
@@ -120,7 +121,7 @@ def main(argv=None):
     ap.add_argument("--duration", type=float, default=300.0)
     ap.add_argument("--repeat", type=int, default=3)
     args = ap.parse_args(argv)
-    p = TurbineParams.from_spec("nrel-5mw")
+    p = load_turbine("nrel-5mw")
     lib = rosco_library_path()
     T = DT * np.arange(int(round(args.duration / DT)) + 1)
     n = T.size

@@ -1,4 +1,4 @@
-"""Bladed-style controller libraries (windctl.discon): ROSCO's compiled
+"""Bladed-style controller libraries (windctl.control.discon): ROSCO's compiled
 controller in closed loop on NREL 5MW, against ROSCO's expected steady
 states; independence of two instances; the python-control block against
 the plain step loop; bad inputs.  The tests that need ROSCO skip when the
@@ -16,13 +16,13 @@ import pytest
 import control as ct
 from scipy.optimize import brentq
 
-from windctl import discon
-from windctl.discon import (ControllerLibrary, ControllerLibraryError,
+from windctl.control import discon
+from windctl.control.discon import (ControllerLibrary, ControllerLibraryError,
                             ControllerLibraryWarning, discon_controller,
                             read_discon_in, rosco_discon_in)
-from windctl.controllers.switching import ENVELOPE_OUTPUTS
-from windctl.full_envelope import ENVELOPE_SIGNALS, envelope_metrics
-from windctl.turbine import (TurbineParams, aero_torque, turbine_step,
+from windctl.control.envelope import ENVELOPE_OUTPUTS
+from windctl.studies.envelope import ENVELOPE_SIGNALS, envelope_metrics
+from windctl.model.turbine import (TurbineParams, load_turbine, aero_torque, turbine_step,
                              turbine_system)
 
 DT = 0.05
@@ -48,7 +48,7 @@ needs_rosco = pytest.mark.skipif(not _have_rosco(),
 
 @pytest.fixture(scope="module")
 def nrel5mw():
-    return TurbineParams.from_spec("nrel-5mw")
+    return load_turbine("nrel-5mw")
 
 
 @pytest.fixture(scope="module")

@@ -89,7 +89,7 @@ import weakref
 import numpy as np
 import control as ct
 
-from ._checks import check_positive, check_int, check_real
+from .._checks import check_positive, check_int, check_real
 
 __all__ = ["RECORD_LENGTH", "MESSAGE_LENGTH", "DISCON_OUTPUTS",
            "ControllerLibraryError", "ControllerLibraryWarning",
