@@ -287,7 +287,7 @@ def test_nrel_same_seed_same_wind_for_every_controller(nrel, controller):
     def by_hand(seed):
         T, v = _nrel_wind(seed)
         r = run_envelope("turbulent", controller, "nrel-5mw", dt=0.05,
-                         duration=60.0, wind=v)
+                         duration=60.0, wind=v, engine="fast")
         p = r.turbine
         lam = optimal_tip_speed_ratio(p.pitch_min, p)[0]
         ref = np.clip(lam * v / p.radius, p.omega_min, p.omega_rated)

@@ -20,7 +20,7 @@ NREL = load_turbine("nrel-5mw")
 
 @pytest.fixture(scope="module")
 def ramps():
-    return {(t, c): run_envelope("envelope-ramp", c, t, duration=600.0)
+    return {(t, c): run_envelope("envelope-ramp", c, t, duration=600.0, engine="fast")
             for t in ("paper-600kw", "nrel-5mw")
             for c in ("baseline", "ip", "pi")}
 
@@ -149,14 +149,14 @@ def test_ip_with_the_papers_window_stalls_nrel_after_a_step_down():
     torque stalls the rotor and λ leaves the table — a named error."""
     with pytest.raises(windctl.ModelDomainError,
                        match=r"lambda = 1\.9.*t = 216\..*covers lambda"):
-        run_envelope("gust-step", "ip", "nrel-5mw")
-    r = run_envelope("gust-step", "ip", "nrel-5mw", window=2.0)
+        run_envelope("gust-step", "ip", "nrel-5mw", engine="fast")
+    r = run_envelope("gust-step", "ip", "nrel-5mw", window=2.0, engine="fast")
     assert r.metrics["omega_max"] < 1.8
 
 
 def test_bad_names():
     with pytest.raises(ValueError, match="scenario"):
-        run_envelope("envelope", "baseline")
+        run_envelope("envelope", "baseline", engine="fast")
     with pytest.raises(ValueError, match="controller"):
         envelope_control("rosco", "nrel-5mw")
     with pytest.raises(ValueError, match="torque_law"):
@@ -199,7 +199,7 @@ def test_envelope_loop_needs_an_envelope_control():
                                              ("pi", {})])
 def test_rate_limits_hold_when_crossing_rated_all_the_time(
         scenario, controller, opts):
-    r = run_envelope(scenario, controller, "nrel-5mw", **opts)
+    r = run_envelope(scenario, controller, "nrel-5mw", engine="fast", **opts)
     mode = r.signals["mode"]
     assert np.sum(np.diff(mode) > 0) >= 2 and np.sum(np.diff(mode) < 0) >= 2
     dT = np.abs(np.diff(r.signals["Tg"]))
@@ -224,9 +224,9 @@ def test_ip_alpha_schedule_keeps_the_papers_ratio():
         np.testing.assert_allclose(got / b, -1.0 / b0, rtol=1e-9)
     # and the kernel uses it: the run differs from the fixed-alpha iP
     a = run_envelope("rated-crossing", control=c, turbine=NREL,
-                     duration=100.0)
+                     duration=100.0, engine="fast")
     f = run_envelope("rated-crossing", "ip", NREL, duration=100.0,
-                     window=2.0)
+                     window=2.0, engine="fast")
     assert not np.array_equal(a.signals["beta"], f.signals["beta"])
     with pytest.raises(ValueError, match="needs a pitch iP"):
         from dataclasses import replace
@@ -271,10 +271,10 @@ def test_baseline_region_15_holds_the_minimum_speed():
 def test_a_given_wind_series_is_the_scenarios_run(controller):
     """``wind=`` runs the same loop: the gust-step's own wind passed as a
     series gives the gust-step run sample for sample."""
-    ref = run_envelope("gust-step", controller, "nrel-5mw", duration=100)
+    ref = run_envelope("gust-step", controller, "nrel-5mw", duration=100, engine="fast")
     v = envelope_wind("gust-step", ref.T, "nrel-5mw")
     r = run_envelope("turbulent", controller, "nrel-5mw", duration=100,
-                     wind=v)
+                     wind=v, engine="fast")
     assert r.scenario == "turbulent"
     for name, x in ref.signals.items():
         np.testing.assert_array_equal(r.signals[name], x, err_msg=name)
@@ -285,6 +285,6 @@ def test_a_wind_series_of_another_length_is_refused():
     with pytest.raises(ValueError, match=r"wind has shape \(100,\); the "
                        "grid of duration 100 s at dt 0.05 s has 2001"):
         run_envelope("turbulent", "pi", "nrel-5mw", duration=100,
-                     wind=np.full(100, 8.0))
+                     wind=np.full(100, 8.0), engine="fast")
     with pytest.raises(ValueError, match="scenario"):
-        run_envelope("turbulent", "pi", "nrel-5mw", wind=np.full(100, 8.0))
+        run_envelope("turbulent", "pi", "nrel-5mw", wind=np.full(100, 8.0), engine="fast")

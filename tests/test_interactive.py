@@ -9,7 +9,6 @@ pytest.importorskip("ipywidgets")
 
 from windctl.studies import scenarios  # noqa: E402
 from windctl.report.interactive import LiveTuner, live_tuner  # noqa: E402
-from windctl.studies.sweep import DEFAULT_ENGINE  # noqa: E402
 
 SHORT = dict(duration=20.0)
 
@@ -20,7 +19,7 @@ def _by_hand(scenario, controller, **gains):
     for loop, changes in gains.items():
         ctrl[loop] = replace(ctrl[loop], **changes)
     return scenarios.run_scenario(scenario, controller, controllers=ctrl,
-                                  engine=DEFAULT_ENGINE, **SHORT)
+                                  engine="fast", **SHORT)
 
 
 @pytest.fixture
@@ -38,7 +37,7 @@ def test_sliders_start_at_the_preset(ip_tuner):
                           "torque.alpha": 1000.0, "torque.window": 20.0}
     assert t.sliders["pitch.alpha"].value == 1.0        # |α|, sign kept
     assert all(not s.continuous_update for s in t.sliders.values())
-    preset = scenarios.run_scenario("high-wind", "ip", engine=DEFAULT_ENGINE,
+    preset = scenarios.run_scenario("high-wind", "ip", engine="fast",
                                     **SHORT)
     assert t.metrics == preset.metrics
     assert t.image.value[:8] == b"\x89PNG\r\n\x1a\n"

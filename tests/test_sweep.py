@@ -19,8 +19,7 @@ pd = pytest.importorskip("pandas")
 from windctl.studies import scenarios  # noqa: E402
 from windctl.cli import main  # noqa: E402
 from windctl.studies.sweep import (parse_values, parse_vary, grid, resolve_run,  # noqa: E402
-                           preset_values, parameter_unit, sweep,
-                           DEFAULT_ENGINE)
+                           preset_values, parameter_unit, sweep)
 
 #: short runs keep the suite quick; the metrics are over the whole run.
 #: run_scenario by hand gets the sweep's engine.
@@ -28,7 +27,7 @@ SHORT = dict(duration=10.0)
 
 
 def _run(*args, **kwargs):
-    return scenarios.run_scenario(*args, engine=DEFAULT_ENGINE, **kwargs)
+    return scenarios.run_scenario(*args, engine="fast", **kwargs)
 METRICS = ("omega_mae", "omega_std", "omega_rms", "pt_mean_kw",
            "pe_mean_kw", "pe_mae_kw", "pe_std_kw", "pe_rms_kw",
            "tg_saturation", "beta_saturation", "tg_travel_knm",

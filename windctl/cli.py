@@ -49,28 +49,25 @@ import os
 import sys
 import tempfile
 
+from . import config
 from ._version import __version__
-from .model.steady import MAX_WIND_SPEED
-from .model.steady import operating_points, rated_wind_speed
-from .model.steady import operating_point, MAX_WIND_SPEED
+from .config import ENGINES
 from .design.schedule import pitch_gain_schedule
 from .design.tuning import tune_loop
-from .studies.envelope import run_envelope
-from .report.envelope import envelope_comparison, envelope_markdown
-from .report.envelope import plot_envelope, VARIANTS
-from .studies.envelope import run_envelope, envelope_control, ENVELOPE_SCENARIOS
-from .report.plots import FIGURE_FORMATS
-from .studies.scenarios import run_scenario
-from .studies.envelope import ENVELOPE_SCENARIOS
-from .sim.result import METRIC_UNITS
-from .report.reproduction import reproduce, format_tables, write_report
-from .wind import TurbulenceParams, turbulent_wind
-from .studies.scenarios import SCENARIOS
-from .studies.sweep import parse_vary, sweep
-from .studies.compare import compare, paper_comparison, write_paper_report
+from .model.steady import (MAX_WIND_SPEED, operating_point, operating_points,
+                           rated_wind_speed)
 from .model.turbine import TurbineParams, load_turbine
-from .report.envelope import plot_envelope
-from .report.plots import plot_result, save_figure
+from .report.envelope import (envelope_comparison, envelope_markdown,
+                              plot_envelope, VARIANTS)
+from .report.plots import FIGURE_FORMATS, plot_result, save_figure
+from .report.reproduction import reproduce, format_tables, write_report
+from .sim.result import METRIC_UNITS
+from .studies.compare import compare, paper_comparison, write_paper_report
+from .studies.envelope import (run_envelope, envelope_control,
+                               ENVELOPE_SCENARIOS)
+from .studies.scenarios import run_scenario, SCENARIOS
+from .studies.sweep import parse_vary, sweep
+from .wind import TurbulenceParams, turbulent_wind
 
 __all__ = ["main", "build_parser", "run_guarded", "check_output_file",
            "check_output_dir"]
@@ -398,7 +395,7 @@ def _cmd_run_envelope(args, out):
         check_output_file(args.plot, "--plot", (".png", ".pdf"))
     ctrl = args.controller or "baseline"
     res = run_envelope(args.scenario, ctrl, args.turbine or "paper-600kw",
-                       engine=args.engine or "fast", dt=args.dt or 0.05,
+                       engine=args.engine, dt=args.dt or 0.05,
                        duration=args.duration)
     m = res.metrics
     out.write(f"{args.scenario} with {ctrl} on {args.turbine or 'paper-600kw'}"
@@ -502,7 +499,7 @@ def _cmd_run(args, out):
                                         args.turbulence_class))
                    if v is not None)
     res = run_scenario(args.scenario, args.controller,
-                       engine=args.engine or "control", **options)
+                       engine=args.engine, **options)
     m = res.metrics
     out.write(f"{args.scenario} with {args.controller} "
               f"(dt = {res.options.dt:g} s, metrics over "
@@ -702,6 +699,18 @@ def _cmd_compare(args, out):
         out.write(f"report written to {args.report}\n")
 
 
+def _engine_option(p, name):
+    """``--engine`` of a command whose default is the config entry `name`
+    (``run.engine`` for one run, ``study.engine`` for many)."""
+    what = "one run" if name == "run.engine" else "many runs"
+    p.add_argument("--engine", choices=ENGINES, default=None,
+                   help=f"control (python-control's input_output_response) "
+                        f"or fast (windctl's engine on the kernels, same "
+                        f"samples to round-off); default "
+                        f"{config.defaults[name]} ({what}: windctl.config "
+                        f"{name})")
+
+
 def build_parser():
     """The argument parser of the ``windctl`` command (for docs and tests)."""
     parser = argparse.ArgumentParser(
@@ -822,9 +831,7 @@ def build_parser():
     p.add_argument("--turbine", default=None, metavar="NAME|FILE.toml",
                    help="paper-600kw (default), nrel-5mw or a TOML turbine "
                         "file")
-    p.add_argument("--engine", choices=("control", "fast"), default=None,
-                   help="control (default for the paper's scenarios) or "
-                        "fast (default for the envelope scenarios)")
+    _engine_option(p, "run.engine")
     p.add_argument("--dt", type=_positive_float, default=None,
                    help="sample period, s (default 0.05)")
     p.add_argument("--duration", type=_positive_float, default=None,
@@ -897,10 +904,7 @@ def build_parser():
     p.add_argument("--duration", type=_positive_float, default=None,
                    help="shorter runs for a quick look, s (default: the "
                         "paper's 600 s; the tables need 600 s)")
-    p.add_argument("--engine", choices=("control", "fast"), default="control",
-                   help="control: python-control's input_output_response "
-                        "(default); fast: windctl's engine on the kernels "
-                        "(numba if installed), same samples to round-off")
+    _engine_option(p, "run.engine")
     p.set_defaults(func=_cmd_reproduce, parser=p)
 
     p = sub.add_parser("wind", help="generate wind series (IEC turbulence)")
@@ -983,9 +987,7 @@ def build_parser():
                    help="length of each run, s (default 600; the fault "
                         "then comes at half the run, the metrics are over "
                         "its last 90 %%)")
-    p.add_argument("--engine", choices=("fast", "control"), default="fast",
-                   help="fast (default, windctl.sim.fast) or control "
-                        "(python-control)")
+    _engine_option(p, "study.engine")
     p.add_argument("--out", required=True, metavar="FILE.csv",
                    help="CSV file of the results")
     p.set_defaults(func=_cmd_sweep, parser=p)
@@ -1021,8 +1023,7 @@ def build_parser():
                        help="worker processes (default: one per core)")
     where.add_argument("--scheduler", metavar="ADDRESS",
                        help="run on a Dask cluster, e.g. tcp://host:8786")
-    p.add_argument("--engine", default="fast",
-                   help="fast (default) or control (python-control)")
+    _engine_option(p, "study.engine")
     p.add_argument("--baseline", default=None,
                    help="controller of the paired differences (default "
                         "baseline, else pi if compared, else the first)")

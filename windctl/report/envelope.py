@@ -10,6 +10,7 @@ that leaves the model's domain is a row too (its error names the signal
 and the time).
 """
 
+from ..config import default
 from .._checks import ModelDomainError
 from ..studies.envelope import (run_envelope, envelope_control,
                             ENVELOPE_SCENARIOS, DEFAULT_DURATIONS)
@@ -32,7 +33,7 @@ VARIANTS = {
 
 def envelope_comparison(turbines=("paper-600kw", "nrel-5mw"),
                         scenarios=ENVELOPE_SCENARIOS, variants=None,
-                        dt=0.05, jit=None):
+                        dt=0.05, jit=None, engine=None):
     """Run the comparison.
 
     Returns
@@ -43,6 +44,7 @@ def envelope_comparison(turbines=("paper-600kw", "nrel-5mw"),
         the metrics of :func:`windctl.studies.envelope.envelope_metrics` or
         ``error`` (the message of the ModelDomainError).
     """
+    engine = default("study.engine", engine)
     labels = list(VARIANTS) if variants is None else list(variants)
     rows = []
     for name in turbines:
@@ -58,7 +60,8 @@ def envelope_comparison(turbines=("paper-600kw", "nrel-5mw"),
                            duration=DEFAULT_DURATIONS[scenario])
                 try:
                     r = run_envelope(scenario, turbine=p, dt=dt,
-                                     control=controls[label], jit=jit)
+                                     control=controls[label], jit=jit,
+                                     engine=engine)
                     row.update(r.metrics)
                 except ModelDomainError as err:
                     row["error"] = str(err)

@@ -19,12 +19,14 @@ ipywidgets is an optional extra: ``pip install "windctl[interactive]"``.
 
 import html
 import io
+from .._checks import check_choice
+from ..config import ENGINES, default
 from dataclasses import replace
 
 from ..studies import scenarios
 from ..control import IPParams, PIParams
 from ..sim.result import METRIC_NAMES, METRIC_UNITS
-from ..studies.sweep import DEFAULT_ENGINE, resolve_run
+from ..studies.sweep import resolve_run
 from .plots import PANELS
 from .plots import plot_result
 
@@ -83,8 +85,9 @@ class LiveTuner:
         The preset the sliders start from (``"ip"``, ``"pi"``,
         ``"pi-zn"``).
     options : ScenarioOptions, optional
-    engine : str
-        Engine of the runs (default the fast engine).
+    engine : str, optional
+        Engine of the runs; default None:
+        ``windctl.config.defaults["study.engine"]`` (the fast engine).
     compare : bool
         Draw the preset run beneath the tuned one (default True).
     **overrides
@@ -127,9 +130,10 @@ class LiveTuner:
     """
 
     def __init__(self, scenario="high-wind", controller="ip", options=None,
-                 engine=DEFAULT_ENGINE, compare=True, **overrides):
+                 engine=None, compare=True, **overrides):
         w = _ipywidgets()
-        scenarios.check_choice("engine", engine, scenarios.ENGINES)
+        engine = check_choice("engine", default("study.engine", engine),
+                              ENGINES)
         o = scenarios.ScenarioOptions() if options is None else options
         self.options = replace(o, **overrides) if overrides else o
         self.scenario, self.controller, self.engine = (scenario, controller,

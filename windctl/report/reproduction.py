@@ -18,6 +18,7 @@ import time
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, field
 
+from .. import config
 from .._checks import check_int, check_choice
 from ..studies.runner import ignore_sigint, stop_pool
 from ..studies.scenarios import SCENARIOS, PAPER_GAINS
@@ -182,8 +183,9 @@ def _execute(run, fig_dir, engine="control"):
     return run, res.metrics, elapsed, fig_path
 
 
-def reproduce(out_dir="windctl-out", controllers=None, extras=True, jobs=2,
-              figures=True, duration=None, progress=None, engine="control"):
+def reproduce(out_dir="windctl-out", controllers=None, extras=True,
+              jobs=None, figures=True, duration=None, progress=None,
+              engine=None):
     """Run every scenario with every controller (and the extra rows).
 
     Parameters
@@ -195,8 +197,9 @@ def reproduce(out_dir="windctl-out", controllers=None, extras=True, jobs=2,
     extras : bool
         Also run the :data:`EXTRA_ROWS` (default True; only those of the
         chosen controllers).
-    jobs : int
-        Worker processes, >= 1 (default 2; 1 runs in this process).
+    jobs : int, optional
+        Worker processes, >= 1 (1 runs in this process); default None:
+        ``windctl.config.defaults["study.jobs"]`` (one per core).
     figures : bool
         Draw one figure per scenario and controller (default True).
     duration : float, optional
@@ -207,11 +210,12 @@ def reproduce(out_dir="windctl-out", controllers=None, extras=True, jobs=2,
     progress : callable, optional
         Called as ``progress(run, seconds, n_done, n_total)`` after each
         run finishes (in the order they finish).
-    engine : str
-        ``"control"`` (default, python-control) or ``"fast"``
+    engine : str, optional
+        ``"control"`` (python-control) or ``"fast"``
         (:mod:`windctl.sim.fast`); see :func:`windctl.studies.scenarios.run_scenario`.
         The rows with ``low_wind_pitch="optimal"`` run on ``"control"``
-        either way (the fast engine holds the low-wind pitch).
+        either way (the fast engine holds the low-wind pitch).  Default
+        None: ``windctl.config.defaults["run.engine"]`` ("control").
 
     Returns
     -------
@@ -226,8 +230,9 @@ def reproduce(out_dir="windctl-out", controllers=None, extras=True, jobs=2,
     KeyboardInterrupt
         On Ctrl-C, after the worker processes were stopped.
     """
-    jobs = check_int("jobs", jobs, minimum=1)
-    check_choice("engine", engine, scenarios.ENGINES)
+    jobs = check_int("jobs", config.jobs(jobs), minimum=1)
+    engine = check_choice("engine", config.default("run.engine", engine),
+                          config.ENGINES)
     controllers = scenarios.CONTROLLERS if controllers is None \
         else tuple(controllers)
     for c in controllers:

@@ -61,6 +61,7 @@ import numpy as np
 
 from . import scenarios
 from ..analysis import stats
+from ..config import ENGINES, default
 from .._checks import check_choice, check_positive
 from .envelope import ENVELOPE_CONTROLLERS, run_envelope, \
     envelope_metrics
@@ -372,7 +373,7 @@ class Comparison:
 
 def compare(controllers=("ip", "pi"), winds=(8.0, 16.0), seeds=6,
             turbulence_class="B", duration=600.0, turbine="paper-600kw",
-            baseline=None, metrics=DEFAULT_METRICS, engine="fast",
+            baseline=None, metrics=DEFAULT_METRICS, engine=None,
             executor=None, jobs=None, progress=None, options=None,
             confidence=0.95, **overrides):
     """Run every controller on the same turbulent seeds at each mean wind.
@@ -406,8 +407,9 @@ def compare(controllers=("ip", "pi"), winds=(8.0, 16.0), seeds=6,
     metrics : sequence of str
         Metrics to summarise and compare (default :data:`DEFAULT_METRICS`;
         the table has every metric).
-    engine : str
-        ``"fast"`` (default) or ``"control"``.
+    engine : str, optional
+        ``"fast"`` or ``"control"``; default None:
+        ``windctl.config.defaults["study.engine"]`` ("fast").
     executor : concurrent.futures.Executor, optional
         Where the runs go (e.g. ``distributed.Client(...).get_executor()``);
         default a process pool of `jobs` workers (``jobs=1``: this process).
@@ -463,6 +465,7 @@ def compare(controllers=("ip", "pi"), winds=(8.0, 16.0), seeds=6,
     if unknown or not metrics:
         raise ValueError(f"unknown metric(s) {unknown}; allowed: "
                          + ", ".join(METRIC_UNITS))
+    engine = check_choice("engine", default("study.engine", engine), ENGINES)
     base = scenarios.ScenarioOptions() if options is None else options
     from dataclasses import replace
     base = replace(base, turbine=p, turbulence_class=turbulence_class,
@@ -679,7 +682,7 @@ _PAPER_METRICS = {"low": (("omega_mae", True), ("pt_mean_kw", False)),
 
 
 def paper_comparison(seeds=20, duration=600.0, turbulence_class="B",
-                     engine="fast", executor=None, jobs=None, progress=None,
+                     engine=None, executor=None, jobs=None, progress=None,
                      **overrides):
     """The paper's low-wind (7, 8, 9 m/s) and high-wind (16, 20 m/s)
     comparisons over turbulent seeds, with the open choices as extra arms.

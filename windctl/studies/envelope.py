@@ -36,6 +36,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import control as ct
 
+from ..config import ENGINES, default
 from .._checks import check_choice, check_positive, ModelDomainError
 from .. import kernels as _k
 from ..control.envelope import (EnvelopeControl, envelope_controller,
@@ -158,7 +159,7 @@ def envelope_loop(control, dt, v0, substeps=1, name="envelope"):
     return loop
 
 
-def envelope_response(control, T, v, engine="fast", substeps=1, jit=None):
+def envelope_response(control, T, v, engine=None, substeps=1, jit=None):
     """Run the full-envelope loop on the time grid `T` with wind `v`.
 
     Parameters
@@ -168,8 +169,9 @@ def envelope_response(control, T, v, engine="fast", substeps=1, jit=None):
         Uniform time grid (s).
     v : array_like
         Wind speed (m/s) at the samples.
-    engine : {"fast", "control"}
-        The kernels (default) or :func:`control.input_output_response`.
+    engine : {"control", "fast"}, optional
+        :func:`control.input_output_response` or the kernels; default
+        None: ``windctl.config.defaults["run.engine"]``.
     substeps : int
         RK4 steps per sample.
     jit : bool or None
@@ -186,7 +188,7 @@ def envelope_response(control, T, v, engine="fast", substeps=1, jit=None):
     ModelDomainError
         If the run leaves the model's domain (names signal and time).
     """
-    check_choice("engine", engine, ("fast", "control"))
+    engine = check_choice("engine", default("run.engine", engine), ENGINES)
     T = np.asarray(T, dtype=float)
     dt = float(T[1] - T[0])
     if not np.allclose(np.diff(T), dt):
@@ -289,7 +291,7 @@ class EnvelopeResult:
 
 
 def run_envelope(scenario, controller="baseline", turbine="paper-600kw",
-                 engine="fast", dt=0.05, duration=None, substeps=1,
+                 engine=None, dt=0.05, duration=None, substeps=1,
                  control=None, jit=None, wind=None, **options):
     """Run an envelope scenario with one controller on one turbine.
 
@@ -302,7 +304,9 @@ def run_envelope(scenario, controller="baseline", turbine="paper-600kw",
         ``"baseline"``, ``"ip"`` or ``"pi"`` (:func:`envelope_control`).
     turbine : str, TurbineParams
         Default ``"paper-600kw"``.
-    engine : {"fast", "control"}
+    engine : {"control", "fast"}, optional
+        Default None: ``windctl.config.defaults["run.engine"]``
+        ("control", python-control; "fast" for many runs).
     dt : float
         Sample period (s), default 0.05.
     duration : float, optional

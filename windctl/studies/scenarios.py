@@ -87,6 +87,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 import control as ct
 
+from ..config import ENGINES, default
 from .._checks import (check_choice, check_positive, check_real, check_bool,
                       check_int, check_instance, InputTypeError,
                       ModelDomainError)
@@ -704,11 +705,9 @@ def _wind(scenario, t, options=None):
     return harmonic_wind(t, FAULT_WIND_SPEED)
 
 
-ENGINES = ("control", "fast")
-
 
 def run_scenario(scenario, controller="ip", options=None, controllers=None,
-                 engine="control", **overrides):
+                 engine=None, **overrides):
     """Run one of the paper's scenarios.
 
     Parameters
@@ -723,12 +722,13 @@ def run_scenario(scenario, controller="ip", options=None, controllers=None,
     controllers : dict, optional
         Controller parameters or blocks by loop name (``"torque"``,
         ``"pitch"``), overriding the preset of `controller`.
-    engine : str
-        ``"control"`` (default): :func:`control.input_output_response` on
+    engine : str, optional
+        ``"control"``: :func:`control.input_output_response` on
         the loop of :mod:`windctl.sim.loops`; ``"fast"``: the same sampled loop
         stepped by :mod:`windctl.sim.fast` on the kernels of
         :mod:`windctl.kernels` (compiled with numba when installed), for
-        many runs.  Both give the same samples to round-off.
+        many runs.  Both give the same samples to round-off.  Default
+        None: ``windctl.config.defaults["run.engine"]`` ("control").
     **overrides
         Fields of :class:`ScenarioOptions` to change, e.g. ``dt=0.02``.
 
@@ -756,7 +756,7 @@ def run_scenario(scenario, controller="ip", options=None, controllers=None,
     """
     check_choice("scenario", scenario, ALL_SCENARIOS)
     check_choice("controller", controller, tuple(_CONTROLLERS))
-    check_choice("engine", engine, ENGINES)
+    engine = check_choice("engine", default("run.engine", engine), ENGINES)
     o = _options(options)
     if controllers is not None:
         if not isinstance(controllers, Mapping):

@@ -60,18 +60,14 @@ from dataclasses import fields, is_dataclass, replace
 from itertools import product
 
 from . import scenarios
+from ..config import ENGINES, default
 from .._checks import check_choice
 from .runner import ignore_sigint, stop_pool
 from ..sim.result import METRIC_UNITS
 from ..design.tuning import _UNITS
 
 __all__ = ["parse_values", "parse_vary", "grid", "resolve_run",
-           "preset_values", "parameter_unit", "sweep", "DEFAULT_ENGINE",
-           "OPTION_UNITS"]
-
-#: Engine the sweeps run on by default (:mod:`windctl.sim.fast`; the
-#: python-control path is ``engine="control"``).
-DEFAULT_ENGINE = "fast"
+           "preset_values", "parameter_unit", "sweep", "OPTION_UNITS"]
 
 #: Units of the :class:`~windctl.studies.scenarios.ScenarioOptions` fields and of
 #: the :class:`~windctl.model.turbine.TurbineParams` fields (``turbine.``).
@@ -526,7 +522,7 @@ def _execute(tasks, executor, jobs, progress, worker=_run_chunk):
 
 
 def sweep(scenario, params, controller="ip", options=None,
-          engine=DEFAULT_ENGINE, executor=None, jobs=None, chunksize=None,
+          engine=None, executor=None, jobs=None, chunksize=None,
           progress=None, units_in_names=False, **overrides):
     """Run a scenario over a grid or a list of parameter sets.
 
@@ -542,9 +538,9 @@ def sweep(scenario, params, controller="ip", options=None,
         Controller preset (default ``"ip"``).
     options : ScenarioOptions, optional
         Base options of every run.
-    engine : str
-        Engine of :func:`~windctl.studies.scenarios.run_scenario` (default
-        :data:`DEFAULT_ENGINE`).
+    engine : str, optional
+        Engine of :func:`~windctl.studies.scenarios.run_scenario`; default
+        None: ``windctl.config.defaults["study.engine"]`` ("fast").
     executor : concurrent.futures.Executor, optional
         Where the chunks run: any executor (``ThreadPoolExecutor``, Dask's
         ``Client.get_executor()``); it is not shut down.  Default a
@@ -603,7 +599,7 @@ def sweep(scenario, params, controller="ip", options=None,
         raise ImportError(_PANDAS_HINT) from err
     check_choice("scenario", scenario, scenarios.ALL_SCENARIOS)
     check_choice("controller", controller, scenarios.CONTROLLERS)
-    check_choice("engine", engine, scenarios.ENGINES)
+    engine = check_choice("engine", default("study.engine", engine), ENGINES)
     if isinstance(params, Mapping):
         runs = grid(params)
     else:
