@@ -7,7 +7,8 @@ import control as ct
 import windctl
 from windctl.model.linear import (LOOPS, linear_schedule, linearize_turbine,
                                plant_transfer_function, torque_sensitivities)
-from windctl.model.turbine import TurbineParams
+from windctl.model.turbine import (TURBINE_OUTPUTS, TurbineParams,
+                                   load_turbine, turbine_system)
 
 P = TurbineParams()
 # below rated, transition side, above rated
@@ -214,3 +215,33 @@ def test_plant_names_at_fractional_winds(loop, v):
     assert G.name == system_name(loop, v) and "." not in G.name
     assert G.name == f"{loop}@{v:g}".replace(".", "p")
     ct.sample_system(G, 0.05)                    # names survive sampling
+
+
+@pytest.mark.parametrize("turbine, v", [("nrel-5mw", 14.0),
+                                        ("nrel-5mw", 18.0),
+                                        ("nrel-5mw", 24.0),
+                                        ("paper-600kw", 14.0),
+                                        ("paper-600kw", 20.0)])
+def test_torque_power_plant_against_control_linearize(turbine, v):
+    """T_g → P_e carries the generator efficiency: P_e = η T_g ω.  The
+    closed form against control.linearize of the turbine block."""
+    p = load_turbine(turbine)
+    op = windctl.operating_point(v, p)
+    lin = ct.linearize(turbine_system(p), [op.omega], [op.v, op.Tg, op.beta])
+    sub = lin[TURBINE_OUTPUTS.index("Pe"), 1]
+    G = plant_transfer_function("torque-power", op, p)
+    row = linear_schedule([v], p)[0]
+    # control.linearize takes forward differences with a step of 1e-6 on
+    # inputs of ~1e6 N·m: ~1e-3 of the terms η ω₀ and η T_g0/B (which
+    # nearly cancel in the DC gain); the missing η would be 5.6 %
+    scale = p.generator_efficiency * op.omega
+    np.testing.assert_allclose(G.dcgain(), sub.dcgain(), rtol=1e-3,
+                               atol=1e-3 * scale)
+    np.testing.assert_allclose(row.dc_power, sub.dcgain(), rtol=1e-3,
+                               atol=1e-3 * scale)
+    for w in (0.1, 1.0, 1e3):
+        np.testing.assert_allclose(G(1j * w), sub(1j * w), rtol=1e-3,
+                                   atol=1e-3 * scale)
+    # the direct feed-through ∂P_e/∂T_g = η ω₀
+    np.testing.assert_allclose(sub.D[0, 0], scale, rtol=1e-3)
+    np.testing.assert_allclose(G(1e9j), scale, rtol=1e-9)

@@ -155,11 +155,12 @@ def plant_transfer_function(loop, op, turbine=None):
     =================  ============  =====================================
     ``torque-speed``   rad/s / N·m   T_g → ω: −1/(J s + B)
     ``pitch-speed``    rad/s / deg   β → ω: (∂T_t/∂β)/(J s + B)
-    ``torque-power``   W / N·m       T_g → P_e: ω₀ − T_g0/(J s + B)
+    ``torque-power``   W / N·m       T_g → P_e: η (ω₀ − T_g0/(J s + B))
     =================  ============  =====================================
 
-    with B = K_t − ∂T_t/∂ω (closed form, :func:`torque_sensitivities`);
-    the last one linearises P_e = T_g ω.  The other inputs are held at
+    with B = K_t − ∂T_t/∂ω (closed form, :func:`torque_sensitivities`)
+    and η the generator efficiency; the last one linearises
+    P_e = η T_g ω.  The other inputs are held at
     the point (no pitch loop in ``torque-power``).
 
     Parameters
@@ -200,7 +201,8 @@ def plant_transfer_function(loop, op, turbine=None):
     elif loop == "pitch-speed":
         num, den = [sens.dTt_dbeta], [J, B]
     else:
-        num, den = [op.omega * J, op.omega * B - op.Tg], [J, B]
+        eta = p.generator_efficiency
+        num, den = [eta * op.omega * J, eta * (op.omega * B - op.Tg)], [J, B]
     u, y = LOOPS[loop]
     return ct.tf(num, den, inputs=u, outputs=y, name=system_name(loop, op.v))
 
@@ -248,7 +250,8 @@ class LinearPoint:
     dc_pitch : float
         DC gain of β → ω, (∂T_t/∂β)/B (rad/s per deg).
     dc_power : float
-        DC gain of T_g → P_e, ω₀ − T_g0/B (W per N·m).
+        DC gain of T_g → P_e, η (ω₀ − T_g0/B) (W per N·m), η the
+        generator efficiency (P_e = η T_g ω).
     """
 
     v: float
@@ -305,5 +308,6 @@ def linear_schedule(speeds, turbine=None, omega_ref=None):
             v=float(v), op=op, sens=sens, damping=B, A=-B / J,
             b_torque=-1.0 / J, b_pitch=sens.dTt_dbeta / J,
             b_wind=sens.dTt_dv / J, dc_torque=-1.0 / B,
-            dc_pitch=sens.dTt_dbeta / B, dc_power=op.omega - op.Tg / B))
+            dc_pitch=sens.dTt_dbeta / B,
+            dc_power=p.generator_efficiency * (op.omega - op.Tg / B)))
     return rows
