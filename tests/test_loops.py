@@ -12,6 +12,7 @@ from windctl.sim.loops import (high_wind_loop, initial_state, low_wind_loop,
                            wiring)
 from windctl.control.references import optimal_speed_reference, rated_reference
 from windctl.control.sensors import power_sensor
+from windctl.studies.scenarios import run_scenario
 
 IP_T = IPParams(K_P=0.45, alpha=-5e-7, window=1.0, u_min=0, u_max=162e3)
 PI_T = PIParams(Kp=5e5, Ki=1e4, u_min=0, u_max=162e3)
@@ -186,3 +187,35 @@ def test_power_sensor_is_previous_torque_times_speed():
                                         [1e5, 2e5, 3e5, 4e5]], X0=[5e4])
     np.testing.assert_allclose(np.ravel(r.outputs), [4.0 * 5e4, 4.1 * 1e5,
                                               4.2 * 2e5, 4.3 * 3e5])
+
+
+def test_power_sensor_applies_the_generator_efficiency():
+    s = power_sensor(0.05, windctl.TurbineParams(generator_efficiency=0.9))
+    T = 0.05 * np.arange(3)
+    r = ct.input_output_response(s, T, [[4.0, 4.1, 4.2], [1e5, 2e5, 3e5]],
+                                 X0=[5e4])
+    np.testing.assert_allclose(np.ravel(r.outputs),
+                               0.9 * np.array([4.0 * 5e4, 4.1 * 1e5,
+                                               4.2 * 2e5]))
+
+
+@pytest.mark.parametrize("engine, jit", [
+    ("control", None), ("fast", False),
+    pytest.param("fast", True, marks=pytest.mark.skipif(
+        not windctl.kernels.numba_available(),
+        reason="numba not installed"))])
+@pytest.mark.parametrize("eta", [0.9, 0.944])
+def test_measured_power_is_eta_torque_speed_on_both_engines(
+        monkeypatch, engine, jit, eta):
+    """P_e,meas(k) = η T_g(k−1) ω(k) and P_e(k) = η T_g(k) ω(k), from the
+    run's own signals."""
+    if jit is False:
+        monkeypatch.setenv("WINDCTL_NO_NUMBA", "1")
+    p = windctl.TurbineParams(generator_efficiency=eta)
+    res = run_scenario("high-wind", "pi", engine=engine, duration=10.0,
+                       metric_window=(1.0, 10.0), turbine=p)
+    tg, omega = res.signal("Tg"), res.signal("omega")
+    np.testing.assert_allclose(res.signal("Pe_meas")[1:],
+                               eta * tg[:-1] * omega[1:], rtol=1e-12)
+    np.testing.assert_allclose(res.signal("Pe"), eta * tg * omega,
+                               rtol=1e-12)

@@ -510,9 +510,10 @@ def torque_fault(t, tg_cmd, kind, value, t_fault):
 
 
 @kernel
-def power_measurement(tg_prev, omega):
-    """Sampled electrical power T_g(k−1) · ω(k) (W)."""
-    return tg_prev * omega
+def power_measurement(tg_prev, omega, tp):
+    """Sampled electrical power η T_g(k−1) ω(k) (W), η the generator
+    efficiency ``tp[TP_EFFICIENCY]`` of the turbine parameter array."""
+    return tp[TP_EFFICIENCY] * tg_prev * omega
 
 
 @kernel
@@ -642,7 +643,7 @@ def run_loop(loop_kind, t, v, beta_in, omega0, tp, cp_kind, cp_coeffs,
                 return BLK_PITCH, ROW_BETA, k, raw, 0.0
             if p_kind == CTRL_IP and not math.isfinite(pitch_f):
                 return BLK_PITCH, ROW_PITCH_F, k, pitch_f, 0.0
-            pe_meas = power_measurement(tg_prev, omega)
+            pe_meas = power_measurement(tg_prev, omega, tp)
             if not math.isfinite(pe_meas):
                 return BLK_SENSOR, ROW_PE_MEAS, k, pe_meas, 0.0
             y_q, y_q_ref = pe_meas, power_ref

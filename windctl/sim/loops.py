@@ -14,9 +14,9 @@ High wind (2×2 MIMO, Section IV.B, Fig. 7): pitch → ω and T_g → P_e::
     turbine ──omega──► power_sensor ◄──Tg── actuator
     power_sensor ──Pe_meas──► torque
 
-The torque controller is fed the sampled power T_g(k−1)·ω(k)
-(:func:`windctl.control.sensors.power_sensor`): P_e = T_g ω has no delay, so
-feeding back T_g(k)·ω(k) would be an algebraic loop.
+The torque controller is fed the sampled power η T_g(k−1) ω(k)
+(:func:`windctl.control.sensors.power_sensor`): P_e = η T_g ω has no delay,
+so feeding back η T_g(k) ω(k) would be an algebraic loop.
 
 Controllers are given as :class:`~windctl.control.IPParams` or
 :class:`~windctl.control.PIParams` (the loop builds the block) or as
@@ -173,7 +173,7 @@ def high_wind_loop(pitch, torque, dt=DEFAULT_DT, turbine=None, fault=None,
                            "torque")
     blocks = [turbine_system(p, dt=dt, substeps=substeps),
               rated_reference(p, omega_ref, power_ref), c_pitch, c_torque,
-              torque_actuator(fault), power_sensor(dt)]
+              torque_actuator(fault), power_sensor(dt, p)]
     return ct.interconnect(
         blocks, inputs=["v"],
         outputs=list(HIGH_WIND_OUTPUTS) + _extra_outputs(c_pitch, c_torque),

@@ -621,7 +621,7 @@ def _zn_lags(loop, options):
     if options.zn_lags != "matched":
         return parse_lags(options.zn_lags, loop)
     spec = f"zoh={options.dt}"
-    if loop == "torque-power":       # P_e,meas(k) = T_g(k−1) ω(k)
+    if loop == "torque-power":       # P_e,meas(k) = η T_g(k−1) ω(k)
         spec += f",delay={options.dt}"
     return parse_lags(spec, loop)
 
@@ -818,12 +818,13 @@ def run_scenario(scenario, controller="ip", options=None, controllers=None,
         kw = dict(dt=dt, turbine=p, fault=fault, substeps=o.substeps)
         w0, tg0 = p.omega_rated, p.power_rated / p.omega_rated
         signals = dict(v=v[0], omega=w0, omega_ref=w0, Tg_cmd=tg0, Tg=tg0,
-                       beta=o.initial_pitch, Pe_meas=tg0 * w0,
+                       beta=o.initial_pitch,
+                       Pe_meas=p.generator_efficiency * tg0 * w0,
                        Pe_ref=p.power_rated)
         if scenario in LOAD_CASES:      # the steady point at the first wind
             op = operating_point(v[0], p)
             signals.update(omega=op.omega, Tg_cmd=op.Tg, Tg=op.Tg,
-                           beta=op.beta, Pe_meas=op.Tg * op.omega)
+                           beta=op.beta, Pe_meas=op.Pe)
         U = [v]
         omega_ref, power_ref = np.full_like(T, w0), p.power_rated
         if engine == "fast":
