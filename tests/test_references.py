@@ -5,7 +5,10 @@ import pytest
 from scipy.optimize import minimize_scalar
 
 from windctl.model.aero import cp
+from windctl.model.turbine import load_turbine
 from windctl.control.references import optimal_pitch, optimal_pitch_reference
+
+NREL = load_turbine("nrel-5mw")           # a tabulated Cp surface
 
 
 def brute_force(lam, lo=0.0, hi=2.0):
@@ -25,6 +28,35 @@ def test_optimal_pitch_matches_brute_force(lam):
     beta = optimal_pitch(lam)
     np.testing.assert_allclose(beta, brute_force(lam), atol=1e-6)
     assert 0.0 <= beta <= 2.0
+
+
+def table_brute_force(lam, surface, lo=0.0, hi=2.0):
+    """argmax of the table's own spline Cp (model.rotor surface.cp) on a
+    0.0001° grid."""
+    grid = np.linspace(lo, hi, 20001)
+    values = surface.cp(lam, grid)
+    i = int(np.argmax(values))
+    return grid[i], values[i]
+
+
+@pytest.mark.parametrize("lam", [3.0, 7.0, 9.0, 10.0, 11.04, 12.0, 13.5])
+def test_optimal_pitch_of_a_table_turbine_on_its_own_table(lam):
+    """A tabulated turbine's optimal pitch is searched on its table, not
+    on the paper's formula (at λ = 11.04: 1.62° on the NREL 5MW table,
+    1.507° on the formula)."""
+    beta_bf, cp_bf = table_brute_force(lam, NREL.surface)
+    beta = optimal_pitch(lam, NREL)
+    np.testing.assert_allclose(beta, beta_bf, atol=2e-4)
+    np.testing.assert_allclose(NREL.surface.cp(lam, beta), cp_bf,
+                               rtol=1e-9)
+    blk = optimal_pitch_reference(NREL)
+    np.testing.assert_allclose(blk.output(0, [], [lam])[0], beta,
+                               rtol=1e-12)
+
+
+def test_table_turbine_optimal_pitch_differs_from_the_formula():
+    np.testing.assert_allclose(optimal_pitch(11.04, NREL), 1.62, atol=5e-3)
+    np.testing.assert_allclose(optimal_pitch(11.04), 1.507, atol=5e-4)
 
 
 def test_global_peak_of_the_surface():

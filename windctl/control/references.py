@@ -5,8 +5,9 @@
 * High wind: the rated speed ω_rated and the rated power P_rated.
 * Low-wind pitch (an option, off by default): the paper's "β varies between
   0 and 2 degrees … to recover the maximum energy", read as
-  β = argmax Cp(λ, β) over β ∈ [0°, 2°] at the measured λ
-  (:func:`optimal_pitch`, block :func:`optimal_pitch_reference`).
+  β = argmax Cp(λ, β) over β ∈ [0°, 2°] at the measured λ, on the
+  turbine's own rotor surface (:func:`optimal_pitch`, block
+  :func:`optimal_pitch_reference`).
 """
 
 import math
@@ -16,7 +17,6 @@ import control as ct
 
 from .._checks import check_positive, check_output
 from .. import kernels
-from ..model.aero import _cp
 from ..model.steady import optimal_tip_speed_ratio
 from ..model.turbine import load_turbine
 from ..model.aero import CpCoefficients
@@ -136,23 +136,31 @@ def rated_reference(turbine=None, omega_ref=None, power_ref=None,
                     outputs=["omega_ref", "Pe_ref"], dt=None, name=name)
 
 
-def optimal_pitch(lam, coeffs=None, beta_range=LOW_WIND_PITCH_RANGE):
+def optimal_pitch(lam, turbine=None, beta_range=LOW_WIND_PITCH_RANGE):
     """The pitch that maximises Cp(λ, β) at a given tip-speed ratio.
 
     A pure function of floats (no state, no solver): Cp is evaluated on a
     grid of 41 pitches over `beta_range`, then the best grid point is
     refined by 40 golden-section steps inside its two grid cells (to
     ≈ 1e−9 deg).  The grid is needed because, for 9 ≲ λ ≲ 13, Cp(λ, ·) has
-    a local maximum at β = 0 and another inside the range.
+    a local maximum at β = 0 and another inside the range.  Cp is the
+    turbine's own rotor surface as the simulations evaluate it
+    (:func:`windctl.kernels.rotor_cp` on
+    :meth:`~windctl.model.turbine.TurbineParams.kernel_params`): the
+    analytic formula, or a table's bicubic patches.
 
     Parameters
     ----------
     lam : float
         Tip-speed ratio λ = Rω/V (> 0).
-    coeffs : windctl.model.aero.CpCoefficients, optional
-        Cp surface; default the paper's (Table II).
+    turbine : TurbineParams or str or os.PathLike or CpCoefficients, optional
+        The turbine whose surface is searched (anything
+        :func:`windctl.model.turbine.load_turbine` takes), or the
+        coefficients of an analytic surface; default the paper's
+        (Table II).
     beta_range : (float, float), optional
-        Pitch range (deg), default (0, 2).
+        Pitch range (deg), default (0, 2); for a tabulated surface it must
+        lie within the table's β range.
 
     Returns
     -------
@@ -174,33 +182,52 @@ def optimal_pitch(lam, coeffs=None, beta_range=LOW_WIND_PITCH_RANGE):
     0.0
     >>> round(windctl.control.references.optimal_pitch(11.037), 3)
     1.507
+
+    A tabulated turbine is searched on its own table:
+
+    >>> round(windctl.control.references.optimal_pitch(11.037, "nrel-5mw"),
+    ...       2)
+    1.62
     """
     lam = check_positive("lam", lam)
     lo, hi = (float(b) for b in beta_range)
     if not (math.isfinite(lo) and math.isfinite(hi) and -1.0 < lo < hi):
         raise ValueError(f"beta_range must be (lo, hi) with -1 < lo < hi "
                          f"(deg), got {beta_range}")
-    c = CpCoefficients() if coeffs is None else coeffs
+    kind, coeffs = _surface(turbine)
+
+    def cp(beta):
+        return float(kernels.rotor_cp(kind, coeffs, lam, float(beta)))
+
     grid = np.linspace(lo, hi, _GRID_POINTS)
-    i = int(np.argmax(_cp(lam, grid, c)))
+    i = int(np.argmax([cp(x) for x in grid]))
     a, b = grid[max(i - 1, 0)], grid[min(i + 1, _GRID_POINTS - 1)]
     x1, x2 = b - _INV_PHI * (b - a), a + _INV_PHI * (b - a)
-    f1, f2 = _cp(lam, x1, c), _cp(lam, x2, c)
+    f1, f2 = cp(x1), cp(x2)
     for _ in range(_GOLDEN_STEPS):
         if f1 >= f2:
             b, x2, f2 = x2, x1, f1
             x1 = b - _INV_PHI * (b - a)
-            f1 = _cp(lam, x1, c)
+            f1 = cp(x1)
         else:
             a, x1, f1 = x1, x2, f2
             x2 = a + _INV_PHI * (b - a)
-            f2 = _cp(lam, x2, c)
+            f2 = cp(x2)
     best = 0.5 * (a + b)
     # the refined point, unless an end of the range (or the grid point)
     # is better: Cp often peaks at the lower end
     candidates = (best, float(grid[i]), lo, hi)
-    values = [float(_cp(lam, x, c)) for x in candidates]
+    values = [cp(x) for x in candidates]
     return float(candidates[int(np.argmax(values))])
+
+
+def _surface(turbine):
+    """(cp_kind, cp_coeffs) of the kernels for a turbine or the
+    coefficients of an analytic surface."""
+    if isinstance(turbine, CpCoefficients):
+        return kernels.CP_ANALYTIC, turbine.as_array()
+    _, kind, coeffs = load_turbine(turbine).kernel_params()
+    return kind, coeffs
 
 
 def optimal_pitch_reference(turbine=None, beta_range=LOW_WIND_PITCH_RANGE,
@@ -215,7 +242,8 @@ def optimal_pitch_reference(turbine=None, beta_range=LOW_WIND_PITCH_RANGE,
     Parameters
     ----------
     turbine : TurbineParams, optional
-        Turbine (its Cp surface); default the paper's.
+        Turbine (its own rotor surface, analytic or tabulated); default
+        the paper's.
     beta_range : (float, float), optional
         Pitch range (deg), default :data:`LOW_WIND_PITCH_RANGE`; it must
         lie within the turbine's pitch limits.
@@ -242,7 +270,6 @@ def optimal_pitch_reference(turbine=None, beta_range=LOW_WIND_PITCH_RANGE,
         raise ValueError(f"beta_range {beta_range} must lie within the "
                          f"pitch limits [{p.pitch_min:g}, {p.pitch_max:g}]"
                          " deg")
-    coeffs = p.cp
 
     def outfcn(t, x, u, prm):
         lam = float(u[0])
@@ -251,7 +278,7 @@ def optimal_pitch_reference(turbine=None, beta_range=LOW_WIND_PITCH_RANGE,
             # signals (all zeros): the turbine that outputs λ refuses
             # ω <= 0 and V <= 0 itself, so a real λ is always > 0
             return np.array([lo])
-        return np.array([optimal_pitch(lam, coeffs, (lo, hi))])
+        return np.array([optimal_pitch(lam, p, (lo, hi))])
 
     return ct.nlsys(None, outfcn, inputs=["lambda"], outputs=["beta"],
                     dt=None, name=name)
