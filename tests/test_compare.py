@@ -12,8 +12,8 @@ pd = pytest.importorskip("pandas")
 from windctl.analysis import loads
 from windctl.cli import main
 from windctl.studies.compare import (compare, paper_comparison, write_paper_report,
-                             plot_comparison, DEFAULT_METRICS, PAPER_ARMS,
-                             PAPER_WINDS)
+                             DEFAULT_METRICS, PAPER_ARMS, PAPER_WINDS)
+from windctl.report.comparison import plot_comparison, save_comparison_figures
 from windctl.studies.scenarios import run_scenario
 
 TINY = dict(controllers=("ip", "pi"), winds=(8.0, 16.0), seeds=2,
@@ -127,7 +127,7 @@ def test_summary_text_and_figure(tiny, tmp_path):
     assert ax.get_ylabel() == "ω MAE (rad/s)"
     labels = [t.get_text() for t in ax.get_legend().get_texts()]
     assert labels[:2] == ["ip (n = 2)", "pi (n = 2)"]
-    paths = tiny.save_figures(tmp_path, metrics=("tg_del_knm",))
+    paths = save_comparison_figures(tiny, tmp_path, metrics=("tg_del_knm",))
     assert os.path.getsize(paths[0]) > 1000
     import matplotlib.pyplot as plt
     plt.close("all")

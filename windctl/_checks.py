@@ -13,7 +13,8 @@ import numpy as np
 __all__ = ["ModelDomainError", "InputTypeError", "check_output",
            "check_finite",
            "check_real", "check_positive", "check_bool", "check_int",
-           "check_instance", "check_time_grid", "check_choice"]
+           "check_instance", "check_time_grid", "check_choice",
+           "check_seed"]
 
 
 class InputTypeError(TypeError, ValueError):
@@ -248,3 +249,26 @@ def check_choice(name, value, allowed):
             f"unknown {name} {value!r}; allowed: "
             + ", ".join(repr(a) for a in allowed))
     return value
+
+
+def check_seed(seed):
+    """Return a random seed as an int after checking it is an integer
+    >= 0 (not a bool).
+
+    Raises
+    ------
+    TypeError
+        If `seed` is not an integer.
+    ValueError
+        If `seed` < 0.
+
+    Examples
+    --------
+    >>> check_seed(3)
+    3
+    """
+    if isinstance(seed, bool) or not isinstance(seed, numbers.Integral):
+        raise TypeError(f"seed must be an integer >= 0, got {seed!r}")
+    if seed < 0:
+        raise ValueError(f"seed must be an integer >= 0, got {seed!r}")
+    return int(seed)

@@ -67,6 +67,7 @@ from .wind import TurbulenceParams, turbulent_wind
 from .studies.scenarios import SCENARIOS
 from .studies.sweep import parse_vary, sweep
 from .studies.compare import compare, paper_comparison, write_paper_report
+from .report.comparison import save_comparison_figures
 from .model.turbine import TurbineParams, load_turbine
 from .report.envelope import plot_envelope
 from .report.plots import plot_result, save_figure
@@ -633,7 +634,7 @@ def _cmd_sweep(args, out):
         with Client(args.scheduler) as client:
             where = f"Dask scheduler {args.scheduler}"
             df = sweep(args.scenario, axes, executor=client.get_executor(),
-                       **kw)
+                       jobs=sum(client.nthreads().values()), **kw)
     else:
         where = f"{args.jobs or os.cpu_count()} worker process(es)"
         df = sweep(args.scenario, axes, jobs=args.jobs, **kw)
@@ -670,6 +671,7 @@ def _cmd_compare(args, out):
                              '"windctl[dask]"') from None
         client = Client(args.scheduler)
         kw["executor"] = client.get_executor()
+        kw["jobs"] = sum(client.nthreads().values())
         where = f"Dask scheduler {args.scheduler}"
     else:
         kw["jobs"] = args.jobs
@@ -692,7 +694,7 @@ def _cmd_compare(args, out):
         res.to_csv(args.out)
         out.write(f"runs written to {args.out}\n")
     if args.figures:
-        paths = res.save_figures(args.figures)
+        paths = save_comparison_figures(res, args.figures)
         out.write(f"{len(paths)} figures written to {args.figures}/\n")
     if args.report:
         write_paper_report(res, args.report)

@@ -97,7 +97,14 @@ def direction_changes_rate(t, u):
     return float(np.count_nonzero(np.diff(step)) / (t[-1] - t[0]))
 
 
-def _rainflow():
+def require_rainflow():
+    """The optional package ``rainflow`` (for the DELs).
+
+    Raises
+    ------
+    ImportError
+        If it is not installed (the message names the extra to install).
+    """
     try:
         import rainflow
     except ImportError as err:
@@ -137,7 +144,7 @@ def rainflow_cycles(y):
         raise ValueError(f"y must be a 1-D signal of at least 2 samples, got "
                          f"shape {y.shape}")
     cycles = [(rng, count) for rng, _, count, _, _ in
-              _rainflow().extract_cycles(y)]
+              require_rainflow().extract_cycles(y)]
     if not cycles:
         return np.zeros(0), np.zeros(0)
     ranges, counts = np.array(cycles).T
@@ -324,7 +331,7 @@ _warned = []
 
 def _rainflow_available():
     try:
-        _rainflow()
+        require_rainflow()
     except ImportError as err:
         if not _warned:
             warnings.warn(f"{err}; the runs' metrics leave out tg_del_knm "

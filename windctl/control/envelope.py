@@ -56,7 +56,7 @@ import control as ct
 
 from .._checks import check_positive
 from .ip import IPParams, ip_design
-from .. import kernels as _k
+from .. import kernels
 
 __all__ = ["EnvelopeControl", "envelope_controller", "controller_arrays",
            "TORQUE_LAWS", "ENVELOPE_OUTPUTS"]
@@ -132,29 +132,32 @@ class EnvelopeControl:
     def parameter_array(self, dt):
         """The ``EP_*`` float array of the kernels for sample period dt."""
         p = self.turbine
-        ep = np.zeros(_k.EP_SIZE)
-        ep[_k.EP_DT] = dt
-        ep[_k.EP_WRATED] = p.omega_rated
-        ep[_k.EP_TRATED] = p.torque_rated
-        ep[_k.EP_TMAX] = p.torque_max
-        ep[_k.EP_PRATED] = p.power_rated
-        ep[_k.EP_ETA] = p.generator_efficiency
-        ep[_k.EP_BMIN] = p.pitch_min
-        ep[_k.EP_BMAX] = p.pitch_max
-        ep[_k.EP_TSTEP] = p.torque_rate_max * dt
-        ep[_k.EP_BSTEP] = p.pitch_rate_max * dt
-        ep[_k.EP_K] = self.K
-        ep[_k.EP_WMIN] = p.omega_min
-        ep[_k.EP_LAMR] = self.lam_opt / p.radius
-        ep[_k.EP_TLAW] = (_k.TLAW_POWER if self.torque_law ==
-                          "constant-power" else _k.TLAW_TORQUE)
-        ep[_k.EP_TMODE] = (_k.TQ_BASELINE if self.torque_mode == "baseline"
-                           else _k.TQ_TRACK)
+        ep = np.zeros(kernels.EP_SIZE)
+        ep[kernels.EP_DT] = dt
+        ep[kernels.EP_WRATED] = p.omega_rated
+        ep[kernels.EP_TRATED] = p.torque_rated
+        ep[kernels.EP_TMAX] = p.torque_max
+        ep[kernels.EP_PRATED] = p.power_rated
+        ep[kernels.EP_ETA] = p.generator_efficiency
+        ep[kernels.EP_BMIN] = p.pitch_min
+        ep[kernels.EP_BMAX] = p.pitch_max
+        ep[kernels.EP_TSTEP] = p.torque_rate_max * dt
+        ep[kernels.EP_BSTEP] = p.pitch_rate_max * dt
+        ep[kernels.EP_K] = self.K
+        ep[kernels.EP_WMIN] = p.omega_min
+        ep[kernels.EP_LAMR] = self.lam_opt / p.radius
+        ep[kernels.EP_TLAW] = (kernels.TLAW_POWER if self.torque_law ==
+                          "constant-power" else kernels.TLAW_TORQUE)
+        ep[kernels.EP_TMODE] = (kernels.TQ_BASELINE
+                                if self.torque_mode == "baseline"
+                                else kernels.TQ_TRACK)
         if self.torque_gains is not None:
-            ep[_k.EP_QKP], ep[_k.EP_QKI] = self.torque_gains
-        ep[_k.EP_PKIND] = _k.CTRL_IP if self.pitch_ip else _k.CTRL_PI
-        ep[_k.EP_QKIND] = _k.CTRL_IP if self.torque_ip else _k.CTRL_PI
-        ep[_k.EP_PALPHA] = float(self.pitch_alpha_schedule is not None)
+            ep[kernels.EP_QKP], ep[kernels.EP_QKI] = self.torque_gains
+        ep[kernels.EP_PKIND] = (kernels.CTRL_IP if self.pitch_ip
+                                else kernels.CTRL_PI)
+        ep[kernels.EP_QKIND] = (kernels.CTRL_IP if self.torque_ip
+                                else kernels.CTRL_PI)
+        ep[kernels.EP_PALPHA] = float(self.pitch_alpha_schedule is not None)
         return ep
 
 
@@ -163,16 +166,17 @@ def _ip_arrays(spec, dt, y0, u0):
     layout of :func:`windctl.kernels.run_loop`; direct estimator)."""
     if spec is None:
         z = np.zeros(2)
-        return (np.zeros(_k.IP_SIZE), z, z.copy(), z.copy(), z.copy(),
-                np.zeros(_k.IS_SIZE))
+        return (np.zeros(kernels.IP_SIZE), z, z.copy(), z.copy(), z.copy(),
+                np.zeros(kernels.IS_SIZE))
     d = ip_design(spec, dt)
     n = d.n
-    est = _k.EST_ALGEBRAIC if spec.estimator == "algebraic" else _k.EST_MEAN
+    est = (kernels.EST_ALGEBRAIC if spec.estimator == "algebraic"
+           else kernels.EST_MEAN)
     prm = np.array([spec.K_P, spec.alpha, dt, spec.u_min, spec.u_max,
                     np.inf if d.max_step is None else d.max_step,
                     float(spec.reference_derivative), est, n, 0.0])
-    st = np.zeros(_k.IS_SIZE)
-    st[_k.IS_YREF] = y0
+    st = np.zeros(kernels.IS_SIZE)
+    st[kernels.IS_YREF] = y0
     return (prm, np.ascontiguousarray(d.y_weights),
             np.ascontiguousarray(d.u_weights), np.full(2 * n, float(y0)),
             np.full(2 * n, float(u0)), st)
@@ -250,13 +254,13 @@ def envelope_controller(control, dt, omega0, tg0, beta0, name="controller"):
 
     def outfcn(t, x, u, params):
         a = unpack(x)
-        tg, beta, w_ref, _, _, _, mode = _k.env_output(*a, float(u[0]),
+        tg, beta, w_ref, _, _, _, mode = kernels.env_output(*a, float(u[0]),
                                                        float(u[1]))
         return np.array([tg, beta, w_ref, mode])
 
     def updfcn(t, x, u, params):
         a = unpack(x)
-        _k.env_update(*a, float(u[0]), float(u[1]))
+        kernels.env_update(*a, float(u[0]), float(u[1]))
         return np.concatenate([a[i] for i in _STATE_PARTS])
 
     sys = ct.nlsys(updfcn, outfcn, inputs=["omega", "v"],

@@ -38,7 +38,7 @@ from .limits import freeze_limits
 from .. import kernels
 
 __all__ = ["PIParams", "pi_output", "pi_update", "pi_controller",
-           "ANTI_WINDUP"]
+           "ANTI_WINDUP", "AW_CODES"]
 
 ANTI_WINDUP = ("clamping", "back-calculation", "none")
 
@@ -111,8 +111,10 @@ class PIParams:
                                check_positive("tracking_time", tt))
 
 
-_AW_CODES = {"clamping": kernels.AW_CLAMPING,
-             "back-calculation": kernels.AW_BACK, "none": kernels.AW_NONE}
+#: The kernels' anti-windup code (``windctl.kernels.AW_*``) of each
+#: :data:`ANTI_WINDUP` mode.
+AW_CODES = {"clamping": kernels.AW_CLAMPING,
+            "back-calculation": kernels.AW_BACK, "none": kernels.AW_NONE}
 
 
 def _law(x, u, p, dt, t=None, name="pi"):
@@ -158,7 +160,7 @@ def pi_update(t, x, u, p, dt, name="pi"):
     out, raw, integral, e = _law(x, u, p, dt, t, name)
     integral = kernels.pi_integral(
         float(x[0]), integral, out, raw, e, p.Ki, dt,
-        _AW_CODES[p.anti_windup],
+        AW_CODES[p.anti_windup],
         math.nan if p.tracking_time is None else p.tracking_time)
     check_output(name, f"{name}_I", integral, t)
     return np.array([integral, out])

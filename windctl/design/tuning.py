@@ -99,9 +99,10 @@ _METHOD_OPTIONS = {
     "simc": {**_STEP_OPTIONS, "tau_c": None},
     "pole-placement": {"zeta": 0.7, "omega_n": 0.5},
 }
-# units of u and y of each loop
-_UNITS = {"torque-speed": ("N*m", "rad/s"), "pitch-speed": ("deg", "rad/s"),
-          "torque-power": ("N*m", "W")}
+#: Units of the input u and the output y of each loop.
+LOOP_UNITS = {"torque-speed": ("N*m", "rad/s"),
+              "pitch-speed": ("deg", "rad/s"),
+              "torque-power": ("N*m", "W")}
 
 
 class NoPhaseCrossoverError(ValueError):
@@ -765,7 +766,7 @@ class TuningResult:
     def units(self):
         """Units of the gains (``Kp``, ``Ki``, ``Kd``, also of ``Ku``) and
         of the plant (``plant``, also of ``K``), e.g. ``N*m/(rad/s)``."""
-        u, y = _UNITS[self.loop]
+        u, y = LOOP_UNITS[self.loop]
         uu = f"({u})" if "*" in u else u
         yy = f"({y})" if "/" in y else y
         return {"Kp": f"{u}/{yy}", "Ki": f"{u}/{yy}/s", "Kd": f"{u}*s/{yy}",

@@ -45,7 +45,7 @@ import control as ct
 
 from .._checks import check_finite, check_positive, ModelDomainError
 from .aero import CpCoefficients, BETA_MIN, tip_speed_ratio
-from .. import kernels as _k
+from .. import kernels
 from .rotor import AnalyticSurface, is_rotor_surface
 from .turbines import PRESETS, preset, read_turbine_file
 
@@ -266,10 +266,10 @@ class TurbineParams:
         # the float arrays of the kernels (not fields: no repr, no eq)
         if self.rotor is None:
             lam_lo, lam_hi = 0.0, np.inf
-            kind, coeffs = _k.CP_ANALYTIC, self.cp.as_array()
+            kind, coeffs = kernels.CP_ANALYTIC, self.cp.as_array()
         else:
             lam_lo, lam_hi = (float(x) for x in self.rotor.lambda_range)
-            kind, coeffs = _k.CP_TABLE, _packed(self.rotor)
+            kind, coeffs = kernels.CP_TABLE, _packed(self.rotor)
         object.__setattr__(self, "_kernel_params", np.array(
             [self.inertia, self.damping, self.rho, self.radius, b_lo,
              self.omega_limit, lam_lo, lam_hi, b_hi,
@@ -302,7 +302,7 @@ class TurbineParams:
         """The model's pitch domain (deg): the surface's β range (the
         analytic surface: [−0.5, inf))."""
         tp = self._kernel_params
-        return float(tp[_k.TP_BETA_MIN]), float(tp[_k.TP_BETA_MAX])
+        return float(tp[kernels.TP_BETA_MIN]), float(tp[kernels.TP_BETA_MAX])
 
     @property
     def torque_rated(self):
@@ -354,7 +354,7 @@ def _packed(rotor):
     per surface object)."""
     packed = getattr(rotor, "_windctl_packed", None)
     if packed is None:
-        packed = _k.pack_table(*rotor.hermite_patches())
+        packed = kernels.pack_table(*rotor.hermite_patches())
         try:
             rotor._windctl_packed = packed
         except AttributeError:           # frozen or slotted surface
@@ -424,30 +424,30 @@ def load_turbine(turbine=None):
 
 
 _DOMAIN_RULES = {
-    _k.DOM_OMEGA: ("omega", "the rotor speed must be > 0 rad/s"),
-    _k.DOM_WIND: ("v", "the wind speed must be > 0 m/s"),
-    _k.DOM_PITCH: ("beta", f"the pitch must be >= {BETA_MIN} deg (the Cp "
+    kernels.DOM_OMEGA: ("omega", "the rotor speed must be > 0 rad/s"),
+    kernels.DOM_WIND: ("v", "the wind speed must be > 0 m/s"),
+    kernels.DOM_PITCH: ("beta", f"the pitch must be >= {BETA_MIN} deg (the Cp "
                            "surface's physical domain)"),
-    _k.DOM_TORQUE: ("Tg", "the generator torque must be finite"),
+    kernels.DOM_TORQUE: ("Tg", "the generator torque must be finite"),
 }
 
 
 def domain_error(code, t, value, turbine, block="turbine"):
     """The :class:`ModelDomainError` of a ``kernels.DOM_*`` code and the
     offending value (:func:`windctl.kernels.domain_value`)."""
-    if code == _k.DOM_OVERSPEED:
+    if code == kernels.DOM_OVERSPEED:
         return ModelDomainError(
             "omega", float(value), f"overspeed: the rotor speed must be <= "
             f"omega_max = {turbine.omega_limit:g} rad/s (TurbineParams."
             "omega_max)", t, block=block)
-    if code == _k.DOM_LAMBDA:
+    if code == kernels.DOM_LAMBDA:
         lo, hi = turbine.rotor.lambda_range
         return ModelDomainError(
             "lambda", float(value) * turbine.radius,
             f"the rotor table covers lambda in [{lo:g}, {hi:g}]", t,
             block=block)
-    if (code == _k.DOM_PITCH and turbine.rotor is not None) \
-            or code == _k.DOM_PITCH_MAX:
+    if (code == kernels.DOM_PITCH and turbine.rotor is not None) \
+            or code == kernels.DOM_PITCH_MAX:
         lo, hi = turbine.beta_limits
         return ModelDomainError(
             "beta", float(value), f"the rotor table covers beta in "
@@ -458,22 +458,23 @@ def domain_error(code, t, value, turbine, block="turbine"):
 
 def _check_signals(t, omega, v, tg, beta, turbine):
     """Domain checks for one evaluation inside a simulation (floats)."""
-    code = _k.turbine_domain(omega, v, tg, beta, turbine._kernel_params)
-    if code != _k.DOM_OK:
-        raise domain_error(code, t, _k.domain_value(code, omega, v, tg,
-                                                    beta), turbine)
+    code = kernels.turbine_domain(omega, v, tg, beta,
+                                  turbine.kernel_params()[0])
+    if code != kernels.DOM_OK:
+        raise domain_error(code, t, kernels.domain_value(code, omega, v, tg,
+                                                         beta), turbine)
 
 
 def aero_state(omega, v, beta, p):
     """(λ, T_t, P_t) without checks (:func:`windctl.kernels.turbine_aero`,
     broadcast over arrays)."""
     if np.ndim(omega) == 0 and np.ndim(v) == 0 and np.ndim(beta) == 0:
-        return _k.turbine_aero(float(omega), float(v), float(beta),
+        return kernels.turbine_aero(float(omega), float(v), float(beta),
                                *p.kernel_params())
     return _AERO_VECTORISED(omega, v, beta, *p.kernel_params())
 
 
-_AERO_VECTORISED = np.vectorize(_k.turbine_aero, otypes=[float] * 3,
+_AERO_VECTORISED = np.vectorize(kernels.turbine_aero, otypes=[float] * 3,
                                 excluded={3, 4, 5})
 
 
@@ -558,7 +559,7 @@ def turbine_rhs(t, x, u, turbine):
     """
     omega, (v, tg, beta) = float(x[0]), (float(a) for a in u)
     _check_signals(t, omega, v, tg, beta, turbine)
-    return np.array([_k.turbine_rhs(omega, v, tg, beta,
+    return np.array([kernels.turbine_rhs(omega, v, tg, beta,
                                     *turbine.kernel_params())])
 
 
@@ -605,10 +606,10 @@ def turbine_step(t, x, u, turbine, dt, substeps=1):
         If an RK4 stage leaves the model's domain (names its time).
     """
     omega, (v, tg, beta) = float(x[0]), (float(a) for a in u)
-    y, code, value, offset = _k.turbine_step(
+    y, code, value, offset = kernels.turbine_step(
         omega, v, tg, beta, float(dt), int(substeps),
         *turbine.kernel_params())
-    if code != _k.DOM_OK:
+    if code != kernels.DOM_OK:
         raise domain_error(code, t + offset, value, turbine)
     return np.array([y])
 

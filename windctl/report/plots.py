@@ -29,7 +29,7 @@ from ..analysis.metrics import error_stats, window_mask
 __all__ = ["plot_result", "plot_error_distribution", "plot_bode",
            "plot_nyquist", "plot_step", "save_figure", "moving_mean",
            "chatter", "PANELS", "FIGURE_FORMATS", "MOVING_MEAN_WINDOW",
-           "CHATTER_THRESHOLD"]
+           "CHATTER_THRESHOLD", "new_figure", "outside_legend"]
 
 #: Panels of the paper-style figure: (key, y label).
 PANELS = (("v", "wind V (m/s)"),
@@ -47,13 +47,15 @@ _STYLES = ("-", "--", ":", "-.")
 _HEADROOM = 1.5
 
 
-def _new_figure(nrows=1, ncols=1, **kwargs):
+def new_figure(nrows=1, ncols=1, **kwargs):
+    """A new figure and its axes as a 2-D array (``plt.subplots`` with
+    ``squeeze=False`` and, by default, the constrained layout)."""
     import matplotlib.pyplot as plt
     kwargs.setdefault("layout", "constrained")
     return plt.subplots(nrows, ncols, squeeze=False, **kwargs)
 
 
-def _outside_legend(ax, **kwargs):
+def outside_legend(ax, **kwargs):
     """A legend to the right of the axes, so that it hides no data."""
     kwargs.setdefault("fontsize", "small")
     return ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0),
@@ -203,7 +205,7 @@ def plot_result(result, fig=None, label=None, compare=None,
     'β held at 0° (not controlled in this run)'
     """
     if fig is None:
-        fig, _ = _new_figure(len(PANELS), 1, sharex=True, figsize=(10, 11))
+        fig, _ = new_figure(len(PANELS), 1, sharex=True, figsize=(10, 11))
     axes = fig.axes
     others = [] if compare is None else _as_list(compare)
     if compare_label is None:
@@ -297,7 +299,7 @@ def plot_result(result, fig=None, label=None, compare=None,
         ax.grid(True, alpha=0.3)
         if i in captions:
             ax.set_title(captions[i], loc="left", fontsize="small")
-        _outside_legend(ax)
+        outside_legend(ax)
     axes[len(PANELS) - 1].set_xlabel("time t (s)")
     title = f"{result.scenario}: {runs[0][1]}"
     if others:
@@ -397,7 +399,7 @@ def plot_error_distribution(results, signal="omega", kind="hist",
         e, unit, symbol = _signed_error(res, signal, window)
         errors.append((name, e))
     if ax is None:
-        fig, axs = _new_figure(figsize=(8, 4.5))
+        fig, axs = new_figure(figsize=(8, 4.5))
         ax = axs[0, 0]
     fig = ax.figure
     xlabel = f"error {symbol} ({unit})"
@@ -432,7 +434,7 @@ def plot_error_distribution(results, signal="omega", kind="hist",
         ax.axhline(0.0, color="k", lw=0.8, alpha=0.6)
         ax.set_ylabel(xlabel)
         ax.set_xlabel("run")
-        _outside_legend(ax, handles=[
+        outside_legend(ax, handles=[
             Line2D([], [], color="C1", label="median"),
             Line2D([], [], color="C2", marker="D", ls="none",
                    markersize=4, label="mean"),
@@ -553,7 +555,7 @@ def plot_bode(systems, closed_loop=True, labels=None, magnitude_unit="–",
     items = _systems(systems, labels, closed_loop)
     if omega_limits is None:
         omega_limits = _union_omega([s for s, _, _ in items])
-    fig, axes = _new_figure(2, 1, sharex=True, figsize=(9, 6.5))
+    fig, axes = new_figure(2, 1, sharex=True, figsize=(9, 6.5))
     with_margins = {"loop"} if margins is None else (
         {"loop", "given"} if margins else set())
     for group in (True, False):         # with margins first, then others
@@ -576,7 +578,7 @@ def plot_bode(systems, closed_loop=True, labels=None, magnitude_unit="–",
         for other in phase.get_lines():
             if other.get_label() == ln.get_label():
                 other.set_linestyle(ln.get_linestyle())
-    _outside_legend(mag, handles=named, title="L loop, T = L/(1+L)"
+    outside_legend(mag, handles=named, title="L loop, T = L/(1+L)"
                     if any(k == "closed" for _, _, k in items) else None)
     fig.suptitle(title or "Bode plot")
     return fig
@@ -626,7 +628,7 @@ def plot_nyquist(systems, labels=None, zoom=2.5, unit_circle=True,
     items = _systems(systems, labels, closed_loop=False)
     half = None if zoom is None else check_positive("zoom", zoom)
     ncols = 1 if zoom is None else 2
-    fig, axes = _new_figure(1, ncols, figsize=(6 * ncols + 2, 5.5))
+    fig, axes = new_figure(1, ncols, figsize=(6 * ncols + 2, 5.5))
     for j, ax in enumerate(axes[0]):
         ct.nyquist_plot([s for s, _, _ in items], ax=ax,
                         label=[lab for _, lab, _ in items],
@@ -646,7 +648,7 @@ def plot_nyquist(systems, labels=None, zoom=2.5, unit_circle=True,
     last = axes[0, -1]
     named = [ln for ln in last.get_lines()
              if not ln.get_label().startswith("_")]
-    _outside_legend(last, handles=named)
+    outside_legend(last, handles=named)
     fig.suptitle(title or "Nyquist plot")
     return fig
 
@@ -719,7 +721,7 @@ def plot_step(systems, labels=None, t_final=None, unit="–", title=None):
     if t_final is None:
         t_final = max(float(ct.step_response(s).time[-1]) for s, _ in items)
     t = np.linspace(0.0, t_final, 2001)
-    fig, axes = _new_figure(figsize=(8, 4.5))
+    fig, axes = new_figure(figsize=(8, 4.5))
     ax = axes[0, 0]
     for k, (s, lab) in enumerate(items):
         # a sampled loop (TuningResult of the sampled analysis) steps on

@@ -26,10 +26,9 @@ from ..studies import scenarios
 from ..control.faults import bias_fault, efficiency_fault
 from ..model.linear import torque_sensitivities
 from ..model.steady import operating_point
-from ..studies.scenarios import zn_tuning, ScenarioOptions, _zn_lags
 from ..design.tuning import loop_margins
 from ..studies.scenarios import zn_tuning, zn_pi_params, paper_pi_params, ZN_TUNING_WINDS, ScenarioOptions
-from ..studies.scenarios import ScenarioOptions, _zn_lags
+from ..studies.scenarios import zn_loop_lags
 from ..design.tuning import tune_loop
 from ..model.turbine import TurbineParams
 from .plots import plot_result, save_figure
@@ -684,7 +683,7 @@ def _default_lag_margins():
     out = []
     for scen in ("low-wind", "high-wind"):
         for r in zn_tuning(scen, ScenarioOptions(zn_lags="default")).values():
-            lags = _zn_lags(r.loop, ScenarioOptions())
+            lags = zn_loop_lags(r.loop, ScenarioOptions())
             L = (lags.open_loop(-r.sign * r.plant) * r.gains.scaled(
                 r.sign).sampled_transfer_function(lags.sample_period))
             out.append((r.loop, loop_margins(L)[0]))
@@ -778,7 +777,7 @@ def _zn_section(results):
 def _schedule_note():
     """Ku of the pitch loop at several winds: the case for scheduling."""
     opts, winds = ScenarioOptions(), (16.0, 18.0, 20.0)
-    lags = _zn_lags("pitch-speed", opts)
+    lags = zn_loop_lags("pitch-speed", opts)
     kus = [tune_loop("pitch-speed", v, "zn-ultimate", "PI", lags=lags,
                      turbine=opts.turbine).Ku for v in winds]
     text = ", ".join(f"{k:.4g} at {v:g} m/s" for k, v in zip(kus, winds))

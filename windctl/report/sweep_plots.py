@@ -13,7 +13,7 @@ Both take the DataFrame of a sweep and read the units from its
 
 import numpy as np
 
-from .plots import _new_figure, _outside_legend
+from .plots import new_figure, outside_legend
 from ..sim.result import METRIC_NAMES, METRIC_UNITS
 from ..studies.sweep import preset_values
 
@@ -129,7 +129,7 @@ def plot_heatmap(df, x, y, metric, marks="paper", best="min", norm=None,
     ys = table.index.to_numpy(dtype=float)
     z = np.ma.masked_invalid(table.to_numpy(dtype=float))
     if ax is None:
-        fig, axs = _new_figure(figsize=(7.5, 5.5))
+        fig, axs = new_figure(figsize=(7.5, 5.5))
         ax = axs[0, 0]
     else:
         fig = ax.figure
@@ -258,7 +258,7 @@ def plot_metric_distribution(df, metric, by=None, kind="box", bins=20,
     if not any(d.size for d in data):
         raise ValueError(f"no finite value of {metric!r} to plot")
     if ax is None:
-        fig, axs = _new_figure(figsize=(7.5, 4.5))
+        fig, axs = new_figure(figsize=(7.5, 4.5))
         ax = axs[0, 0]
     else:
         fig = ax.figure
@@ -284,7 +284,7 @@ def plot_metric_distribution(df, metric, by=None, kind="box", bins=20,
                     label=label)
         ax.set_xlabel(mlabel)
         ax.set_ylabel("runs")
-        _outside_legend(ax, title=", ".join(by) if by else None)
+        outside_legend(ax, title=", ".join(by) if by else None)
     ax.grid(True, alpha=0.3)
     if title is None:
         title = f"{METRIC_NAMES.get(metric, metric)} over the runs"

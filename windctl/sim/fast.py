@@ -36,13 +36,13 @@ import control as ct
 from .._checks import check_positive, check_choice, ModelDomainError
 from ..control import IPParams, PIParams
 from ..control.ip import ip_design
-from ..control.pi import _AW_CODES
+from ..control.pi import AW_CODES
 from ..control.faults import TorqueFault
 from .loops import LOW_WIND_OUTPUTS, HIGH_WIND_OUTPUTS, DEFAULT_DT
 from ..model.steady import optimal_tip_speed_ratio
 from ..model.turbine import load_turbine
 from ..model.turbine import domain_error
-from .. import kernels as _plain
+from .. import kernels
 
 __all__ = ["low_wind_response", "high_wind_response", "kernels_module",
            "ESTIMATOR_FORMS", "SLIDING_MIN_N"]
@@ -53,18 +53,18 @@ ESTIMATOR_FORMS = ("auto", "direct", "sliding")
 #: O(1) sliding sums.
 SLIDING_MIN_N = 64
 
-_ROWS = {"omega": _plain.ROW_OMEGA, "omega_ref": _plain.ROW_OMEGA_REF,
-         "Pe": _plain.ROW_PE, "Pe_meas": _plain.ROW_PE_MEAS,
-         "Pe_ref": _plain.ROW_PE_REF, "Pt": _plain.ROW_PT,
-         "Tg_cmd": _plain.ROW_TG_CMD, "Tg": _plain.ROW_TG,
-         "beta": _plain.ROW_BETA, "Tt": _plain.ROW_TT,
-         "lambda": _plain.ROW_LAMBDA, "pitch_F": _plain.ROW_PITCH_F,
-         "torque_F": _plain.ROW_TORQUE_F}
+_ROWS = {"omega": kernels.ROW_OMEGA, "omega_ref": kernels.ROW_OMEGA_REF,
+         "Pe": kernels.ROW_PE, "Pe_meas": kernels.ROW_PE_MEAS,
+         "Pe_ref": kernels.ROW_PE_REF, "Pt": kernels.ROW_PT,
+         "Tg_cmd": kernels.ROW_TG_CMD, "Tg": kernels.ROW_TG,
+         "beta": kernels.ROW_BETA, "Tt": kernels.ROW_TT,
+         "lambda": kernels.ROW_LAMBDA, "pitch_F": kernels.ROW_PITCH_F,
+         "torque_F": kernels.ROW_TORQUE_F}
 _ROW_NAMES = {row: name for name, row in _ROWS.items()}
-_BLOCKS = {_plain.BLK_REFERENCE: "reference", _plain.BLK_PITCH: "pitch",
-           _plain.BLK_TORQUE: "torque", _plain.BLK_ACTUATOR: "actuator",
-           _plain.BLK_SENSOR: "power_sensor",
-           _plain.BLK_TURBINE: "turbine"}
+_BLOCKS = {kernels.BLK_REFERENCE: "reference", kernels.BLK_PITCH: "pitch",
+           kernels.BLK_TORQUE: "torque", kernels.BLK_ACTUATOR: "actuator",
+           kernels.BLK_SENSOR: "power_sensor",
+           kernels.BLK_TURBINE: "turbine"}
 
 
 def kernels_module(jit=None):
@@ -83,8 +83,8 @@ def kernels_module(jit=None):
         :mod:`windctl.kernels` or its compiled copy.
     """
     if jit is None:
-        jit = _plain.numba_available()
-    return _plain.compiled() if jit else _plain
+        jit = kernels.numba_available()
+    return kernels.compiled() if jit else kernels
 
 
 def _controller(spec, dt, y0, u0, y_ref0, name, form):
@@ -94,28 +94,28 @@ def _controller(spec, dt, y0, u0, y_ref0, name, form):
         n = d.n
         sliding = form == "sliding" or (form == "auto"
                                         and n > SLIDING_MIN_N)
-        est = _plain.EST_ALGEBRAIC if spec.estimator == "algebraic" \
-            else _plain.EST_MEAN
+        est = kernels.EST_ALGEBRAIC if spec.estimator == "algebraic" \
+            else kernels.EST_MEAN
         prm = np.array([spec.K_P, spec.alpha, dt, spec.u_min, spec.u_max,
                         math.inf if d.max_step is None else d.max_step,
                         float(spec.reference_derivative), est, n,
                         float(sliding)])
         ybuf, ubuf = np.full(2 * n, float(y0)), np.full(2 * n, float(u0))
-        st = np.zeros(_plain.IS_SIZE)
-        st[_plain.IS_YREF] = y_ref0
-        _plain.ip_sliding_sums(ybuf[:n], ubuf[:n],
-                               st[_plain.IS_SY0:_plain.IS_SU2 + 1])
-        return (_plain.CTRL_IP, prm, np.ascontiguousarray(d.y_weights),
+        st = np.zeros(kernels.IS_SIZE)
+        st[kernels.IS_YREF] = y_ref0
+        kernels.ip_sliding_sums(ybuf[:n], ubuf[:n],
+                               st[kernels.IS_SY0:kernels.IS_SU2 + 1])
+        return (kernels.CTRL_IP, prm, np.ascontiguousarray(d.y_weights),
                 np.ascontiguousarray(d.u_weights), ybuf, ubuf, st)
     if isinstance(spec, PIParams):
         prm = np.array([spec.Kp, spec.Ki, dt, spec.u_min, spec.u_max,
                         math.inf if spec.rate_limit is None
                         else spec.rate_limit * dt,
-                        _AW_CODES[spec.anti_windup],
+                        AW_CODES[spec.anti_windup],
                         math.nan if spec.tracking_time is None
                         else spec.tracking_time])
         dummy = np.zeros(2)
-        return (_plain.CTRL_PI, prm, dummy, dummy.copy(), dummy.copy(),
+        return (kernels.CTRL_PI, prm, dummy, dummy.copy(), dummy.copy(),
                 dummy.copy(), np.array([float(u0), float(u0)]))
     if isinstance(spec, ct.InputOutputSystem):
         raise TypeError(
@@ -128,7 +128,7 @@ def _controller(spec, dt, y0, u0, y_ref0, name, form):
 
 def _fault(fault):
     if fault is None:
-        return _plain.FAULT_NONE, 0.0, 0.0
+        return kernels.FAULT_NONE, 0.0, 0.0
     if not isinstance(fault, TorqueFault):
         raise TypeError(f"fault must be a TorqueFault, got "
                         f"{type(fault).__name__}")
@@ -160,15 +160,15 @@ def _signal(signals, name):
                          f"{name!r}") from None
 
 
-_LAW_SIGNALS = {_plain.CTRL_IP: "u (iP law)",
-                _plain.CTRL_PI: "u (unsaturated PI output)"}
+_LAW_SIGNALS = {kernels.CTRL_IP: "u (iP law)",
+                kernels.CTRL_PI: "u (unsaturated PI output)"}
 
 
 def _run(loop_kind, T, v, beta, p, substeps, ref, refs, fault, pitch,
          torque, jit):
     k = kernels_module(jit)
     tp, cp_kind, cp_coeffs = p.kernel_params()
-    out = np.full((_plain.N_ROWS, T.size), np.nan)
+    out = np.full((kernels.N_ROWS, T.size), np.nan)
     # non-finite values are detected and reported by run_loop itself
     with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
         status = k.run_loop(loop_kind, T, v, beta, refs["omega0"], tp,
@@ -177,14 +177,14 @@ def _run(loop_kind, T, v, beta, p, substeps, ref, refs, fault, pitch,
                             refs["power_ref"], *fault, refs["sensor0"],
                             *pitch, *torque, out)
     block, signal, i, value, offset = status
-    if block != _plain.BLK_NONE:
+    if block != kernels.BLK_NONE:
         t = float(T[i]) + offset
-        if block == _plain.BLK_TURBINE:
+        if block == kernels.BLK_TURBINE:
             raise domain_error(signal, t, value, p)
         name = _ROW_NAMES[signal]
-        if block == _plain.BLK_PITCH and signal == _plain.ROW_BETA:
+        if block == kernels.BLK_PITCH and signal == kernels.ROW_BETA:
             name = _LAW_SIGNALS[pitch[0]]
-        elif block == _plain.BLK_TORQUE and signal == _plain.ROW_TG_CMD:
+        elif block == kernels.BLK_TORQUE and signal == kernels.ROW_TG_CMD:
             name = _LAW_SIGNALS[torque[0]]
         raise ModelDomainError(name, float(value),
                                "the block produced a non-finite value", t,
@@ -264,11 +264,11 @@ def low_wind_response(torque, T, v, beta, signals, dt=DEFAULT_DT,
     q = _controller(torque, dt, w0, _signal(signals, "Tg_cmd"),
                     float(signals.get("omega_ref", w0)), "torque",
                     estimator_form)
-    dummy = (_plain.CTRL_PI, np.zeros(_plain.PI_SIZE)) + tuple(
+    dummy = (kernels.CTRL_PI, np.zeros(kernels.PI_SIZE)) + tuple(
         np.zeros(2) for _ in range(5))
     refs = dict(omega0=w0, omega_ref=math.nan, power_ref=math.nan,
                 sensor0=0.0)
-    out = _run(_plain.LOOP_LOW, T, v, beta, p, substeps, ref, refs,
+    out = _run(kernels.LOOP_LOW, T, v, beta, p, substeps, ref, refs,
                _fault(fault), dummy, q, jit)
     labels = list(LOW_WIND_OUTPUTS) + (["torque_F"]
                                        if isinstance(torque, IPParams)
@@ -323,7 +323,7 @@ def high_wind_response(pitch, torque, T, v, signals, dt=DEFAULT_DT,
                            estimator_form)
     refs = dict(omega0=w0, omega_ref=w_ref, power_ref=p_ref,
                 sensor0=_signal(signals, "Tg"))
-    out = _run(_plain.LOOP_HIGH, T, v, np.zeros_like(T), p, substeps,
+    out = _run(kernels.LOOP_HIGH, T, v, np.zeros_like(T), p, substeps,
                (0.0, -1.0, 0.0), refs, _fault(fault), c_pitch, c_torque,
                jit)
     labels = list(HIGH_WIND_OUTPUTS) + [

@@ -61,26 +61,23 @@ import numpy as np
 
 from . import scenarios
 from ..analysis import stats
-from .._checks import check_choice, check_positive
+from .._checks import check_choice, check_positive, check_seed
 from .envelope import ENVELOPE_CONTROLLERS, run_envelope, \
     envelope_metrics
-from ..analysis.loads import run_cost_metrics
+from ..analysis.loads import run_cost_metrics, require_rainflow
 from ..analysis.metrics import window_mask
 from ..sim.result import METRIC_NAMES, METRIC_UNITS
-from ..wind.turbulence import WIND_CLASSES, _check_seed
+from ..wind.turbulence import WIND_CLASSES
 from ..model.turbine import TurbineParams, load_turbine
-from .sweep import _flatten
+from .sweep import flatten_metrics
 from .sweep import sweep
-from .sweep import _execute
+from .runner import run_tasks
 from ..sim.result import METRIC_UNITS as units
-from ..analysis.loads import _rainflow
 from ..model.turbine import TurbineParams
-from ..report.plots import _new_figure, _outside_legend
 from .sweep import parse_values
-from ..report.plots import save_figure
 
 __all__ = ["compare", "Comparison", "TURBINES", "DEFAULT_METRICS",
-           "PLOT_METRICS", "plot_comparison", "paper_comparison",
+           "paper_comparison",
            "write_paper_report", "PAPER_WINDS", "PAPER_ARMS",
            "format_summary", "turbulent_envelope_run"]
 
@@ -94,9 +91,6 @@ DEFAULT_METRICS = ("omega_mae", "omega_rms", "pe_mae_kw", "pe_mean_kw",
                    "tg_time_at_limits_s", "beta_time_at_limits_s",
                    "energy_kwh")
 
-#: Metrics drawn by :meth:`Comparison.save_figures` by default.
-PLOT_METRICS = ("omega_mae", "pe_mean_kw", "tg_travel_rate_knm_s",
-                "beta_travel_rate_deg_s", "tg_del_knm", "beta_del_deg")
 
 def _turbine(turbine):
     if turbine is None or isinstance(turbine, TurbineParams):
@@ -226,8 +220,8 @@ def _envelope_chunk(task):
     for i, (controller, o) in items:
         try:
             row = {"seed": o.seed}
-            row.update(_flatten(turbulent_envelope_run(controller, o,
-                                                       engine)))
+            row.update(flatten_metrics(
+                turbulent_envelope_run(controller, o, engine)))
             row["error"] = None
         except Exception as err:       # recorded, the comparison goes on
             row = {"seed": o.seed, "error": f"{type(err).__name__}: {err}"}
@@ -273,8 +267,8 @@ def _envelope_table(arms, winds, seeds, base, engine, executor, jobs,
                 runs.append((preset, o))
                 keys.append((w, o.seed, label, preset))
     tasks = [(engine, [(i, run)]) for i, run in enumerate(runs)]
-    rows = dict(_execute(tasks, executor, jobs, progress,
-                         worker=_envelope_chunk))
+    rows = dict(run_tasks(tasks, _envelope_chunk, executor, jobs,
+                          progress))
     df = pd.DataFrame([rows[i] for i in range(len(runs))])
     df = df.drop(columns=["seed"])
     head = pd.DataFrame(keys, columns=["wind", "seed", "controller",
@@ -295,7 +289,7 @@ def _seeds(seeds):
         if seeds < 1:
             raise ValueError(f"seeds must be >= 1, got {seeds}")
         return list(range(int(seeds)))
-    seeds = [_check_seed(s) for s in seeds]
+    seeds = [check_seed(s) for s in seeds]
     if not seeds:
         raise ValueError("compare needs at least one seed")
     if len(set(seeds)) != len(seeds):
@@ -304,7 +298,7 @@ def _seeds(seeds):
 
 
 def _need_rainflow():
-    _rainflow()     # ImportError naming the extra
+    require_rainflow()     # ImportError naming the extra
 
 
 @dataclass(frozen=True)
@@ -352,22 +346,6 @@ class Comparison:
         """The summary as a text table (see :func:`format_summary`)."""
         return format_summary(self, metrics)
 
-    def plot(self, metric, ax=None):
-        """Figure of `metric` vs wind speed (see :func:`plot_comparison`)."""
-        return plot_comparison(self.summary, metric, ax=ax,
-                               v_rated=self.info.get("v_rated"))
-
-    def save_figures(self, folder, metrics=PLOT_METRICS):
-        """Write one PNG per metric into `folder`; returns the paths."""
-        import matplotlib.pyplot as plt
-        paths = []
-        for metric in metrics:
-            fig = self.plot(metric)
-            path = os.path.join(folder, f"compare_{metric}.png")
-            save_figure(fig, path)
-            plt.close(fig)
-            paths.append(path)
-        return paths
 
 
 def compare(controllers=("ip", "pi"), winds=(8.0, 16.0), seeds=6,
@@ -412,7 +390,9 @@ def compare(controllers=("ip", "pi"), winds=(8.0, 16.0), seeds=6,
         Where the runs go (e.g. ``distributed.Client(...).get_executor()``);
         default a process pool of `jobs` workers (``jobs=1``: this process).
     jobs : int, optional
-        Workers of the default pool (default one per core).
+        Workers of the default pool (default one per core); with
+        `executor`, the number of its workers (to size the sweep's
+        chunks).
     progress : bool, optional
         Progress bar (tqdm): True, False or None (on a terminal).
     options : ScenarioOptions, optional
@@ -519,77 +499,6 @@ def _paired(df, metrics, baseline, confidence):
     frames = [f for f in frames if len(f)]
     return pd.concat(frames, ignore_index=True) if frames else \
         pd.DataFrame()
-
-
-def _label(metric):
-    unit = METRIC_UNITS.get(metric, "")
-    name = METRIC_NAMES.get(metric, metric)
-    return f"{name} ({unit})" if unit and unit != "-" else name
-
-
-def plot_comparison(summary, metric, ax=None, v_rated=None):
-    """A metric vs mean wind speed: one line per controller with its
-    confidence band.
-
-    Parameters
-    ----------
-    summary : pandas.DataFrame
-        :func:`windctl.analysis.stats.summarize` output (``Comparison.summary``).
-    metric : str
-    ax : matplotlib.axes.Axes, optional
-    v_rated : float, optional
-        Rated wind speed (m/s), drawn as a dotted line; the low-wind and
-        high-wind loops on either side are drawn as separate lines.
-
-    Returns
-    -------
-    fig : matplotlib.figure.Figure
-
-    Raises
-    ------
-    ValueError
-        If the summary has no rows of `metric`.
-    """
-    s = summary[summary["metric"] == metric]
-    if s.empty:
-        raise ValueError(f"the summary has no metric {metric!r}; it has "
-                         + ", ".join(sorted(set(summary["metric"]))))
-    if ax is None:
-        fig, axs = _new_figure(figsize=(7.0, 3.8))
-        ax = axs[0, 0]
-    fig = ax.figure
-    conf = summary.attrs.get("confidence", 0.95)
-    for controller, g in s.groupby("controller", sort=False):
-        failed = int(g["n_failed"].sum())
-        g = g[g["n"] > 0].sort_values("wind")     # winds where all failed
-        if g.empty:
-            continue
-        n_lo, n_hi = int(g["n"].min()), int(g["n"].max())
-        label = f"{controller} (n = {n_lo}" + (
-            f"–{n_hi}" if n_lo != n_hi else "") + (
-            f"; {failed} runs failed)" if failed else ")")
-        # the low- and high-wind loops are separate lines (no switching)
-        parts = [g] if v_rated is None else [g[g["wind"] < v_rated],
-                                             g[g["wind"] > v_rated]]
-        color = None
-        for part in parts:
-            if part.empty:
-                continue
-            line, = ax.plot(part["wind"], part["mean"], marker="o", ms=4,
-                            color=color, label=label)
-            color, label = line.get_color(), None
-            ax.fill_between(part["wind"], part["ci_low"], part["ci_high"],
-                            alpha=0.25, color=color, lw=0)
-    if v_rated is not None:
-        ax.axvline(v_rated, color="0.5", ls=":", lw=1,
-                   label=f"rated wind {v_rated:.1f} m/s")
-    ax.set_xlabel("mean wind speed (m/s)")
-    ax.set_ylabel(_label(metric))
-    ax.set_title(f"{METRIC_NAMES.get(metric, metric)}: mean over seeds, "
-                 f"{conf:.0%} CI", fontsize="medium")
-    ax.grid(True, alpha=0.3)
-    _outside_legend(ax)
-    return fig
 
 
 def _pm(row, digits=4):

@@ -37,7 +37,7 @@ import numpy as np
 import control as ct
 
 from .._checks import check_choice, check_positive, ModelDomainError
-from .. import kernels as _k
+from .. import kernels
 from ..control.envelope import (EnvelopeControl, envelope_controller,
                                 controller_arrays, ENVELOPE_OUTPUTS)
 from ..design.baseline import baseline_control
@@ -62,10 +62,10 @@ DEFAULT_DURATIONS = {"envelope-ramp": 1200.0, "rated-crossing": 600.0,
 #: Signals of :func:`envelope_response` (rows of the fast engine).
 ENVELOPE_SIGNALS = ("omega", "omega_ref", "Pe", "Pt", "Tg", "beta", "Tt",
                     "lambda", "mode")
-_ROWS = {"omega": _k.EROW_OMEGA, "omega_ref": _k.EROW_OMEGA_REF,
-         "Pe": _k.EROW_PE, "Pt": _k.EROW_PT, "Tg": _k.EROW_TG,
-         "beta": _k.EROW_BETA, "Tt": _k.EROW_TT,
-         "lambda": _k.EROW_LAMBDA, "mode": _k.EROW_MODE}
+_ROWS = {"omega": kernels.EROW_OMEGA, "omega_ref": kernels.EROW_OMEGA_REF,
+         "Pe": kernels.EROW_PE, "Pt": kernels.EROW_PT, "Tg": kernels.EROW_TG,
+         "beta": kernels.EROW_BETA, "Tt": kernels.EROW_TT,
+         "lambda": kernels.EROW_LAMBDA, "mode": kernels.EROW_MODE}
 
 #: The paper's absolute harmonic amplitudes (m/s): Table III's A_k V_moy.
 PAPER_ABSOLUTE_AMPLITUDES = (0.2, 2.0, 1.0, 0.2)
@@ -201,10 +201,10 @@ def envelope_response(control, T, v, engine="fast", substeps=1, jit=None):
     w0, tg0, b0 = _start(control, v[0])
     args = controller_arrays(control, dt, w0, tg0, b0)
     tp, kind, coeffs = p.kernel_params()
-    out = np.full((_k.N_EROWS, T.size), np.nan)
+    out = np.full((kernels.N_EROWS, T.size), np.nan)
     code, i, value, offset = k.run_envelope(T, v, w0, tp, kind, coeffs,
                                             int(substeps), *args, out)
-    if code != _k.DOM_OK:
+    if code != kernels.DOM_OK:
         raise domain_error(code, float(T[i]) + offset, value, p)
     return {name: out[row] for name, row in _ROWS.items()}
 

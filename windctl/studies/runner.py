@@ -1,4 +1,10 @@
-"""Process pools that stop at once on Ctrl-C (``reproduce``, ``sweep``).
+"""Running tasks on a process pool or an executor, with a progress bar,
+and process pools that stop at once on Ctrl-C (``reproduce``, ``sweep``,
+``compare``).
+
+:func:`run_tasks` runs a list of tasks in this process, on a process pool
+of its own, or on any :mod:`concurrent.futures` executor (Dask's
+``Client.get_executor()`` for a cluster).
 
 :class:`concurrent.futures.ProcessPoolExecutor` has no public way to end
 running workers, and its ``shutdown`` waits for them.  A command that is
@@ -18,11 +24,13 @@ prints as a traceback.  :func:`stop_pool` installs a
 interrupted command prints its one line and nothing else.
 """
 
+import os
 import signal
 import threading
-from concurrent.futures import InvalidStateError
+from concurrent.futures import (InvalidStateError, ProcessPoolExecutor,
+                                as_completed)
 
-__all__ = ["ignore_sigint", "stop_pool"]
+__all__ = ["ignore_sigint", "stop_pool", "run_tasks", "worker_count"]
 
 _previous_hook = None
 
@@ -59,3 +67,97 @@ def stop_pool(pool, futures=()):
     for proc in procs:
         if proc.is_alive():
             proc.terminate()
+
+
+class _NoBar:
+    def update(self, n):
+        pass
+
+    def close(self):
+        pass
+
+
+def _progress_bar(total, progress):
+    if progress is False:
+        return _NoBar()
+    try:
+        from tqdm.auto import tqdm
+    except ImportError:         # optional: no bar without it
+        return _NoBar()
+    # progress=None: tqdm shows the bar only on a terminal
+    return tqdm(total=total, unit="run", desc="sweep",
+                disable=None if progress is None else False)
+
+
+def worker_count(executor, jobs):
+    """The number of workers that run the tasks: `jobs` (for an executor,
+    the number of its workers as the caller states it), or the number of
+    cores.
+
+    Examples
+    --------
+    >>> windctl.studies.runner.worker_count(None, 3)
+    3
+    """
+    return jobs or os.cpu_count() or 1
+
+
+def run_tasks(tasks, worker, executor=None, jobs=None, progress=None):
+    """Run ``worker(task)`` for every task; the concatenated results.
+
+    Parameters
+    ----------
+    tasks : list of tuple
+        The tasks; the last item of each is the sequence of runs it holds
+        (counted by the progress bar).
+    worker : callable
+        ``worker(task) -> [(index, row), ...]``, picklable for a pool.
+    executor : concurrent.futures.Executor, optional
+        Where the tasks run (not shut down); default a
+        ``ProcessPoolExecutor`` of `jobs` workers, closed at the end.
+    jobs : int, optional
+        Workers of the default pool (default the number of cores); 1 and
+        no `executor` runs the tasks in this process.
+    progress : bool, optional
+        Progress bar (tqdm, if installed): True, False, or None (default:
+        on a terminal).
+
+    Returns
+    -------
+    out : list
+        The items the workers returned, in the order they finished.
+
+    On Ctrl-C or any error the queued tasks are cancelled and an own pool
+    is stopped at once (:func:`stop_pool`).
+    """
+    total = sum(len(t[-1]) for t in tasks)
+    bar = _progress_bar(total, progress)
+    out = []
+    try:
+        if executor is None and jobs == 1:
+            for t in tasks:
+                out.extend(worker(t))
+                bar.update(len(t[-1]))
+            return out
+        own = executor is None
+        pool = ProcessPoolExecutor(max_workers=jobs,
+                                   initializer=ignore_sigint) \
+            if own else executor
+        futures = {}
+        try:
+            futures = {pool.submit(worker, t): len(t[-1]) for t in tasks}
+            for f in as_completed(futures):
+                out.extend(f.result())
+                bar.update(futures[f])
+        except BaseException:       # Ctrl-C, a broken pool: stop promptly
+            if own:
+                stop_pool(pool, futures)
+            else:
+                for f in futures:
+                    f.cancel()
+            raise
+        if own:
+            pool.shutdown()
+        return out
+    finally:
+        bar.close()

@@ -86,8 +86,8 @@ import numpy as np
 import control as ct
 
 from .._checks import (check_choice, check_positive, check_real, check_bool,
-                      check_int, check_instance, InputTypeError,
-                      ModelDomainError)
+                      check_int, check_instance, check_seed,
+                      InputTypeError, ModelDomainError)
 from ..control import IPParams, PIParams
 from ..control.faults import efficiency_fault, bias_fault
 from ..sim.loops import low_wind_loop, high_wind_loop, initial_state
@@ -100,7 +100,6 @@ from ..model.turbine import TurbineParams
 from ..wind import paper_low_wind, paper_high_wind, harmonic_wind, \
     TurbulenceParams, turbulent_wind, eog_wind, TURBULENCE_CLASSES, \
     WIND_CLASSES, EOG_PERIOD
-from ..wind.turbulence import _check_seed
 from ..design.lags import parse_lags
 from ..design.tuning import tune_loop
 from ..sim.fast import low_wind_response
@@ -114,7 +113,8 @@ __all__ = ["SCENARIOS", "CONTROLLERS", "ScenarioOptions", "ScenarioResult",
            "IP_SIGN_READINGS", "LOW_WIND_PITCH_MODES", "FAULT_WINDS",
            "FAULT_WIND_SPEED", "ENGINES", "LOAD_CASES", "ALL_SCENARIOS",
            "CUT_OUT", "RATED_BAND", "MIN_WIND", "load_case_loop",
-           "load_case_wind", "eog_wind_speeds"]
+           "load_case_wind", "eog_wind_speeds", "loop_kind", "ZN_LOOPS",
+           "zn_loop_lags"]
 
 #: The paper's scenarios (:func:`windctl.report.reproduction.reproduce` runs them).
 SCENARIOS = ("low-wind", "high-wind", "fault-efficiency", "fault-bias")
@@ -377,7 +377,7 @@ class ScenarioOptions:
         check_choice("turbulence_class", self.turbulence_class,
                      tuple(TURBULENCE_CLASSES))
         check_choice("wind_class", self.wind_class, tuple(WIND_CLASSES))
-        object.__setattr__(self, "seed", _check_seed(self.seed))
+        object.__setattr__(self, "seed", check_seed(self.seed))
         put("rotor_filter", check_bool("rotor_filter", self.rotor_filter))
         if self.gust_time is not None:
             g = check_real("gust_time", self.gust_time)
@@ -515,7 +515,16 @@ def _options(options):
     return check_instance("options", options, ScenarioOptions)
 
 
-def _loop_kind(scenario, options=None):
+def loop_kind(scenario, options=None):
+    """The loop a scenario runs: ``"low"`` (the torque loop below rated)
+    or ``"high"`` (pitch and torque loops above rated); a load case's by
+    its mean wind (:func:`load_case_loop`).
+
+    Examples
+    --------
+    >>> windctl.studies.scenarios.loop_kind("fault-bias")
+    'high'
+    """
     if scenario in LOAD_CASES:
         o = ScenarioOptions() if options is None else options
         return load_case_loop(o.wind_mean, o.turbine)
@@ -565,7 +574,7 @@ def paper_ip_params(scenario, options=None):
 
     g = PAPER_GAINS["ip"]
     torque_limits = dict(u_min=0.0, u_max=t.torque_max)
-    if _loop_kind(scenario, o) == "low":
+    if loop_kind(scenario, o) == "low":
         return {"torque": IPParams(**convert(g["low-wind"]["torque"], -1,
                                              1 / KNM),
                                    **torque_limits, **common)}
@@ -596,7 +605,7 @@ def paper_pi_params(scenario, options=None):
     t = o.turbine
     g = PAPER_GAINS["pi"]
     torque_limits = dict(u_min=0.0, u_max=t.torque_max)
-    if _loop_kind(scenario, o) == "low":
+    if loop_kind(scenario, o) == "low":
         scale = KNM if o.pi_torque_unit == "kN*m" else 1.0
         lw = g["low-wind"]["torque"]
         return {"torque": PIParams(Kp=lw["Kp"] * scale, Ki=lw["Ki"] * scale,
@@ -613,11 +622,17 @@ def paper_pi_params(scenario, options=None):
 #: fault runs' mean wind).
 ZN_TUNING_WINDS = {"torque-speed": 8.0, "pitch-speed": 16.0,
                    "torque-power": 16.0}
-_ZN_LOOPS = {"low": {"torque": "torque-speed"},
-             "high": {"pitch": "pitch-speed", "torque": "torque-power"}}
+#: The loops tuned by Ziegler–Nichols, by loop kind (:func:`loop_kind`)
+#: and controller name.
+ZN_LOOPS = {"low": {"torque": "torque-speed"},
+            "high": {"pitch": "pitch-speed", "torque": "torque-power"}}
 
 
-def _zn_lags(loop, options):
+def zn_loop_lags(loop, options):
+    """The lags a loop is tuned with by Ziegler–Nichols: those of
+    ``options.zn_lags`` (:func:`windctl.design.lags.parse_lags`), where
+    ``"matched"`` is the sampled loop's own ZOH at ``options.dt`` (and, for
+    ``torque-power``, the power measurement's one-sample delay)."""
     if options.zn_lags != "matched":
         return parse_lags(options.zn_lags, loop)
     spec = f"zoh={options.dt}"
@@ -641,8 +656,9 @@ def zn_tuning(scenario, options=None):
     check_choice("scenario", scenario, ALL_SCENARIOS)
     o = _options(options)
     return {name: tune_loop(loop, ZN_TUNING_WINDS[loop], "zn-ultimate",
-                            "PI", lags=_zn_lags(loop, o), turbine=o.turbine)
-            for name, loop in _ZN_LOOPS[_loop_kind(scenario, o)].items()}
+                            "PI", lags=zn_loop_lags(loop, o),
+                            turbine=o.turbine)
+            for name, loop in ZN_LOOPS[loop_kind(scenario, o)].items()}
 
 
 def zn_pi_params(scenario, options=None):
@@ -782,7 +798,7 @@ def run_scenario(scenario, controller="ip", options=None, controllers=None,
 
     T = dt * np.arange(int(round(o.duration / dt)) + 1)
     v = _wind(scenario, T, o)
-    kind = _loop_kind(scenario, o)
+    kind = loop_kind(scenario, o)
     if kind == "low":
         op = operating_point(v[0], p)
         pitched = o.low_wind_pitch == "optimal"

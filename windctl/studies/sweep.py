@@ -55,19 +55,18 @@ import numbers
 import os
 import time
 from collections.abc import Mapping
-from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import fields, is_dataclass, replace
 from itertools import product
 
 from . import scenarios
 from .._checks import check_choice
-from .runner import ignore_sigint, stop_pool
+from .runner import run_tasks, worker_count
 from ..sim.result import METRIC_UNITS
-from ..design.tuning import _UNITS
+from ..design.tuning import LOOP_UNITS
 
 __all__ = ["parse_values", "parse_vary", "grid", "resolve_run",
            "preset_values", "parameter_unit", "sweep", "DEFAULT_ENGINE",
-           "OPTION_UNITS"]
+           "OPTION_UNITS", "flatten_metrics"]
 
 #: Engine the sweeps run on by default (:mod:`windctl.sim.fast`; the
 #: python-control path is ``engine="control"``).
@@ -405,10 +404,10 @@ windctl.studies.sweep.parameter_unit("dt")
     if path == "fault_value":       # bias (N*m) or efficiency factor
         return "N*m" if scenario == "fault-bias" else "-"
     head, _, name = path.partition(".")
-    loop = scenarios._ZN_LOOPS[scenarios._loop_kind(scenario)].get(head)
+    loop = scenarios.ZN_LOOPS[scenarios.loop_kind(scenario)].get(head)
     if loop is None:
         return ""
-    u, y = _UNITS[loop]
+    u, y = LOOP_UNITS[loop]
     uu = f"({u})" if "*" in u else u
     yy = f"({y})" if "/" in y else y
     return {"K_P": "1/s", "window": "s", "alpha": f"{yy}/s/{uu}",
@@ -418,14 +417,24 @@ windctl.studies.sweep.parameter_unit("dt")
 
 # --- running ----------------------------------------------------------
 
-def _flatten(metrics, prefix=""):
+def flatten_metrics(metrics, prefix=""):
+    """A run's metrics as one flat dict of floats: nested mappings give
+    dotted names (``prefix + "key.sub"``), the metric window
+    ``window_start`` and ``window_end``; non-numbers are left out.
+
+    Examples
+    --------
+    >>> windctl.studies.sweep.flatten_metrics(
+    ...     {"omega_mae": 0.1, "window": (10, 60), "x": {"y": 2}})
+    {'omega_mae': 0.1, 'window_start': 10.0, 'window_end': 60.0, 'x.y': 2.0}
+    """
     out = {}
     for key, value in metrics.items():
         if key == "window":
             out[f"{prefix}window_start"] = float(value[0])
             out[f"{prefix}window_end"] = float(value[1])
         elif isinstance(value, Mapping):
-            out.update(_flatten(value, f"{prefix}{key}."))
+            out.update(flatten_metrics(value, f"{prefix}{key}."))
         elif isinstance(value, numbers.Number) and not isinstance(value,
                                                                   bool):
             out[f"{prefix}{key}"] = float(value)
@@ -444,7 +453,7 @@ def _run_one(scenario, controller, options, engine, params):
         row = _seeds(o)
         res = scenarios.run_scenario(s, c, options=o, controllers=ctrl,
                                      engine=engine)
-        row.update(_flatten(res.metrics))
+        row.update(flatten_metrics(res.metrics))
         row["error"] = None
     except Exception as err:       # recorded, the sweep goes on
         row = {"error": f"{type(err).__name__}: {err}"}
@@ -456,73 +465,6 @@ def _run_chunk(task):
     scenario, controller, options, engine, items = task
     return [(i, _run_one(scenario, controller, options, engine, p))
             for i, p in items]
-
-
-class _NoBar:
-    def update(self, n):
-        pass
-
-    def close(self):
-        pass
-
-
-def _progress_bar(total, progress):
-    if progress is False:
-        return _NoBar()
-    try:
-        from tqdm.auto import tqdm
-    except ImportError:         # optional: no bar without it
-        return _NoBar()
-    # progress=None: tqdm shows the bar only on a terminal
-    return tqdm(total=total, unit="run", desc="sweep",
-                disable=None if progress is None else False)
-
-
-def _workers(executor, jobs):
-    if executor is None:
-        return jobs
-    n = getattr(executor, "_max_workers", None)
-    if n is None and hasattr(executor, "_client"):      # Dask
-        try:
-            n = sum(executor._client.nthreads().values())
-        except Exception:
-            n = None
-    return n or os.cpu_count() or 1
-
-
-def _execute(tasks, executor, jobs, progress, worker=_run_chunk):
-    # worker(task) -> [(index, row), ...]; a task's last item is its runs
-    total = sum(len(t[-1]) for t in tasks)
-    bar = _progress_bar(total, progress)
-    out = []
-    try:
-        if executor is None and jobs == 1:
-            for t in tasks:
-                out.extend(worker(t))
-                bar.update(len(t[-1]))
-            return out
-        own = executor is None
-        pool = ProcessPoolExecutor(max_workers=jobs,
-                                   initializer=ignore_sigint) \
-            if own else executor
-        futures = {}
-        try:
-            futures = {pool.submit(worker, t): len(t[-1]) for t in tasks}
-            for f in as_completed(futures):
-                out.extend(f.result())
-                bar.update(futures[f])
-        except BaseException:       # Ctrl-C, a broken pool: stop promptly
-            if own:
-                stop_pool(pool, futures)
-            else:
-                for f in futures:
-                    f.cancel()
-            raise
-        if own:
-            pool.shutdown()
-        return out
-    finally:
-        bar.close()
 
 
 def sweep(scenario, params, controller="ip", options=None,
@@ -551,7 +493,8 @@ def sweep(scenario, params, controller="ip", options=None,
         ``ProcessPoolExecutor`` of `jobs` workers, closed at the end.
     jobs : int, optional
         Workers of the default pool (default the number of cores); 1 runs
-        in this process.  Ignored with `executor`.
+        in this process.  With `executor`, the number of its workers, to
+        size the chunks (default the number of cores).
     chunksize : int, optional
         Runs per task (default: about four tasks per worker, at most 50
         runs each).
@@ -642,15 +585,15 @@ def sweep(scenario, params, controller="ip", options=None,
             checked.add(key)
 
     n = len(runs)
-    workers = 1 if executor is None and jobs == 1 else _workers(executor,
-                                                                 jobs)
+    workers = 1 if executor is None and jobs == 1 else worker_count(executor,
+                                                                     jobs)
     if chunksize is None:
         chunksize = max(1, min(50, math.ceil(n / (4 * workers))))
     items = list(enumerate(runs))
     tasks = [(scenario, controller, base, engine, items[i:i + chunksize])
              for i in range(0, n, chunksize)]
     t0 = time.perf_counter()
-    done = dict(_execute(tasks, executor, jobs, progress))
+    done = dict(run_tasks(tasks, _run_chunk, executor, jobs, progress))
     elapsed = time.perf_counter() - t0
 
     rows = []

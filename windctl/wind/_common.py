@@ -1,14 +1,14 @@
-"""Private helpers shared by the wind modules (checks of scalars, vectors
-and of the sign of a wind speed)."""
+"""Helpers shared by the wind modules (checks of scalars, vectors and of
+the sign of a wind speed)."""
 
 import numpy as np
 
 from .._checks import check_finite, ModelDomainError
 
-__all__ = []
+__all__ = ["real_scalar", "real_vector", "check_wind"]
 
 
-def _real(name, value):
+def real_scalar(name, value):
     """Return `value` as a finite real scalar."""
     arr = check_finite(name, value)
     if arr.ndim != 0:
@@ -16,7 +16,7 @@ def _real(name, value):
     return float(arr)
 
 
-def _vector(name, value):
+def real_vector(name, value):
     """Return `value` as a finite 1-D float array."""
     arr = check_finite(name, value)
     if arr.ndim != 1:
@@ -25,7 +25,7 @@ def _vector(name, value):
     return arr
 
 
-def _check_wind(t, speed, signal="V"):
+def check_wind(t, speed, signal="V"):
     """Return `speed` after checking it is > 0 at every time of `t`."""
     bad = np.flatnonzero(~(speed > 0))
     if bad.size:

@@ -21,7 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .._checks import check_time_grid
-from ._common import _check_wind
+from ._common import check_wind
 from .paper import series_wind
 
 __all__ = ["read_wind_csv", "csv_wind", "HH_COLUMNS", "HubHeightWind",
@@ -252,7 +252,7 @@ def read_hh(path):
                          f"{len(rows)}")
     cols = np.array(rows).T
     wind = HubHeightWind(*cols)
-    _check_wind(wind.time, wind.hub_speed, "HorSpd + GstSpd")
+    check_wind(wind.time, wind.hub_speed, "HorSpd + GstSpd")
     return wind
 
 

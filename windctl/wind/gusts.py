@@ -17,7 +17,7 @@
 import numpy as np
 
 from .._checks import check_positive, check_time_grid
-from ._common import _real, _check_wind
+from ._common import real_scalar, check_wind
 from .turbulence import TurbulenceParams
 
 __all__ = ["EOG_PERIOD", "ECD_SPEED", "ECD_RISE_TIME", "extreme_wind_speeds",
@@ -125,12 +125,12 @@ def eog_wind(t, v_hub, rotor_diameter, turbulence_class="B", wind_class="I",
     gust = eog_gust_amplitude(v_hub, rotor_diameter, turbulence_class,
                               wind_class, hub_height)
     period = check_positive("period", period)
-    tau = t - _real("t_start", t_start)
+    tau = t - real_scalar("t_start", t_start)
     inside = (tau >= 0) & (tau <= period)
     shape = np.sin(3 * np.pi * tau / period) * (
         1 - np.cos(2 * np.pi * tau / period))
     v = float(v_hub) - 0.37 * gust * np.where(inside, shape, 0.0)
-    return _check_wind(t, v)
+    return check_wind(t, v)
 
 
 def ecd_wind(t, v_hub, t_start=0.0, v_cg=ECD_SPEED,
@@ -171,6 +171,6 @@ def ecd_wind(t, v_hub, t_start=0.0, v_cg=ECD_SPEED,
     v_hub = check_positive("v_hub", v_hub)
     v_cg = check_positive("v_cg", v_cg)
     rise_time = check_positive("rise_time", rise_time)
-    tau = np.clip(t - _real("t_start", t_start), 0.0, rise_time)
-    return _check_wind(t, v_hub + 0.5 * v_cg * (1 - np.cos(np.pi * tau
+    tau = np.clip(t - real_scalar("t_start", t_start), 0.0, rise_time)
+    return check_wind(t, v_hub + 0.5 * v_cg * (1 - np.cos(np.pi * tau
                                                              / rise_time)))

@@ -22,7 +22,7 @@ the turbine model is undefined at V <= 0.
 import numpy as np
 
 from .._checks import check_finite, check_positive, check_time_grid
-from ._common import _real, _vector, _check_wind
+from ._common import real_scalar, real_vector, check_wind
 
 __all__ = ["PAPER_FREQUENCIES", "TABLE_III", "LOW_WIND_SCHEDULE",
            "HIGH_WIND_SCHEDULE", "table_iii_amplitudes", "harmonic_wind",
@@ -62,8 +62,8 @@ def _lookup(table, v_mean, what):
 
 def _harmonics(amplitudes, frequencies):
     """Validated (amplitudes, frequencies) arrays of the same length."""
-    amps = _vector("amplitudes", amplitudes)
-    freqs = _vector("frequencies", frequencies)
+    amps = real_vector("amplitudes", amplitudes)
+    freqs = real_vector("frequencies", frequencies)
     if amps.size != freqs.size:
         raise ValueError(
             f"amplitudes and frequencies must have the same length, got "
@@ -100,7 +100,7 @@ def table_iii_amplitudes(v_mean):
     >>> table_iii_amplitudes(8.0)
     (0.025, 0.25, 0.125, 0.025)
     """
-    return tuple(_lookup(TABLE_III, _real("v_mean", v_mean),
+    return tuple(_lookup(TABLE_III, real_scalar("v_mean", v_mean),
                          "Table III amplitudes"))
 
 
@@ -146,7 +146,7 @@ def harmonic_wind(t, v_mean, amplitudes=None, frequencies=PAPER_FREQUENCIES):
     if amplitudes is None:
         amplitudes = table_iii_amplitudes(v_mean)
     amps, freqs = _harmonics(amplitudes, frequencies)
-    return _check_wind(t, v_mean * (1.0 + _sum_of_sines(t, amps, freqs)))
+    return check_wind(t, v_mean * (1.0 + _sum_of_sines(t, amps, freqs)))
 
 
 def scheduled_wind(t, schedule, amplitudes=None,
@@ -217,7 +217,7 @@ def scheduled_wind(t, schedule, amplitudes=None,
         amps, freqs = _harmonics(amps, frequencies)
         here = segment == k
         speed[here] = v_mean * (1.0 + _sum_of_sines(t[here], amps, freqs))
-    return _check_wind(t, speed)
+    return check_wind(t, speed)
 
 
 def _paper_wind(t, schedule):
@@ -299,7 +299,7 @@ def constant_wind(t, v):
     array([8., 8.])
     """
     t = check_time_grid(t)
-    return _check_wind(t, np.full_like(t, check_positive("v", v)))
+    return check_wind(t, np.full_like(t, check_positive("v", v)))
 
 
 def step_wind(t, v0, v1, t_step):
@@ -323,7 +323,7 @@ def step_wind(t, v0, v1, t_step):
     """
     t = check_time_grid(t)
     v0, v1 = check_positive("v0", v0), check_positive("v1", v1)
-    return _check_wind(t, np.where(t >= _real("t_step", t_step), v1, v0))
+    return check_wind(t, np.where(t >= real_scalar("t_step", t_step), v1, v0))
 
 
 def ramp_wind(t, v0, v1, t_start, t_end):
@@ -356,11 +356,12 @@ def ramp_wind(t, v0, v1, t_start, t_end):
     """
     t = check_time_grid(t)
     v0, v1 = check_positive("v0", v0), check_positive("v1", v1)
-    t_start, t_end = _real("t_start", t_start), _real("t_end", t_end)
+    t_start = real_scalar("t_start", t_start)
+    t_end = real_scalar("t_end", t_end)
     if t_end <= t_start:
         raise ValueError(f"t_end must be > t_start, got t_start = "
                          f"{t_start:g} s and t_end = {t_end:g} s")
-    return _check_wind(t, np.interp(t, [t_start, t_end], [v0, v1]))
+    return check_wind(t, np.interp(t, [t_start, t_end], [v0, v1]))
 
 
 def series_wind(t, times, speeds):
@@ -395,15 +396,15 @@ def series_wind(t, times, speeds):
     """
     t = check_time_grid(t)
     times = check_time_grid(times, name="times")
-    speeds = _vector("speeds", speeds)
+    speeds = real_vector("speeds", speeds)
     if speeds.size != times.size:
         raise ValueError(f"times and speeds must have the same length, got "
                          f"{times.size} times and {speeds.size} speeds")
-    _check_wind(times, speeds, "speeds")
+    check_wind(times, speeds, "speeds")
     if times[0] > t[0]:
         raise ValueError(f"the series does not cover the start of the grid: "
                          f"times[0] = {times[0]:g} s > t[0] = {t[0]:g} s")
     if times[-1] < t[-1]:
         raise ValueError(f"the series does not cover the end of the grid: "
                          f"times[-1] = {times[-1]:g} s < t[-1] = {t[-1]:g} s")
-    return _check_wind(t, np.interp(t, times, speeds))
+    return check_wind(t, np.interp(t, times, speeds))

@@ -60,13 +60,12 @@ order coefficients are *not* used here.
 """
 
 import math
-import numbers
 from dataclasses import dataclass
 
 import numpy as np
 
-from .._checks import check_choice, check_positive
-from ._common import _check_wind
+from .._checks import check_choice, check_positive, check_seed
+from ._common import check_wind
 
 __all__ = ["TURBULENCE_CLASSES", "WIND_CLASSES", "MAX_SAMPLES",
            "TurbulenceParams", "ntm_sigma", "etm_sigma", "kaimal_spectrum",
@@ -260,14 +259,6 @@ def _samples(duration, dt):
     return duration, dt, int(math.floor(ratio + 1e-9)) + 1
 
 
-def _check_seed(seed):
-    if isinstance(seed, bool) or not isinstance(seed, numbers.Integral):
-        raise TypeError(f"seed must be an integer >= 0, got {seed!r}")
-    if seed < 0:
-        raise ValueError(f"seed must be an integer >= 0, got {seed!r}")
-    return int(seed)
-
-
 def turbulent_wind(params, duration, dt, seed, rotor_radius=None,
                    exact_sigma=False, min_speed=None):
     """Turbulent hub-height wind speed V(t) of IEC 61400-1 (Kaimal).
@@ -329,7 +320,7 @@ def turbulent_wind(params, duration, dt, seed, rotor_radius=None,
         raise TypeError(f"params must be a TurbulenceParams, got "
                         f"{type(params).__name__}")
     duration, dt, n = _samples(duration, dt)
-    seed = _check_seed(seed)
+    seed = check_seed(seed)
     if rotor_radius is not None:
         rotor_radius = check_positive("rotor_radius", rotor_radius)
     if min_speed is not None:
@@ -349,4 +340,4 @@ def turbulent_wind(params, duration, dt, seed, rotor_radius=None,
     v = params.v_hub + np.fft.irfft(coef, n)
     if min_speed is not None:
         v = np.maximum(v, min_speed)
-    return t, _check_wind(t, v)
+    return t, check_wind(t, v)

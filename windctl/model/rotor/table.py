@@ -40,7 +40,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..._checks import check_finite, ModelDomainError
-from ... import kernels as _kernels
+from ... import kernels
 from ...kernels import bicubic_eval_point
 
 __all__ = ["RotorTable", "RotorTableError", "read_rotor_table",
@@ -556,7 +556,7 @@ def bicubic_kernels(jit=None):
         point = bicubic_eval_point
         jit = (lambda f: f)
     else:       # the kernels' compiled copy (it calls its own helpers)
-        point = _kernels.compiled().bicubic_eval_point
+        point = kernels.compiled().bicubic_eval_point
 
     def evaluate(coeffs, x_nodes, y_nodes, x, y):
         n = x.shape[0]

@@ -1,0 +1,125 @@
+"""Figures of a controller comparison over turbulent seeds
+(:func:`windctl.studies.compare.compare`).
+
+* :func:`plot_comparison` — a metric vs mean wind speed, one line per
+  controller with its confidence band over the seeds;
+* :func:`save_comparison_figures` — one PNG per metric into a folder
+  (``windctl compare --figures DIR``).
+"""
+
+import os
+
+from .plots import new_figure, outside_legend, save_figure
+from ..sim.result import METRIC_NAMES, METRIC_UNITS
+from ..studies.compare import Comparison
+
+__all__ = ["plot_comparison", "save_comparison_figures", "PLOT_METRICS"]
+
+#: Metrics drawn by :func:`save_comparison_figures` by default.
+PLOT_METRICS = ("omega_mae", "pe_mean_kw", "tg_travel_rate_knm_s",
+                "beta_travel_rate_deg_s", "tg_del_knm", "beta_del_deg")
+
+
+def _label(metric):
+    unit = METRIC_UNITS.get(metric, "")
+    name = METRIC_NAMES.get(metric, metric)
+    return f"{name} ({unit})" if unit and unit != "-" else name
+
+
+def plot_comparison(summary, metric, ax=None, v_rated=None):
+    """A metric vs mean wind speed: one line per controller with its
+    confidence band.
+
+    Parameters
+    ----------
+    summary : Comparison or pandas.DataFrame
+        A :class:`~windctl.studies.compare.Comparison` (its ``summary``
+        and, by default, its rated wind speed), or a
+        :func:`windctl.analysis.stats.summarize` output.
+    metric : str
+    ax : matplotlib.axes.Axes, optional
+    v_rated : float, optional
+        Rated wind speed (m/s), drawn as a dotted line; the low-wind and
+        high-wind loops on either side are drawn as separate lines.
+        Default: the comparison's, or none for a summary.
+
+    Returns
+    -------
+    fig : matplotlib.figure.Figure
+
+    Raises
+    ------
+    ValueError
+        If the summary has no rows of `metric`.
+    """
+    if isinstance(summary, Comparison):
+        if v_rated is None:
+            v_rated = summary.info.get("v_rated")
+        summary = summary.summary
+    s = summary[summary["metric"] == metric]
+    if s.empty:
+        raise ValueError(f"the summary has no metric {metric!r}; it has "
+                         + ", ".join(sorted(set(summary["metric"]))))
+    if ax is None:
+        fig, axs = new_figure(figsize=(7.0, 3.8))
+        ax = axs[0, 0]
+    fig = ax.figure
+    conf = summary.attrs.get("confidence", 0.95)
+    for controller, g in s.groupby("controller", sort=False):
+        failed = int(g["n_failed"].sum())
+        g = g[g["n"] > 0].sort_values("wind")     # winds where all failed
+        if g.empty:
+            continue
+        n_lo, n_hi = int(g["n"].min()), int(g["n"].max())
+        label = f"{controller} (n = {n_lo}" + (
+            f"–{n_hi}" if n_lo != n_hi else "") + (
+            f"; {failed} runs failed)" if failed else ")")
+        # the low- and high-wind loops are separate lines (no switching)
+        parts = [g] if v_rated is None else [g[g["wind"] < v_rated],
+                                             g[g["wind"] > v_rated]]
+        color = None
+        for part in parts:
+            if part.empty:
+                continue
+            line, = ax.plot(part["wind"], part["mean"], marker="o", ms=4,
+                            color=color, label=label)
+            color, label = line.get_color(), None
+            ax.fill_between(part["wind"], part["ci_low"], part["ci_high"],
+                            alpha=0.25, color=color, lw=0)
+    if v_rated is not None:
+        ax.axvline(v_rated, color="0.5", ls=":", lw=1,
+                   label=f"rated wind {v_rated:.1f} m/s")
+    ax.set_xlabel("mean wind speed (m/s)")
+    ax.set_ylabel(_label(metric))
+    ax.set_title(f"{METRIC_NAMES.get(metric, metric)}: mean over seeds, "
+                 f"{conf:.0%} CI", fontsize="medium")
+    ax.grid(True, alpha=0.3)
+    outside_legend(ax)
+    return fig
+
+
+def save_comparison_figures(comparison, folder, metrics=PLOT_METRICS):
+    """Write one PNG per metric of a comparison into `folder`
+    (``compare_<metric>.png``, :func:`plot_comparison`).
+
+    Parameters
+    ----------
+    comparison : Comparison
+    folder : str or os.PathLike
+        An existing folder.
+    metrics : sequence of str
+        Default :data:`PLOT_METRICS`.
+
+    Returns
+    -------
+    paths : list of str
+    """
+    import matplotlib.pyplot as plt
+    paths = []
+    for metric in metrics:
+        fig = plot_comparison(comparison, metric)
+        path = os.path.join(folder, f"compare_{metric}.png")
+        save_figure(fig, path)
+        plt.close(fig)
+        paths.append(path)
+    return paths
