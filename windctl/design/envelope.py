@@ -11,16 +11,10 @@ import numpy as np
 from ..control.envelope import EnvelopeControl
 from ..control.ip import IPParams
 from ..model.linear import torque_sensitivities
-from ..model.steady import operating_point, optimal_tip_speed_ratio, \
-    rated_wind_speed
+from ..model.steady import (operating_point, optimal_tip_speed_ratio,
+                            rated_wind_speed)
 from ..model.turbine import TurbineParams, load_turbine
 from .tuning import tune_loop
-from ..model.steady import rated_wind_speed
-from ..model.steady import operating_point
-from ..model.turbine import TurbineParams
-from ..model.steady import optimal_tip_speed_ratio
-from ..model.steady import optimal_tip_speed_ratio, rated_wind_speed
-from ..model.steady import operating_point, rated_wind_speed
 
 __all__ = ["ip_envelope_control", "pi_envelope_control", "PAPER_ENVELOPE_IP"]
 

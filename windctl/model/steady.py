@@ -35,8 +35,7 @@ from dataclasses import dataclass, asdict, replace
 import numpy as np
 from scipy.optimize import brentq, minimize, minimize_scalar
 
-from .._checks import (check_finite, check_positive, check_real,
-                       InputTypeError)
+from .._checks import check_finite, check_positive, check_real, InputTypeError
 from .turbine import aero_state, load_turbine
 
 __all__ = ["REGIONS", "REGION_NAMES", "MAX_WIND_SPEED",

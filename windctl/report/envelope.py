@@ -10,11 +10,11 @@ that leaves the model's domain is a row too (its error names the signal
 and the time).
 """
 
-from ..config import default
 from .._checks import ModelDomainError
-from ..studies.envelope import (run_envelope, envelope_control,
-                            ENVELOPE_SCENARIOS, DEFAULT_DURATIONS)
+from ..config import default
 from ..model.turbine import load_turbine
+from ..studies.envelope import (run_envelope, envelope_control,
+                                ENVELOPE_SCENARIOS, DEFAULT_DURATIONS)
 
 __all__ = ["VARIANTS", "envelope_comparison", "envelope_markdown",
            "plot_envelope"]

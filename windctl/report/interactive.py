@@ -19,16 +19,14 @@ ipywidgets is an optional extra: ``pip install "windctl[interactive]"``.
 
 import html
 import io
+from dataclasses import replace
 from .._checks import check_choice
 from ..config import ENGINES, default
-from dataclasses import replace
-
-from ..studies import scenarios
 from ..control import IPParams, PIParams
 from ..sim.result import METRIC_NAMES, METRIC_UNITS
+from ..studies import scenarios
 from ..studies.sweep import resolve_run
-from .plots import PANELS
-from .plots import plot_result
+from .plots import PANELS, plot_result
 
 __all__ = ["LiveTuner", "live_tuner", "TUNED_FIELDS"]
 

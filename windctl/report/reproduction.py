@@ -15,24 +15,21 @@ import json
 import math
 import os
 import time
-from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, field
 
 from .. import config
 from .._checks import check_int, check_choice
-from ..studies.runner import ignore_sigint, stop_pool
-from ..studies.scenarios import SCENARIOS, PAPER_GAINS
-from ..studies.scenarios import run_scenario
-from ..studies import scenarios
 from ..control.faults import bias_fault, efficiency_fault
+from ..design.tuning import loop_margins, tune_loop
 from ..model.linear import torque_sensitivities
 from ..model.steady import operating_point
-from ..studies.scenarios import zn_tuning, ScenarioOptions, _zn_lags
-from ..design.tuning import loop_margins
-from ..studies.scenarios import zn_tuning, zn_pi_params, paper_pi_params, ZN_TUNING_WINDS, ScenarioOptions
-from ..studies.scenarios import ScenarioOptions, _zn_lags
-from ..design.tuning import tune_loop
 from ..model.turbine import TurbineParams
+from ..studies import scenarios
+from ..studies.runner import run_tasks
+from ..studies.scenarios import (SCENARIOS, PAPER_GAINS, run_scenario,
+                                 zn_tuning, zn_pi_params, paper_pi_params,
+                                 ZN_TUNING_WINDS, ScenarioOptions,
+                                 zn_loop_lags)
 from .plots import plot_result, save_figure
 
 __all__ = ["PAPER_TABLES", "PAPER_TABLE_NUMBERS", "PAPER_WINDOW",
@@ -183,6 +180,12 @@ def _execute(run, fig_dir, engine="control"):
     return run, res.metrics, elapsed, fig_path
 
 
+def _execute_task(task):
+    """Task of :func:`run_tasks`: ``(index, fig_dir, engine, [run])``."""
+    i, fig_dir, engine, (run,) = task
+    return [(i, _execute(run, fig_dir, engine))]
+
+
 def reproduce(out_dir="windctl-out", controllers=None, extras=True,
               jobs=None, figures=True, duration=None, progress=None,
               engine=None):
@@ -266,25 +269,12 @@ def reproduce(out_dir="windctl-out", controllers=None, extras=True,
             progress(out[0], out[2], sum(d is not None for d in done),
                      len(runs))
 
-    if jobs == 1:
-        for i, r in enumerate(runs):
-            finished(i, _execute(r, fig_dir, engine))
-    else:
-        # longest runs first, so that no worker idles at the end
-        order = sorted(range(len(runs)), key=lambda i: -_cost(runs[i]))
-        pool = ProcessPoolExecutor(max_workers=jobs,
-                                   initializer=ignore_sigint)
-        futures = {}
-        try:
-            for i in order:
-                futures[pool.submit(_execute, runs[i], fig_dir,
-                                    engine)] = i
-            for fut in as_completed(futures):
-                finished(futures[fut], fut.result())
-        except BaseException:
-            stop_pool(pool, futures)
-            raise
-        pool.shutdown(wait=True)
+    # longest runs first (on a pool), so that no worker idles at the end
+    order = range(len(runs)) if jobs == 1 else sorted(
+        range(len(runs)), key=lambda i: -_cost(runs[i]))
+    tasks = [(i, fig_dir, engine, [runs[i]]) for i in order]
+    run_tasks(tasks, _execute_task, jobs=jobs, progress=False,
+              callback=lambda item: finished(*item))
     results = {s: {} for s in SCENARIOS}
     results["extra-rows"], results["runs"] = [], []
     results["settings"] = settings
@@ -689,7 +679,7 @@ def _default_lag_margins():
     out = []
     for scen in ("low-wind", "high-wind"):
         for r in zn_tuning(scen, ScenarioOptions(zn_lags="default")).values():
-            lags = _zn_lags(r.loop, ScenarioOptions())
+            lags = zn_loop_lags(r.loop, ScenarioOptions())
             L = (lags.open_loop(-r.sign * r.plant) * r.gains.scaled(
                 r.sign).sampled_transfer_function(lags.sample_period))
             out.append((r.loop, loop_margins(L)[0]))
@@ -783,7 +773,7 @@ def _zn_section(results):
 def _schedule_note():
     """Ku of the pitch loop at several winds: the case for scheduling."""
     opts, winds = ScenarioOptions(), (16.0, 18.0, 20.0)
-    lags = _zn_lags("pitch-speed", opts)
+    lags = zn_loop_lags("pitch-speed", opts)
     kus = [tune_loop("pitch-speed", v, "zn-ultimate", "PI", lags=lags,
                      turbine=opts.turbine).Ku for v in winds]
     text = ", ".join(f"{k:.4g} at {v:g} m/s" for k, v in zip(kus, winds))

@@ -87,27 +87,25 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 import control as ct
 
-from ..config import ENGINES, default
 from .._checks import (check_choice, check_positive, check_real, check_bool,
-                      check_int, check_instance, InputTypeError,
-                      ModelDomainError)
-from ..control import IPParams, PIParams
-from ..control.faults import efficiency_fault, bias_fault
-from ..sim.loops import low_wind_loop, high_wind_loop, initial_state
+                       check_int, check_instance, check_seed, InputTypeError,
+                       ModelDomainError)
 from ..analysis.loads import run_cost_metrics
 from ..analysis.metrics import run_metrics, METRIC_WINDOW
-from ..sim.result import ScenarioResult, TIMESERIES_COLUMNS    # re-exported
-from ..model.steady import operating_point, optimal_tip_speed_ratio, \
-    rated_wind_speed
-from ..model.turbine import TurbineParams
-from ..wind import paper_low_wind, paper_high_wind, harmonic_wind, \
-    TurbulenceParams, turbulent_wind, eog_wind, TURBULENCE_CLASSES, \
-    WIND_CLASSES, EOG_PERIOD
-from ..wind.turbulence import _check_seed
+from ..config import ENGINES, default
+from ..control import IPParams, PIParams
+from ..control.faults import efficiency_fault, bias_fault
 from ..design.lags import parse_lags
 from ..design.tuning import tune_loop
-from ..sim.fast import low_wind_response
-from ..sim.fast import high_wind_response
+from ..model.steady import (operating_point, optimal_tip_speed_ratio,
+                            rated_wind_speed)
+from ..model.turbine import TurbineParams
+from ..sim.fast import low_wind_response, high_wind_response
+from ..sim.loops import low_wind_loop, high_wind_loop, initial_state
+from ..sim.result import ScenarioResult, TIMESERIES_COLUMNS
+from ..wind import (paper_low_wind, paper_high_wind, harmonic_wind,
+                    TurbulenceParams, turbulent_wind, eog_wind,
+                    TURBULENCE_CLASSES, WIND_CLASSES, EOG_PERIOD)
 
 __all__ = ["SCENARIOS", "CONTROLLERS", "ScenarioOptions", "ScenarioResult",
            "paper_ip_params", "paper_pi_params", "controller_params",
@@ -117,7 +115,8 @@ __all__ = ["SCENARIOS", "CONTROLLERS", "ScenarioOptions", "ScenarioResult",
            "IP_SIGN_READINGS", "LOW_WIND_PITCH_MODES", "FAULT_WINDS",
            "FAULT_WIND_SPEED", "ENGINES", "LOAD_CASES", "ALL_SCENARIOS",
            "CUT_OUT", "RATED_BAND", "MIN_WIND", "load_case_loop",
-           "load_case_wind", "eog_wind_speeds"]
+           "load_case_wind", "eog_wind_speeds", "loop_kind", "ZN_LOOPS",
+           "zn_loop_lags"]
 
 #: The paper's scenarios (:func:`windctl.report.reproduction.reproduce` runs them).
 SCENARIOS = ("low-wind", "high-wind", "fault-efficiency", "fault-bias")
@@ -380,7 +379,7 @@ class ScenarioOptions:
         check_choice("turbulence_class", self.turbulence_class,
                      tuple(TURBULENCE_CLASSES))
         check_choice("wind_class", self.wind_class, tuple(WIND_CLASSES))
-        object.__setattr__(self, "seed", _check_seed(self.seed))
+        object.__setattr__(self, "seed", check_seed(self.seed))
         put("rotor_filter", check_bool("rotor_filter", self.rotor_filter))
         if self.gust_time is not None:
             g = check_real("gust_time", self.gust_time)
@@ -518,7 +517,16 @@ def _options(options):
     return check_instance("options", options, ScenarioOptions)
 
 
-def _loop_kind(scenario, options=None):
+def loop_kind(scenario, options=None):
+    """The loop a scenario runs: ``"low"`` (the torque loop below rated)
+    or ``"high"`` (pitch and torque loops above rated); a load case's by
+    its mean wind (:func:`load_case_loop`).
+
+    Examples
+    --------
+    >>> windctl.studies.scenarios.loop_kind("fault-bias")
+    'high'
+    """
     if scenario in LOAD_CASES:
         o = ScenarioOptions() if options is None else options
         return load_case_loop(o.wind_mean, o.turbine)
@@ -568,7 +576,7 @@ def paper_ip_params(scenario, options=None):
 
     g = PAPER_GAINS["ip"]
     torque_limits = dict(u_min=0.0, u_max=t.torque_max)
-    if _loop_kind(scenario, o) == "low":
+    if loop_kind(scenario, o) == "low":
         return {"torque": IPParams(**convert(g["low-wind"]["torque"], -1,
                                              1 / KNM),
                                    **torque_limits, **common)}
@@ -599,7 +607,7 @@ def paper_pi_params(scenario, options=None):
     t = o.turbine
     g = PAPER_GAINS["pi"]
     torque_limits = dict(u_min=0.0, u_max=t.torque_max)
-    if _loop_kind(scenario, o) == "low":
+    if loop_kind(scenario, o) == "low":
         scale = KNM if o.pi_torque_unit == "kN*m" else 1.0
         lw = g["low-wind"]["torque"]
         return {"torque": PIParams(Kp=lw["Kp"] * scale, Ki=lw["Ki"] * scale,
@@ -616,15 +624,21 @@ def paper_pi_params(scenario, options=None):
 #: fault runs' mean wind).
 ZN_TUNING_WINDS = {"torque-speed": 8.0, "pitch-speed": 16.0,
                    "torque-power": 16.0}
-_ZN_LOOPS = {"low": {"torque": "torque-speed"},
-             "high": {"pitch": "pitch-speed", "torque": "torque-power"}}
+#: The loops tuned by Ziegler–Nichols, by loop kind (:func:`loop_kind`)
+#: and controller name.
+ZN_LOOPS = {"low": {"torque": "torque-speed"},
+            "high": {"pitch": "pitch-speed", "torque": "torque-power"}}
 
 
-def _zn_lags(loop, options):
+def zn_loop_lags(loop, options):
+    """The lags a loop is tuned with by Ziegler–Nichols: those of
+    ``options.zn_lags`` (:func:`windctl.design.lags.parse_lags`), where
+    ``"matched"`` is the sampled loop's own ZOH at ``options.dt`` (and, for
+    ``torque-power``, the power measurement's one-sample delay)."""
     if options.zn_lags != "matched":
         return parse_lags(options.zn_lags, loop)
     spec = f"zoh={options.dt}"
-    if loop == "torque-power":       # P_e,meas(k) = T_g(k−1) ω(k)
+    if loop == "torque-power":       # P_e,meas(k) = η T_g(k−1) ω(k)
         spec += f",delay={options.dt}"
     return parse_lags(spec, loop)
 
@@ -644,8 +658,9 @@ def zn_tuning(scenario, options=None):
     check_choice("scenario", scenario, ALL_SCENARIOS)
     o = _options(options)
     return {name: tune_loop(loop, ZN_TUNING_WINDS[loop], "zn-ultimate",
-                            "PI", lags=_zn_lags(loop, o), turbine=o.turbine)
-            for name, loop in _ZN_LOOPS[_loop_kind(scenario, o)].items()}
+                            "PI", lags=zn_loop_lags(loop, o),
+                            turbine=o.turbine)
+            for name, loop in ZN_LOOPS[loop_kind(scenario, o)].items()}
 
 
 def zn_pi_params(scenario, options=None):
@@ -784,7 +799,7 @@ def run_scenario(scenario, controller="ip", options=None, controllers=None,
 
     T = dt * np.arange(int(round(o.duration / dt)) + 1)
     v = _wind(scenario, T, o)
-    kind = _loop_kind(scenario, o)
+    kind = loop_kind(scenario, o)
     if kind == "low":
         op = operating_point(v[0], p)
         pitched = o.low_wind_pitch == "optimal"
@@ -820,12 +835,13 @@ def run_scenario(scenario, controller="ip", options=None, controllers=None,
         kw = dict(dt=dt, turbine=p, fault=fault, substeps=o.substeps)
         w0, tg0 = p.omega_rated, p.power_rated / p.omega_rated
         signals = dict(v=v[0], omega=w0, omega_ref=w0, Tg_cmd=tg0, Tg=tg0,
-                       beta=o.initial_pitch, Pe_meas=tg0 * w0,
+                       beta=o.initial_pitch,
+                       Pe_meas=p.generator_efficiency * tg0 * w0,
                        Pe_ref=p.power_rated)
         if scenario in LOAD_CASES:      # the steady point at the first wind
             op = operating_point(v[0], p)
             signals.update(omega=op.omega, Tg_cmd=op.Tg, Tg=op.Tg,
-                           beta=op.beta, Pe_meas=op.Tg * op.omega)
+                           beta=op.beta, Pe_meas=op.Pe)
         U = [v]
         omega_ref, power_ref = np.full_like(T, w0), p.power_rated
         if engine == "fast":

@@ -98,14 +98,13 @@ Either filter keeps the mean and the periodicity of the record.
 """
 
 import math
-import numbers
 from dataclasses import dataclass
 
 import numpy as np
 
 from .._checks import (check_choice, check_positive, check_bool,
-                       check_finite, InputTypeError)
-from ._common import _check_wind
+                       check_finite, check_seed, InputTypeError)
+from ._common import check_wind
 
 __all__ = ["TURBULENCE_CLASSES", "WIND_CLASSES", "MAX_SAMPLES",
            "ROTOR_FILTERS", "SEED_STREAMS",
@@ -479,14 +478,6 @@ def _samples(duration, dt):
     return duration, dt, int(math.floor(ratio + 1e-9)) + 1
 
 
-def _check_seed(seed):
-    if isinstance(seed, bool) or not isinstance(seed, numbers.Integral):
-        raise TypeError(f"seed must be an integer >= 0, got {seed!r}")
-    if seed < 0:
-        raise ValueError(f"seed must be an integer >= 0, got {seed!r}")
-    return int(seed)
-
-
 def _check_option(name, value, allowed):
     if not isinstance(value, str):
         raise InputTypeError(
@@ -518,7 +509,7 @@ def turbulence_seed_sequence(seed, v_hub):
     >>> turbulence_seed_sequence(3, 8.0).entropy
     [3, 8000]
     """
-    seed = _check_seed(seed)
+    seed = check_seed(seed)
     v_hub = check_positive("v_hub", v_hub)
     return np.random.SeedSequence([seed, int(round(1000.0 * v_hub))])
 
@@ -613,7 +604,7 @@ def turbulent_wind(params, duration, dt, seed, rotor_radius=None,
     """
     params = _check_params(params)
     duration, dt, n = _samples(duration, dt)
-    seed = _check_seed(seed)
+    seed = check_seed(seed)
     if rotor_radius is not None:
         rotor_radius = check_positive("rotor_radius", rotor_radius)
     exact_sigma = check_bool("exact_sigma", exact_sigma)
@@ -641,4 +632,4 @@ def turbulent_wind(params, duration, dt, seed, rotor_radius=None,
     v = params.v_hub + np.fft.irfft(coef, n)
     if min_speed is not None:
         v = np.maximum(v, min_speed)
-    return t, _check_wind(t, v)
+    return t, check_wind(t, v)
