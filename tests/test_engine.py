@@ -25,7 +25,9 @@ CASES = ([(s, c, ()) for s in SCENARIOS for c in ("ip", "pi", "pi-zn")]
          + [(s, "ip", (("window_reading", "samples"),)) for s in SCENARIOS]
          + [("high-wind", "ip", (("estimator", "mean"),)),
             ("low-wind", "ip", (("reference_filter", 2.0),)),
-            ("low-wind", "pi", (("reference_filter", 2.0),))])
+            ("low-wind", "pi", (("reference_filter", 2.0),)),
+            ("low-wind", "ip", (("low_wind_pitch", "optimal"),)),
+            ("low-wind", "pi", (("low_wind_pitch", "optimal"),))])
 
 
 @functools.lru_cache(maxsize=None)
@@ -42,16 +44,24 @@ def _fast(monkeypatch, jit, scenario, controller, options, short=True):
                         **dict(options))
 
 
-def _assert_parity(a, b):
+def _assert_parity(a, b, beta_atol=0.0):
+    """Same samples to round-off.  `beta_atol` (deg): the optimal pitch is
+    the argmax of a Cp that is flat at its maximum, so a one-ulp change of
+    λ moves it by up to ≈ 1e-7 deg with no change of Cp (checked below)."""
     ra, rb = a.response, b.response
     assert ra.output_labels == rb.output_labels
     assert ra.input_labels == rb.input_labels
     np.testing.assert_array_equal(ra.time, rb.time)
     np.testing.assert_allclose(rb.outputs["omega"], ra.outputs["omega"],
                                rtol=0, atol=1e-9)
-    for s in ("Pe", "Tg", "Tg_cmd", "beta"):
+    for s in ("Pe", "Tg", "Tg_cmd"):
         np.testing.assert_allclose(b.signal(s), a.signal(s), rtol=1e-6,
                                    atol=0, err_msg=s)
+    np.testing.assert_allclose(b.signal("beta"), a.signal("beta"),
+                               rtol=1e-6, atol=beta_atol, err_msg="beta")
+    if beta_atol:
+        np.testing.assert_allclose(b.signal("Pt"), a.signal("Pt"),
+                                   rtol=1e-9, err_msg="Pt")
 
 
 @pytest.mark.parametrize("jit", JITS)
@@ -59,7 +69,8 @@ def _assert_parity(a, b):
 def test_parity(monkeypatch, jit, scenario, controller, options):
     a = _control(scenario, controller, options)
     b = _fast(monkeypatch, jit, scenario, controller, options)
-    _assert_parity(a, b)
+    optimal = ("low_wind_pitch", "optimal") in options
+    _assert_parity(a, b, beta_atol=1e-6 if optimal else 0.0)
     for key in ("omega_mae", "omega_std", "pt_mean_kw"):
         np.testing.assert_allclose(b.metrics[key], a.metrics[key],
                                    rtol=1e-9)

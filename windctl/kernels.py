@@ -47,7 +47,8 @@ import numpy as np
 
 __all__ = ["kernel", "compiled", "numba_available", "cp_analytic",
            "cp_analytic_gradient", "bicubic_eval_point", "pack_table",
-           "cp_table", "rotor_cp", "turbine_aero", "turbine_rhs",
+           "cp_table", "rotor_cp", "optimal_pitch", "turbine_aero",
+           "turbine_rhs",
            "turbine_domain",
            "domain_value",
            "turbine_step", "limit", "ip_estimate", "ip_law",
@@ -282,6 +283,52 @@ def rotor_cp(kind, coeffs, lam, beta):
     if kind == CP_TABLE:
         return cp_table(lam, beta, coeffs)[0]
     return math.nan
+
+
+#: Grid points and golden-section steps of :func:`optimal_pitch`.
+PITCH_GRID_POINTS = 41
+PITCH_GOLDEN_STEPS = 40
+_INV_PHI = (math.sqrt(5.0) - 1.0) / 2.0
+
+
+@kernel
+def optimal_pitch(kind, coeffs, lam, lo, hi):
+    """argmax over β in [lo, hi] of Cp(λ, β) (deg) on a rotor surface.
+
+    Cp on a grid of :data:`PITCH_GRID_POINTS` pitches, the best grid point
+    refined by :data:`PITCH_GOLDEN_STEPS` golden-section steps inside its
+    two grid cells; the refined point, unless the grid point or an end of
+    the range is better (Cp(λ, ·) can have two local maxima).
+    """
+    grid = np.linspace(lo, hi, PITCH_GRID_POINTS)
+    i = 0
+    best_cp = rotor_cp(kind, coeffs, lam, grid[0])
+    for j in range(1, PITCH_GRID_POINTS):
+        c = rotor_cp(kind, coeffs, lam, grid[j])
+        if c > best_cp:
+            i, best_cp = j, c
+    a = grid[max(i - 1, 0)]
+    b = grid[min(i + 1, PITCH_GRID_POINTS - 1)]
+    x1, x2 = b - _INV_PHI * (b - a), a + _INV_PHI * (b - a)
+    f1 = rotor_cp(kind, coeffs, lam, x1)
+    f2 = rotor_cp(kind, coeffs, lam, x2)
+    for _ in range(PITCH_GOLDEN_STEPS):
+        if f1 >= f2:
+            b, x2, f2 = x2, x1, f1
+            x1 = b - _INV_PHI * (b - a)
+            f1 = rotor_cp(kind, coeffs, lam, x1)
+        else:
+            a, x1, f1 = x1, x2, f2
+            x2 = a + _INV_PHI * (b - a)
+            f2 = rotor_cp(kind, coeffs, lam, x2)
+    best = 0.5 * (a + b)
+    out = best
+    out_cp = rotor_cp(kind, coeffs, lam, best)
+    for x in (grid[i], lo, hi):
+        c = rotor_cp(kind, coeffs, lam, x)
+        if c > out_cp:
+            out, out_cp = x, c
+    return out
 
 
 @kernel
@@ -594,7 +641,8 @@ def _ctrl_update(kind, prm, ybuf, ubuf, st, y, y_ref, out):
 
 
 @kernel
-def run_loop(loop_kind, t, v, beta_in, omega0, tp, cp_kind, cp_coeffs,
+def run_loop(loop_kind, t, v, beta_in, pitch_lo, pitch_hi, omega0, tp,
+             cp_kind, cp_coeffs,
              substeps, ref_gain, ref_a, ref_state0, omega_ref, power_ref,
              fault_kind, fault_value, fault_time, sensor0,
              p_kind, p_prm, p_a, p_b, p_ybuf, p_ubuf, p_st,
@@ -605,7 +653,10 @@ def run_loop(loop_kind, t, v, beta_in, omega0, tp, cp_kind, cp_coeffs,
     system: at each sample k the outputs from the state at k and the
     input at k, then every state's update.  Controller ``p`` is the pitch
     (high wind only), ``q`` the torque controller; their states are
-    updated in place.  `ref_a` < 0 means no ω* filter.  Signals go to the
+    updated in place.  `ref_a` < 0 means no ω* filter.  In low wind the
+    pitch is `beta_in` (held), or with `pitch_lo` < `pitch_hi` (not NaN)
+    the best pitch in [pitch_lo, pitch_hi] at the tip-speed ratio of the
+    sample (:func:`optimal_pitch`).  Signals go to the
     rows ``ROW_*`` of `out` (shape (N_ROWS, len(t))).
 
     Returns
@@ -631,6 +682,10 @@ def run_loop(loop_kind, t, v, beta_in, omega0, tp, cp_kind, cp_coeffs,
             if not math.isfinite(w_ref):
                 return BLK_REFERENCE, ROW_OMEGA_REF, k, w_ref, 0.0
             beta = beta_in[k]
+            if pitch_lo < pitch_hi and omega > 0.0 and vk > 0.0:
+                beta = optimal_pitch(cp_kind, cp_coeffs,
+                                     tp[TP_RADIUS] * omega / vk, pitch_lo,
+                                     pitch_hi)
             pe_meas = math.nan
             pitch_f = math.nan
             y_q, y_q_ref = omega, w_ref

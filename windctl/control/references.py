@@ -28,13 +28,6 @@ __all__ = ["optimal_speed_reference", "rated_reference", "optimal_pitch",
 #: "β varies between 0 and 2 degrees".
 LOW_WIND_PITCH_RANGE = (0.0, 2.0)
 
-# optimal_pitch: coarse grid (Cp(λ, ·) has two local maxima on [0°, 2°]
-# for 9 ≲ λ ≲ 13, so a local search alone could stop at the wrong one),
-# then golden-section refinement around the best grid point
-_GRID_POINTS = 41
-_GOLDEN_STEPS = 40
-_INV_PHI = (math.sqrt(5.0) - 1.0) / 2.0
-
 
 def optimal_speed_reference(turbine=None, dt=None, filter_tau=None,
                             lambda_opt=None, name="reference"):
@@ -147,7 +140,9 @@ def optimal_pitch(lam, turbine=None, beta_range=LOW_WIND_PITCH_RANGE):
     turbine's own rotor surface as the simulations evaluate it
     (:func:`windctl.kernels.rotor_cp` on
     :meth:`~windctl.model.turbine.TurbineParams.kernel_params`): the
-    analytic formula, or a table's bicubic patches.
+    analytic formula, or a table's bicubic patches
+    (:func:`windctl.kernels.optimal_pitch`, which the fast engine runs
+    too).
 
     Parameters
     ----------
@@ -196,29 +191,7 @@ def optimal_pitch(lam, turbine=None, beta_range=LOW_WIND_PITCH_RANGE):
                          f"(deg), got {beta_range}")
     kind, coeffs = _surface(turbine)
 
-    def cp(beta):
-        return float(kernels.rotor_cp(kind, coeffs, lam, float(beta)))
-
-    grid = np.linspace(lo, hi, _GRID_POINTS)
-    i = int(np.argmax([cp(x) for x in grid]))
-    a, b = grid[max(i - 1, 0)], grid[min(i + 1, _GRID_POINTS - 1)]
-    x1, x2 = b - _INV_PHI * (b - a), a + _INV_PHI * (b - a)
-    f1, f2 = cp(x1), cp(x2)
-    for _ in range(_GOLDEN_STEPS):
-        if f1 >= f2:
-            b, x2, f2 = x2, x1, f1
-            x1 = b - _INV_PHI * (b - a)
-            f1 = cp(x1)
-        else:
-            a, x1, f1 = x1, x2, f2
-            x2 = a + _INV_PHI * (b - a)
-            f2 = cp(x2)
-    best = 0.5 * (a + b)
-    # the refined point, unless an end of the range (or the grid point)
-    # is better: Cp often peaks at the lower end
-    candidates = (best, float(grid[i]), lo, hi)
-    values = [cp(x) for x in candidates]
-    return float(candidates[int(np.argmax(values))])
+    return float(kernels.optimal_pitch(kind, coeffs, lam, lo, hi))
 
 
 def _surface(turbine):

@@ -162,8 +162,6 @@ def _cost(run):
 
 def _execute(run, fig_dir, engine="control"):
     """Worker: run one scenario, draw its figure, return its metrics."""
-    if run.overrides.get("low_wind_pitch") == "optimal":
-        engine = "control"      # the fast engine holds the low-wind pitch
     t0 = time.perf_counter()
     res = run_scenario(run.scenario, run.controller, engine=engine,
                        **run.overrides)
@@ -216,9 +214,8 @@ def reproduce(out_dir="windctl-out", controllers=None, extras=True,
     engine : str, optional
         ``"control"`` (python-control) or ``"fast"``
         (:mod:`windctl.sim.fast`); see :func:`windctl.studies.scenarios.run_scenario`.
-        The rows with ``low_wind_pitch="optimal"`` run on ``"control"``
-        either way (the fast engine holds the low-wind pitch).  Default
-        None: ``windctl.config.defaults["run.engine"]`` ("control").
+        Default None: ``windctl.config.defaults["run.engine"]``
+        ("control").
 
     Returns
     -------

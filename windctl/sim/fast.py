@@ -33,16 +33,16 @@ import math
 import numpy as np
 import control as ct
 
+from .. import kernels
 from .._checks import check_positive, check_choice, ModelDomainError
 from ..control import IPParams, PIParams
+from ..control.faults import TorqueFault
 from ..control.ip import ip_design
 from ..control.pi import AW_CODES
-from ..control.faults import TorqueFault
-from .loops import LOW_WIND_OUTPUTS, HIGH_WIND_OUTPUTS, DEFAULT_DT
+from ..control.references import LOW_WIND_PITCH_RANGE
 from ..model.steady import optimal_tip_speed_ratio
-from ..model.turbine import load_turbine
-from ..model.turbine import domain_error
-from .. import kernels
+from ..model.turbine import load_turbine, domain_error
+from .loops import LOW_WIND_OUTPUTS, HIGH_WIND_OUTPUTS, DEFAULT_DT
 
 __all__ = ["low_wind_response", "high_wind_response", "kernels_module",
            "ESTIMATOR_FORMS", "SLIDING_MIN_N"]
@@ -165,13 +165,14 @@ _LAW_SIGNALS = {kernels.CTRL_IP: "u (iP law)",
 
 
 def _run(loop_kind, T, v, beta, p, substeps, ref, refs, fault, pitch,
-         torque, jit):
+         torque, jit, pitch_range=(math.nan, math.nan)):
     k = kernels_module(jit)
     tp, cp_kind, cp_coeffs = p.kernel_params()
     out = np.full((kernels.N_ROWS, T.size), np.nan)
     # non-finite values are detected and reported by run_loop itself
     with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
-        status = k.run_loop(loop_kind, T, v, beta, refs["omega0"], tp,
+        status = k.run_loop(loop_kind, T, v, beta, *pitch_range,
+                            refs["omega0"], tp,
                             cp_kind, cp_coeffs, int(substeps), ref[0],
                             ref[1], ref[2], refs["omega_ref"],
                             refs["power_ref"], *fault, refs["sensor0"],
@@ -203,7 +204,7 @@ def _response(T, out, labels, U, input_labels, name):
 def low_wind_response(torque, T, v, beta, signals, dt=DEFAULT_DT,
                       turbine=None, fault=None, reference_filter=None,
                       substeps=1, jit=None, estimator_form="auto",
-                      name="low-wind"):
+                      name="low-wind", optimal_pitch=False):
     """Response of :func:`windctl.sim.loops.low_wind_loop` on the kernels.
 
     Parameters
@@ -224,12 +225,18 @@ def low_wind_response(torque, T, v, beta, signals, dt=DEFAULT_DT,
     estimator_form : str
         ``"auto"`` (default), ``"direct"`` or ``"sliding"`` (see the
         module docstring).
+    optimal_pitch : bool
+        As :func:`windctl.sim.loops.low_wind_loop`: True sets the pitch to
+        the best one in :data:`windctl.control.references.LOW_WIND_PITCH_RANGE`
+        at each sample's λ (:func:`windctl.kernels.optimal_pitch`); `beta`
+        is then not used (pass None).
 
     Returns
     -------
     resp : control.TimeResponseData
         Outputs :data:`windctl.sim.loops.LOW_WIND_OUTPUTS` (and ``torque_F``
-        for an iP), inputs ``v`` and ``beta``, like
+        for an iP; ``beta`` with `optimal_pitch`), inputs ``v`` and
+        ``beta`` (``v`` only with `optimal_pitch`), like
         :func:`control.input_output_response` on the loop (no states).
 
     Raises
@@ -253,7 +260,16 @@ def low_wind_response(torque, T, v, beta, signals, dt=DEFAULT_DT,
     check_choice("estimator_form", estimator_form, ESTIMATOR_FORMS)
     p = load_turbine(turbine)
     T, v = _grid(T, dt, v)
-    beta = _samples(beta, T)
+    if optimal_pitch:
+        lo, hi = LOW_WIND_PITCH_RANGE
+        if not p.pitch_min <= lo < hi <= p.pitch_max:
+            raise ValueError(
+                f"the optimal-pitch range {LOW_WIND_PITCH_RANGE} must lie "
+                f"within the pitch limits [{p.pitch_min:g}, "
+                f"{p.pitch_max:g}] deg")
+        beta, pitch_range = np.full_like(T, lo), (lo, hi)
+    else:
+        beta, pitch_range = _samples(beta, T), (math.nan, math.nan)
     gain = optimal_tip_speed_ratio(p.pitch_min, p)[0] / p.radius
     if reference_filter is None:
         ref = (gain, -1.0, 0.0)
@@ -269,10 +285,11 @@ def low_wind_response(torque, T, v, beta, signals, dt=DEFAULT_DT,
     refs = dict(omega0=w0, omega_ref=math.nan, power_ref=math.nan,
                 sensor0=0.0)
     out = _run(kernels.LOOP_LOW, T, v, beta, p, substeps, ref, refs,
-               _fault(fault), dummy, q, jit)
-    labels = list(LOW_WIND_OUTPUTS) + (["torque_F"]
-                                       if isinstance(torque, IPParams)
-                                       else [])
+               _fault(fault), dummy, q, jit, pitch_range)
+    labels = list(LOW_WIND_OUTPUTS) + (["beta"] if optimal_pitch else []) \
+        + (["torque_F"] if isinstance(torque, IPParams) else [])
+    if optimal_pitch:
+        return _response(T, out, labels, np.atleast_2d(v), ["v"], name)
     return _response(T, out, labels, np.vstack([v, beta]), ["v", "beta"],
                      name)
 
