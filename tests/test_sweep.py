@@ -472,3 +472,20 @@ def test_cli_sweep_short_fault_runs(tmp_path):
     assert float(rows[1]["after.omega_mae (rad/s)"]) == m["after"]["omega_mae"]
     assert float(rows[0]["window_start (s)"]) == 10.0
     assert "fault_value (-)" in rows[0]
+
+
+def test_a_pi_zn_point_is_tuned_once(monkeypatch):
+    """One Ziegler-Nichols tuning per loop and sweep point (resolve_run and
+    run_scenario share it), plus one for the check of the paths before any
+    run."""
+    calls = []
+    tune = scenarios.tune_loop
+
+    def counting(loop, *args, **kwargs):
+        calls.append(loop)
+        return tune(loop, *args, **kwargs)
+    monkeypatch.setattr(scenarios, "tune_loop", counting)
+    table = sweep("high-wind", {"dt": [0.05, 0.1]}, controller="pi-zn",
+                  jobs=1, progress=False, engine="fast", duration=5.0)
+    assert table["error"].isna().all()
+    assert sorted(calls) == sorted(["pitch-speed", "torque-power"] * 3)

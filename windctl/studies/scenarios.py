@@ -116,6 +116,7 @@ __all__ = ["SCENARIOS", "CONTROLLERS", "ScenarioOptions", "ScenarioResult",
            "FAULT_WIND_SPEED", "ENGINES", "LOAD_CASES", "ALL_SCENARIOS",
            "CUT_OUT", "RATED_BAND", "MIN_WIND", "load_case_loop",
            "load_case_wind", "eog_wind_speeds", "loop_kind", "ZN_LOOPS",
+           "LOOP_NAMES",
            "zn_loop_lags"]
 
 #: The paper's scenarios (:func:`windctl.report.reproduction.reproduce` runs them).
@@ -624,6 +625,8 @@ def paper_pi_params(scenario, options=None):
 #: fault runs' mean wind).
 ZN_TUNING_WINDS = {"torque-speed": 8.0, "pitch-speed": 16.0,
                    "torque-power": 16.0}
+#: The controllers of each kind of loop (:func:`loop_kind`).
+LOOP_NAMES = {"low": ("torque",), "high": ("pitch", "torque")}
 #: The loops tuned by Ziegler–Nichols, by loop kind (:func:`loop_kind`)
 #: and controller name.
 ZN_LOOPS = {"low": {"torque": "torque-speed"},
@@ -773,19 +776,10 @@ def run_scenario(scenario, controller="ip", options=None, controllers=None,
     check_choice("controller", controller, tuple(_CONTROLLERS))
     engine = check_choice("engine", default("run.engine", engine), ENGINES)
     o = _options(options)
-    if controllers is not None:
-        if not isinstance(controllers, Mapping):
-            raise InputTypeError(
-                f"controllers must be a dict by loop name, got "
-                f"{controllers!r} ({type(controllers).__name__})")
-        loops = ("torque",) if scenario == "low-wind" \
-            else ("pitch", "torque")
-        unknown = [k for k in controllers if k not in loops]
-        if unknown:
-            raise ValueError(
-                f"unknown loop {unknown[0]!r} in controllers for "
-                f"{scenario!r}; allowed: "
-                + ", ".join(repr(k) for k in loops))
+    if controllers is not None and not isinstance(controllers, Mapping):
+        raise InputTypeError(
+            f"controllers must be a dict by loop name, got "
+            f"{controllers!r} ({type(controllers).__name__})")
     if overrides:
         unknown = set(overrides) - set(ScenarioOptions.__dataclass_fields__)
         if unknown:
@@ -794,8 +788,16 @@ def run_scenario(scenario, controller="ip", options=None, controllers=None,
                 + ", ".join(ScenarioOptions.__dataclass_fields__))
         o = replace(o, **overrides)
     p, dt = o.turbine, o.dt
-    ctrl = dict(controller_params(scenario, controller, o))
-    ctrl.update(controllers or {})
+    loops = LOOP_NAMES[loop_kind(scenario, o)]
+    ctrl = dict(controllers or {})
+    unknown = [k for k in ctrl if k not in loops]
+    if unknown:
+        raise ValueError(
+            f"unknown loop {unknown[0]!r} in controllers for "
+            f"{scenario!r}; allowed: " + ", ".join(repr(k) for k in loops))
+    if any(loop not in ctrl for loop in loops):
+        # the preset only where a loop is not given (pi-zn tunes)
+        ctrl = {**controller_params(scenario, controller, o), **ctrl}
 
     T = dt * np.arange(int(round(o.duration / dt)) + 1)
     v = _wind(scenario, T, o)

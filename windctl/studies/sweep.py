@@ -344,13 +344,22 @@ def resolve_run(scenario, controller, params, options=None):
     scenario = params.get("scenario", scenario)
     controller = params.get("controller", controller)
     base = scenarios.ScenarioOptions() if options is None else options
-    ctrl = scenarios.controller_params(scenario, controller, base)
-    for path in params:
-        _check_path(path, scenario, controller, base, ctrl)
-    tree = _tree({k: v for k, v in params.items() if k not in _RUN_KEYS})
     opt_names = _field_names(base)
-    o = _replace(base, {k: v for k, v in tree.items() if k in opt_names})
+
+    def on_options(path):
+        return path in _RUN_KEYS or (isinstance(path, str)
+                                     and path.split(".")[0] in opt_names)
+    for path in filter(on_options, params):
+        _check_path(path, scenario, controller, base, {})
+    tree = _tree({k: v for k, v in params.items() if on_options(k)
+                  and k not in _RUN_KEYS})
+    o = _replace(base, tree)
+    # the preset once, for the run's own options (a pi-zn preset is tuned)
     ctrl = dict(scenarios.controller_params(scenario, controller, o))
+    for path in params:
+        if not on_options(path):
+            _check_path(path, scenario, controller, o, ctrl)
+    tree = _tree({k: v for k, v in params.items() if not on_options(k)})
     for loop, sub in tree.items():
         if loop not in opt_names:
             ctrl[loop] = _replace(ctrl[loop], sub)
