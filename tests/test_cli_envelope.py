@@ -72,7 +72,8 @@ def test_run_envelope_scenario(turbine, controller, toml_turbine, tmp_path):
     assert f"rated-crossing with {controller}" in text
     assert "energy_mwh" in text and "time in regions" in text
     head = csv.read_text().splitlines()[0]
-    assert head.startswith("time,v,omega,omega_ref,Pe")
+    assert head.startswith("time (s),v (m/s),omega (rad/s),omega_ref (rad/s),"
+                           "Pe (W)")
 
 
 def test_run_envelope_domain_error_is_one_line(capsys):

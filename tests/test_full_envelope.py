@@ -188,7 +188,7 @@ def test_envelope_control_refuses_bad_laws(kw, match):
 
 
 def test_envelope_loop_needs_an_envelope_control():
-    from windctl.studies.envelope import envelope_loop
+    from windctl.sim.loops import envelope_loop
     with pytest.raises(TypeError, match="control must be an EnvelopeControl"):
         envelope_loop("baseline", 0.05, 8.0)
 

@@ -402,21 +402,17 @@ def _cmd_run_envelope(args, out):
     out.write(f"{args.scenario} with {ctrl} on {args.turbine or 'paper-600kw'}"
               f" (dt = {res.T[1] - res.T[0]:g} s, whole run)\n")
     for key, value in m.items():
+        unit = METRIC_UNITS.get(key, "")
+        if key == "window":
+            continue
         if key == "time_region":
             value = " / ".join(f"{value[r]:.1f}" for r in value)
-            key = "time in regions 1.5 / 2 / 2.5 / 3 (s)"
+            key, unit = "time in regions 1.5 / 2 / 2.5 / 3", "s"
         elif isinstance(value, float):
             value = f"{value:.6g}"
-        out.write(f"  {key}: {value}\n")
+        out.write(f"  {key}: {value} {unit}".rstrip() + "\n")
     if args.csv:
-        import csv as _csv
-        names = list(res.signals)
-        with open(args.csv, "w", newline="") as f:
-            w = _csv.writer(f)
-            w.writerow(["time", "v"] + names)
-            for k in range(res.T.size):
-                w.writerow([res.T[k], res.v[k]]
-                           + [res.signals[n][k] for n in names])
+        res.to_csv(args.csv)
         out.write(f"time series written to {args.csv}\n")
     if args.plot:
         import matplotlib

@@ -168,7 +168,7 @@ def plot_envelope(results, title=None):
     Parameters
     ----------
     results : dict
-        :class:`windctl.studies.envelope.EnvelopeResult` by label (same
+        :class:`windctl.sim.result.ScenarioResult` by label (same
         scenario and turbine).
     title : str, optional
 

@@ -39,13 +39,16 @@ from ..control import IPParams, PIParams
 from ..control.faults import TorqueFault
 from ..control.ip import ip_design
 from ..control.pi import AW_CODES
+from ..control.envelope import controller_arrays
 from ..control.references import LOW_WIND_PITCH_RANGE
 from ..model.steady import optimal_tip_speed_ratio
 from ..model.turbine import load_turbine, domain_error
-from .loops import LOW_WIND_OUTPUTS, HIGH_WIND_OUTPUTS, DEFAULT_DT
+from .loops import (LOW_WIND_OUTPUTS, HIGH_WIND_OUTPUTS, ENVELOPE_SIGNALS,
+                    DEFAULT_DT, envelope_start)
 
-__all__ = ["low_wind_response", "high_wind_response", "kernels_module",
-           "ESTIMATOR_FORMS", "SLIDING_MIN_N"]
+__all__ = ["loop_response", "low_wind_response", "high_wind_response",
+           "envelope_response", "kernels_module", "ESTIMATOR_FORMS",
+           "SLIDING_MIN_N"]
 
 ESTIMATOR_FORMS = ("auto", "direct", "sliding")
 
@@ -347,3 +350,83 @@ def high_wind_response(pitch, torque, T, v, signals, dt=DEFAULT_DT,
         f"{n}_F" for n, c in (("pitch", pitch), ("torque", torque))
         if isinstance(c, IPParams)]
     return _response(T, out, labels, v, ["v"], name)
+
+
+_EROWS = {"omega": kernels.EROW_OMEGA, "omega_ref": kernels.EROW_OMEGA_REF,
+          "Pe": kernels.EROW_PE, "Pt": kernels.EROW_PT, "Tg": kernels.EROW_TG,
+          "beta": kernels.EROW_BETA, "Tt": kernels.EROW_TT,
+          "lambda": kernels.EROW_LAMBDA, "mode": kernels.EROW_MODE}
+
+
+def envelope_response(control, T, v, substeps=1, jit=None, name="envelope"):
+    """Response of :func:`windctl.sim.loops.envelope_loop` on the kernels
+    (:func:`windctl.kernels.run_envelope`), started at the steady point of
+    the first wind sample.
+
+    Returns
+    -------
+    resp : control.TimeResponseData
+        Outputs :data:`windctl.sim.loops.ENVELOPE_SIGNALS`, input ``v``.
+
+    Raises
+    ------
+    ModelDomainError
+        If the turbine leaves the model's domain (names signal and time).
+    """
+    T, v = _grid(T, float(T[1] - T[0]), v)
+    dt = float(T[1] - T[0])
+    p = control.turbine
+    k = kernels_module(jit)
+    w0, tg0, b0 = envelope_start(control, v[0])
+    args = controller_arrays(control, dt, w0, tg0, b0)
+    tp, kind, coeffs = p.kernel_params()
+    out = np.full((kernels.N_EROWS, T.size), np.nan)
+    code, i, value, offset = k.run_envelope(T, v, w0, tp, kind, coeffs,
+                                            int(substeps), *args, out)
+    if code != kernels.DOM_OK:
+        raise domain_error(code, float(T[i]) + offset, value, p)
+    Y = out[[_EROWS[s] for s in ENVELOPE_SIGNALS]]
+    return ct.TimeResponseData(T, Y, None, np.atleast_2d(v),
+                               output_labels=list(ENVELOPE_SIGNALS),
+                               input_labels=["v"], sysname=name)
+
+
+def loop_response(loop, T, v, beta=None, jit=None, estimator_form="auto"):
+    """Run a :class:`windctl.sim.loops.Loop` on the kernels.
+
+    Parameters
+    ----------
+    loop : Loop
+    T : array_like
+        Time grid (s), uniform with step ``loop.dt``.
+    v : array_like
+        Wind speed at the samples (m/s).
+    beta : array_like, optional
+        The held pitch (deg) of a low-wind loop without optimal pitch.
+    jit : bool or None
+        Compiled or plain kernels (:func:`kernels_module`).
+    estimator_form : str
+        As :func:`low_wind_response`.
+
+    Returns
+    -------
+    resp : control.TimeResponseData
+        The outputs and inputs of the python-control loop, by name.
+
+    Raises
+    ------
+    TypeError
+        If a controller is a block (python-control only).
+    """
+    c = loop.controllers
+    if loop.kind == "envelope":
+        return envelope_response(c["envelope"], T, v,
+                                 substeps=loop.substeps, jit=jit)
+    kw = dict(dt=loop.dt, turbine=loop.turbine, fault=loop.fault,
+              substeps=loop.substeps, jit=jit, estimator_form=estimator_form)
+    if loop.kind == "low":
+        return low_wind_response(c["torque"], T, v, beta, loop.start,
+                                 reference_filter=loop.reference_filter,
+                                 optimal_pitch=loop.optimal_pitch, **kw)
+    return high_wind_response(c["pitch"], c["torque"], T, v, loop.start,
+                              **kw)

@@ -31,20 +31,25 @@ static actuator and reference blocks (dt = None); python-control cannot
 mix continuous and discrete blocks in one interconnection.
 """
 
+from dataclasses import dataclass, field
+
 import numpy as np
 import control as ct
 
-from .._checks import check_positive
+from .._checks import check_choice, check_positive
 from ..control import IPParams, PIParams, ip_controller, pi_controller
+from ..control.envelope import EnvelopeControl, envelope_controller
 from ..control.faults import torque_actuator
 from ..control.sensors import power_sensor
 from ..control.references import (optimal_speed_reference, rated_reference,
-                         optimal_pitch_reference)
-from ..model.turbine import load_turbine
-from ..model.turbine import turbine_system
+                                  optimal_pitch_reference)
+from ..model.steady import operating_point
+from ..model.turbine import load_turbine, turbine_system
 
-__all__ = ["low_wind_loop", "high_wind_loop", "initial_state", "wiring",
-           "LOW_WIND_OUTPUTS", "HIGH_WIND_OUTPUTS", "DEFAULT_DT"]
+__all__ = ["Loop", "LOOP_KINDS", "low_wind_loop", "high_wind_loop",
+           "envelope_loop", "envelope_start", "initial_state", "wiring",
+           "LOW_WIND_OUTPUTS", "HIGH_WIND_OUTPUTS", "ENVELOPE_SIGNALS",
+           "DEFAULT_DT"]
 
 #: Default sample period (s); see :mod:`windctl.studies.scenarios` for why.
 DEFAULT_DT = 0.05
@@ -53,6 +58,11 @@ LOW_WIND_OUTPUTS = ("omega", "omega_ref", "Pe", "Pt", "Tg_cmd", "Tg",
                     "Tt", "lambda")
 HIGH_WIND_OUTPUTS = ("omega", "omega_ref", "Pe", "Pe_meas", "Pe_ref", "Pt",
                      "Tg_cmd", "Tg", "beta", "Tt", "lambda")
+#: Outputs of :func:`envelope_loop` (``mode`` is 1 while the pitch acts).
+ENVELOPE_SIGNALS = ("omega", "omega_ref", "Pe", "Pt", "Tg", "beta", "Tt",
+                    "lambda", "mode")
+#: The kinds of :class:`Loop`.
+LOOP_KINDS = ("low", "high", "envelope")
 
 
 def _controller(spec, dt, y, y_ref, u, name):
@@ -178,6 +188,152 @@ def high_wind_loop(pitch, torque, dt=DEFAULT_DT, turbine=None, fault=None,
         blocks, inputs=["v"],
         outputs=list(HIGH_WIND_OUTPUTS) + _extra_outputs(c_pitch, c_torque),
         name=name)
+
+
+def envelope_start(control, v0):
+    """(ω, T_g, β) of the steady point at wind `v0` where the envelope loop
+    starts (:func:`windctl.model.steady.operating_point`)."""
+    op = operating_point(float(v0), control.turbine)
+    return op.omega, op.Tg, op.beta
+
+
+def envelope_loop(control, dt, v0, substeps=1, name="envelope"):
+    """The full-envelope loop as a python-control interconnection::
+
+        v ──► turbine ──omega──► controller ──Tg, beta──► turbine
+        v ───────────────────► controller   (ω* of the tracking torque laws)
+
+    Parameters
+    ----------
+    control : EnvelopeControl
+        The whole-envelope controller (:mod:`windctl.control.envelope`).
+    dt : float
+        Sample period (s).
+    v0 : float
+        Wind speed at t = 0 (m/s): the loop starts at its steady point.
+    substeps : int
+        RK4 steps per sample in the turbine block.
+    name : str
+
+    Returns
+    -------
+    loop : control.InterconnectedSystem
+        Input ``v``; outputs :data:`ENVELOPE_SIGNALS`; ``loop.windctl_x0``
+        its initial state.
+
+    Examples
+    --------
+    >>> from windctl.design.baseline import baseline_control
+    >>> loop = windctl.sim.loops.envelope_loop(baseline_control(), 0.05, 8.0)
+    >>> loop.input_labels, loop.output_labels[-1]
+    (['v'], 'mode')
+    """
+    if not isinstance(control, EnvelopeControl):
+        raise TypeError(f"control must be an EnvelopeControl, got "
+                        f"{type(control).__name__}")
+    dt = check_positive("dt", dt)
+    w0, tg0, b0 = envelope_start(control, v0)
+    ctrl = envelope_controller(control, dt, w0, tg0, b0)
+    turb = turbine_system(control.turbine, dt=dt, substeps=substeps)
+    loop = ct.interconnect([turb, ctrl], inputs=["v"],
+                           outputs=list(ENVELOPE_SIGNALS), name=name)
+    loop.windctl_x0 = np.concatenate([[w0], ctrl.windctl_x0])
+    return loop
+
+
+@dataclass(frozen=True, eq=False)
+class Loop:
+    """A closed loop as both engines run it.
+
+    One description for python-control (:meth:`system`, :meth:`initial_state`)
+    and for the fast engine (:func:`windctl.sim.fast.loop_response`), so
+    that an option of a loop is written once;
+    :func:`windctl.sim.run.simulate` runs it on either.
+
+    Attributes
+    ----------
+    kind : {"low", "high", "envelope"}
+        The paper's SISO low-wind loop (:func:`low_wind_loop`), its 2×2
+        high-wind loop (:func:`high_wind_loop`) or the whole-envelope loop
+        (:func:`envelope_loop`).
+    controllers : dict
+        ``{"torque": c}`` (low), ``{"pitch": c, "torque": c}`` (high) with
+        c an :class:`~windctl.control.IPParams`,
+        :class:`~windctl.control.PIParams` or (python-control only) a
+        block; ``{"envelope": EnvelopeControl}``.
+    turbine : TurbineParams
+    dt : float
+        Sample period (s).
+    start : dict
+        Signal values at t = 0 (:func:`initial_state`); the envelope loop
+        starts at the steady point of the first wind sample instead.
+    fault : TorqueFault, optional
+    reference_filter : float, optional
+        Low wind: time constant of the ω* filter (s).
+    optimal_pitch : bool
+        Low wind: the pitch from the measured λ instead of a held input.
+    substeps : int
+        RK4 steps per sample of the turbine.
+    """
+
+    kind: str
+    controllers: dict
+    turbine: object
+    dt: float = DEFAULT_DT
+    start: dict = field(default_factory=dict)
+    fault: object = None
+    reference_filter: float = None
+    optimal_pitch: bool = False
+    substeps: int = 1
+
+    def __post_init__(self):
+        check_choice("loop kind", self.kind, LOOP_KINDS)
+        object.__setattr__(self, "dt", check_positive("dt", self.dt))
+        object.__setattr__(self, "turbine", load_turbine(self.turbine))
+        need = {"low": ("torque",), "high": ("pitch", "torque"),
+                "envelope": ("envelope",)}[self.kind]
+        if not isinstance(self.controllers, dict) \
+                or sorted(self.controllers) != sorted(need):
+            raise ValueError(f"a {self.kind!r} loop needs the controllers "
+                             f"{need}, got {self.controllers!r}")
+
+    @property
+    def inputs(self):
+        """The loop's inputs: ``["v", "beta"]`` for the low-wind loop with
+        a held pitch, else ``["v"]``."""
+        held = self.kind == "low" and not self.optimal_pitch
+        return ["v", "beta"] if held else ["v"]
+
+    def system(self):
+        """The python-control interconnection of this loop."""
+        c, p = self.controllers, self.turbine
+        if self.kind == "low":
+            return low_wind_loop(c["torque"], dt=self.dt, turbine=p,
+                                 fault=self.fault,
+                                 reference_filter=self.reference_filter,
+                                 substeps=self.substeps,
+                                 optimal_pitch=self.optimal_pitch)
+        if self.kind == "high":
+            return high_wind_loop(c["pitch"], c["torque"], dt=self.dt,
+                                  turbine=p, fault=self.fault,
+                                  substeps=self.substeps)
+        raise ValueError("the envelope loop starts at the first wind "
+                         "sample: use system_at(v0)")
+
+    def system_at(self, v0):
+        """The python-control interconnection, started at wind `v0` (m/s)
+        for the envelope loop."""
+        if self.kind != "envelope":
+            return self.system()
+        return envelope_loop(self.controllers["envelope"], self.dt, v0,
+                             substeps=self.substeps)
+
+    def initial_state(self, system):
+        """The initial state of :meth:`system_at` (:func:`initial_state`
+        from :attr:`start`; the envelope loop carries its own)."""
+        if self.kind == "envelope":
+            return system.windctl_x0
+        return initial_state(system, self.start)
 
 
 def initial_state(loop, signals, extra=None):

@@ -1,8 +1,10 @@
-"""The result of a scenario run, for scripts and notebooks.
+"""The result of a run, for scripts and notebooks: one type for every loop.
 
 :class:`ScenarioResult` holds the :class:`control.TimeResponseData` of a
-run, its metrics (:func:`windctl.analysis.metrics.run_metrics`) and the scenario,
-controller and options it was run with.  It gives the time series as
+run (:func:`windctl.sim.run.simulate`: the paper's loops and the
+whole-envelope loop, on either engine), its metrics
+(:func:`windctl.analysis.metrics.run_metrics`, or the envelope's) and the
+scenario, controller and options it was run with.  It gives the time series as
 arrays (:meth:`~ScenarioResult.timeseries`), as CSV
 (:meth:`~ScenarioResult.to_csv`) or as a :class:`pandas.DataFrame`
 (:meth:`~ScenarioResult.to_pandas`, pandas is the optional extra
@@ -37,7 +39,7 @@ TIMESERIES_UNITS = {"time": "s", "v": "m/s", "omega": "rad/s",
 # units of the other signals a loop can output (the iP's F estimates
 # depend on the loop: see ScenarioResult.unit)
 _OTHER_UNITS = {"Pe_meas": "W", "Pe_ref": "W", "Tt": "N*m", "lambda": "-",
-                "pitch_F": "rad/s^2"}
+                "pitch_F": "rad/s^2", "mode": "-"}
 
 #: Unit of each metric of :func:`windctl.analysis.metrics.run_metrics`.
 METRIC_UNITS = {"omega_mae": "rad/s", "omega_std": "rad/s",
@@ -75,10 +77,22 @@ METRIC_NAMES = {"omega_mae": "ω MAE", "omega_std": "ω std (signed error)",
 # the actuator and fatigue cost of every run (windctl.analysis.loads)
 METRIC_UNITS.update(RUN_COST_UNITS)
 METRIC_NAMES.update(RUN_COST_NAMES)
+# the metrics of a whole-envelope run (windctl.studies.envelope)
+METRIC_UNITS.update(energy_mwh="MWh", omega_max="rad/s", pe_r3_mae_kw="kW",
+                    pe_max_kw="kW", pitch_travel_deg="deg",
+                    torque_travel_mnm="MN*m", pitch_rate_max="deg/s",
+                    torque_rate_max="N*m/s")
+METRIC_NAMES.update(energy_mwh="energy", omega_max="highest ω",
+                    pe_r3_mae_kw="P_e MAE above rated wind",
+                    pe_max_kw="highest P_e", pitch_travel_deg="β travel Σ|Δβ|",
+                    torque_travel_mnm="T_g travel Σ|ΔT_g|",
+                    pitch_rate_max="largest |dβ/dt|",
+                    torque_rate_max="largest |dT_g/dt|")
 
 # metrics shown in the repr, by loop
 _HEADLINE = {"low": ("omega_mae", "omega_std", "pt_mean_kw"),
-             "high": ("omega_mae", "omega_std", "pe_mae_kw", "pe_std_kw")}
+             "high": ("omega_mae", "omega_std", "pe_mae_kw", "pe_std_kw"),
+             "envelope": ("energy_mwh", "omega_mae", "omega_max")}
 
 _PANDAS_HINT = ('ScenarioResult.to_pandas() needs pandas, an optional '
                 'dependency of windctl: pip install "windctl[pandas]" '
@@ -127,6 +141,33 @@ class ScenarioResult:
 
     # --- signals ------------------------------------------------------
 
+    @property
+    def turbine(self):
+        """The turbine of the run (:class:`~windctl.model.turbine.TurbineParams`)."""
+        return self.options.turbine
+
+    @property
+    def control(self):
+        """The whole-envelope controller of an envelope run, else None."""
+        return self.controllers.get("envelope")
+
+    @property
+    def T(self):
+        """The time grid (s)."""
+        return np.asarray(self.response.time)
+
+    @property
+    def v(self):
+        """The wind speed at the samples (m/s)."""
+        return self.signal("v")
+
+    @property
+    def signals(self):
+        """Every input and output of the loop by name (dict of arrays)."""
+        r = self.response
+        return {name: self.signal(name)
+                for name in (*r.input_labels, *r.output_labels)}
+
     def signal(self, name):
         """A signal of the run by name (input or output), as an array."""
         r = self.response
@@ -166,14 +207,21 @@ class ScenarioResult:
             return "rad/s^2" if self.scenario == "low-wind" else "W/s"
         return _OTHER_UNITS.get(name, "")
 
+    def _columns(self):
+        r = self.response
+        have = {"time", "beta", *r.input_labels, *r.output_labels}
+        return [c for c in TIMESERIES_COLUMNS if c in have] + (
+            ["mode"] if "mode" in r.output_labels else [])
+
     def timeseries(self):
-        """dict of the :data:`TIMESERIES_COLUMNS` arrays (SI, deg)."""
-        return {c: self.signal(c) for c in TIMESERIES_COLUMNS}
+        """dict of the :data:`TIMESERIES_COLUMNS` arrays the loop has (SI,
+        deg; an envelope run has no ``Tg_cmd`` but its ``mode``)."""
+        return {c: self.signal(c) for c in self._columns()}
 
     def to_csv(self, path):
         """Write :meth:`timeseries` to a CSV file (header with units)."""
         data = self.timeseries()
-        header = ",".join(f"{c} ({TIMESERIES_UNITS[c]})" for c in data)
+        header = ",".join(f"{c} ({self.unit(c)})" for c in data)
         np.savetxt(path, np.column_stack(list(data.values())),
                    delimiter=",", header=header, comments="", fmt="%.10g")
 
@@ -214,12 +262,12 @@ class ScenarioResult:
         except ImportError as err:
             raise ImportError(_PANDAS_HINT) from err
         if signals is None:
-            names = list(TIMESERIES_COLUMNS[1:])
+            names = self._columns()[1:]
         elif isinstance(signals, str) and signals == "all":
             r = self.response
-            names = list(TIMESERIES_COLUMNS[1:]) + [
+            names = self._columns()[1:] + [
                 s for s in (*r.input_labels, *r.output_labels)
-                if s not in TIMESERIES_COLUMNS]
+                if s not in self._columns()]
         else:
             names = [signals] if isinstance(signals, str) else list(signals)
         data = {n: self.signal(n) for n in names}
@@ -291,7 +339,8 @@ class ScenarioResult:
                 f"window=[{lo:g}, {hi:g}] s")
 
     def _headline(self, m):
-        kind = "low" if self.scenario == "low-wind" else "high"
+        kind = ("envelope" if "envelope" in self.controllers else
+                "low" if self.scenario == "low-wind" else "high")
         return ", ".join(f"{k}={_fmt(m[k])} {METRIC_UNITS[k]}"
                          for k in _HEADLINE[kind] if k in m)
 

@@ -7,11 +7,11 @@ with the rule "fine pitch ⇒ torque loop")::
     v ──► turbine ──omega──► controller ──Tg, beta──► turbine
     v ───────────────────► controller   (ω* of the tracking torque laws)
 
-:func:`envelope_loop` builds it with :func:`control.interconnect`;
-:func:`envelope_response` runs it with python-control
-(``engine="control"``) or on the kernels (``engine="fast"``,
-:func:`windctl.kernels.run_envelope`, compiled by numba when installed):
-the same samples to round-off.
+The loop is :func:`windctl.sim.loops.envelope_loop` (the envelope
+:class:`~windctl.sim.loops.Loop`); :func:`windctl.sim.run.simulate` runs
+it with python-control (``engine="control"``) or on the kernels
+(``engine="fast"``, :func:`windctl.kernels.run_envelope`, compiled by
+numba when installed): the same samples to round-off.
 
 Scenarios (:data:`ENVELOPE_SCENARIOS`), for any turbine; `duration`
 defaults in :data:`DEFAULT_DURATIONS`:
@@ -31,42 +31,29 @@ speed tracking against the steady speed of the instantaneous wind, power
 error in region 3, time in each region, actuator travel and peak rates.
 """
 
-from dataclasses import dataclass, field
-
 import numpy as np
-import control as ct
 
-from .. import kernels
-from .._checks import check_choice, check_positive, ModelDomainError
+from .._checks import check_choice, check_positive
 from ..analysis.metrics import error_stats, travel
-from ..config import ENGINES, default
-from ..control.envelope import (EnvelopeControl, envelope_controller,
-                                controller_arrays)
 from ..design.baseline import baseline_control
 from ..design.envelope import ip_envelope_control, pi_envelope_control
-from ..model.steady import (operating_point, optimal_tip_speed_ratio,
-                            rated_wind_speed)
-from ..model.turbine import turbine_system, load_turbine, domain_error
-from ..sim.fast import kernels_module
+from ..model.steady import optimal_tip_speed_ratio, rated_wind_speed, REGIONS
+from ..model.turbine import load_turbine
+from ..sim.loops import Loop, ENVELOPE_SIGNALS
+from ..sim.result import ScenarioResult
+from ..sim.run import simulate
 from ..wind import series_wind, harmonic_wind
+from .scenarios import ScenarioOptions
 
 __all__ = ["ENVELOPE_SCENARIOS", "ENVELOPE_CONTROLLERS", "DEFAULT_DURATIONS",
            "ENVELOPE_SIGNALS", "envelope_wind", "envelope_control",
-           "envelope_loop", "envelope_response", "envelope_metrics",
-           "run_envelope", "EnvelopeResult", "operating_region"]
+           "envelope_response", "envelope_metrics", "run_envelope",
+           "operating_region"]
 
 ENVELOPE_SCENARIOS = ("envelope-ramp", "rated-crossing", "gust-step")
 ENVELOPE_CONTROLLERS = ("baseline", "ip", "pi")
 DEFAULT_DURATIONS = {"envelope-ramp": 1200.0, "rated-crossing": 600.0,
                      "gust-step": 500.0}
-
-#: Signals of :func:`envelope_response` (rows of the fast engine).
-ENVELOPE_SIGNALS = ("omega", "omega_ref", "Pe", "Pt", "Tg", "beta", "Tt",
-                    "lambda", "mode")
-_ROWS = {"omega": kernels.EROW_OMEGA, "omega_ref": kernels.EROW_OMEGA_REF,
-         "Pe": kernels.EROW_PE, "Pt": kernels.EROW_PT, "Tg": kernels.EROW_TG,
-         "beta": kernels.EROW_BETA, "Tt": kernels.EROW_TT,
-         "lambda": kernels.EROW_LAMBDA, "mode": kernels.EROW_MODE}
 
 #: The paper's absolute harmonic amplitudes (m/s): Table III's A_k V_moy.
 PAPER_ABSOLUTE_AMPLITUDES = (0.2, 2.0, 1.0, 0.2)
@@ -120,47 +107,11 @@ def envelope_control(controller, turbine=None, **options):
     return factory(turbine, **options)
 
 
-def _start(control, v0):
-    op = operating_point(float(v0), control.turbine)
-    return op.omega, op.Tg, op.beta
-
-
-def envelope_loop(control, dt, v0, substeps=1, name="envelope"):
-    """The full-envelope loop as a python-control interconnection.
-
-    Parameters
-    ----------
-    control : EnvelopeControl
-    dt : float
-        Sample period (s).
-    v0 : float
-        Wind speed at t = 0 (m/s): the loop starts at its steady point.
-    substeps : int
-        RK4 steps per sample in the turbine block.
-
-    Returns
-    -------
-    loop : control.InterconnectedSystem
-        Input ``v``; outputs :data:`ENVELOPE_SIGNALS`; ``loop.windctl_x0``
-        its initial state.
-    """
-    if not isinstance(control, EnvelopeControl):
-        raise TypeError(f"control must be an EnvelopeControl, got "
-                        f"{type(control).__name__}")
-    dt = check_positive("dt", dt)
-    w0, tg0, b0 = _start(control, v0)
-    ctrl = envelope_controller(control, dt, w0, tg0, b0)
-    turb = turbine_system(control.turbine, dt=dt, substeps=substeps)
-    loop = ct.interconnect(
-        [turb, ctrl], inputs=["v"],
-        outputs=["omega", "omega_ref", "Pe", "Pt", "Tg", "beta", "Tt",
-                 "lambda", "mode"], name=name)
-    loop.windctl_x0 = np.concatenate([[w0], ctrl.windctl_x0])
-    return loop
-
-
 def envelope_response(control, T, v, engine=None, substeps=1, jit=None):
-    """Run the full-envelope loop on the time grid `T` with wind `v`.
+    """Run the full-envelope loop on the time grid `T` with wind `v`
+    (:func:`windctl.sim.run.simulate` of the envelope
+    :class:`~windctl.sim.loops.Loop`), started at the steady point of the
+    first wind sample.
 
     Parameters
     ----------
@@ -170,13 +121,11 @@ def envelope_response(control, T, v, engine=None, substeps=1, jit=None):
     v : array_like
         Wind speed (m/s) at the samples.
     engine : {"control", "fast"}, optional
-        :func:`control.input_output_response` or the kernels; default
-        None: ``windctl.config.defaults["run.engine"]``.
+        Default None: ``windctl.config.defaults["run.engine"]``.
     substeps : int
         RK4 steps per sample.
     jit : bool or None
-        Fast engine: compiled (numba) or plain kernels, default compiled
-        when available.
+        Fast engine: compiled (numba) or plain kernels.
 
     Returns
     -------
@@ -188,27 +137,14 @@ def envelope_response(control, T, v, engine=None, substeps=1, jit=None):
     ModelDomainError
         If the run leaves the model's domain (names signal and time).
     """
-    engine = check_choice("engine", default("run.engine", engine), ENGINES)
     T = np.asarray(T, dtype=float)
     dt = float(T[1] - T[0])
     if not np.allclose(np.diff(T), dt):
         raise ValueError("T must be uniformly spaced")
-    v = np.array(np.broadcast_to(np.asarray(v, dtype=float), T.shape))
-    p = control.turbine
-    if engine == "control":
-        loop = envelope_loop(control, dt, v[0], substeps=substeps)
-        resp = ct.input_output_response(loop, T, v, X0=loop.windctl_x0)
-        return {name: resp.outputs[name] for name in ENVELOPE_SIGNALS}
-    k = kernels_module(jit)
-    w0, tg0, b0 = _start(control, v[0])
-    args = controller_arrays(control, dt, w0, tg0, b0)
-    tp, kind, coeffs = p.kernel_params()
-    out = np.full((kernels.N_EROWS, T.size), np.nan)
-    code, i, value, offset = k.run_envelope(T, v, w0, tp, kind, coeffs,
-                                            int(substeps), *args, out)
-    if code != kernels.DOM_OK:
-        raise domain_error(code, float(T[i]) + offset, value, p)
-    return {name: out[row] for name, row in _ROWS.items()}
+    loop = Loop("envelope", {"envelope": control}, control.turbine, dt,
+                substeps=substeps)
+    resp = simulate(loop, T, v, engine=engine, jit=jit)
+    return {name: resp.outputs[name] for name in ENVELOPE_SIGNALS}
 
 
 def _steady_speed(p, v, lam_opt):
@@ -262,32 +198,11 @@ def envelope_metrics(T, v, signals, turbine):
                                            - p.power_rated)) / 1e3)
                       if r3.any() else 0.0),
         pe_max_kw=float(np.max(signals["Pe"]) / 1e3),
-        time_region={r: float(np.sum(regions == r) * dt)
-                     for r in ("1.5", "2", "2.5", "3")},
+        time_region={r: float(np.sum(regions == r) * dt) for r in REGIONS},
         pitch_travel_deg=travel(signals["beta"]),
         torque_travel_mnm=travel(signals["Tg"]) / 1e6,
         pitch_rate_max=float(np.max(np.abs(np.diff(signals["beta"]))) / dt),
         torque_rate_max=float(np.max(np.abs(np.diff(signals["Tg"]))) / dt))
-
-
-@dataclass(frozen=True, eq=False)
-class EnvelopeResult:
-    """A full-envelope run: time, wind, signals and metrics."""
-
-    scenario: str
-    controller: str
-    turbine: object
-    T: np.ndarray
-    v: np.ndarray
-    signals: dict
-    metrics: dict
-    control: EnvelopeControl = field(repr=False, default=None)
-
-    def __repr__(self):
-        m = self.metrics
-        return (f"EnvelopeResult({self.scenario!r}, {self.controller!r}, "
-                f"energy {m['energy_mwh']:.4g} MWh, omega MAE "
-                f"{m['omega_mae']:.4g} rad/s)")
 
 
 def run_envelope(scenario, controller="baseline", turbine="paper-600kw",
@@ -324,7 +239,9 @@ def run_envelope(scenario, controller="baseline", turbine="paper-600kw",
 
     Returns
     -------
-    result : EnvelopeResult
+    result : ScenarioResult
+        Signals ``result.signals`` (:data:`ENVELOPE_SIGNALS` and ``v``),
+        metrics of :func:`envelope_metrics` over the whole run.
 
     Raises
     ------
@@ -359,13 +276,17 @@ def run_envelope(scenario, controller="baseline", turbine="paper-600kw",
             raise ValueError(f"wind has shape {v.shape}; the grid of "
                              f"duration {duration:g} s at dt {dt:g} s has "
                              f"{T.size} samples")
-    sig = envelope_response(control, T, v, engine=engine, substeps=substeps,
-                            jit=jit)
-    bad = [n for n, s in sig.items() if not np.all(np.isfinite(s))]
-    if bad:                                  # defensive
-        raise ModelDomainError(bad[0], float("nan"),
-                               "the simulation produced a non-finite value")
-    return EnvelopeResult(scenario=scenario, controller=controller,
-                          turbine=p, T=T, v=v, signals=sig,
-                          metrics=envelope_metrics(T, v, sig, p),
-                          control=control)
+    loop = Loop("envelope", {"envelope": control}, p, dt,
+                substeps=substeps)
+    resp = simulate(loop, T, v, engine=engine, jit=jit)
+    sig = {name: resp.outputs[name] for name in ENVELOPE_SIGNALS}
+    metrics = envelope_metrics(T, v, sig, p)
+    metrics["window"] = [0.0, float(T[-1])]
+    lam = optimal_tip_speed_ratio(p.pitch_min, p)[0]
+    options = ScenarioOptions(turbine=p, dt=dt, duration=float(T[-1]),
+                              substeps=substeps,
+                              metric_window=(0.0, float(T[-1])))
+    return ScenarioResult(scenario=scenario, controller=controller,
+                          options=options, controllers={"envelope": control},
+                          response=resp, omega_ref=_steady_speed(p, v, lam),
+                          metrics=metrics)

@@ -85,11 +85,9 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
 
 import numpy as np
-import control as ct
 
 from .._checks import (check_choice, check_positive, check_real, check_bool,
-                       check_int, check_instance, check_seed, InputTypeError,
-                       ModelDomainError)
+                       check_int, check_instance, check_seed, InputTypeError)
 from ..analysis.loads import run_cost_metrics
 from ..analysis.metrics import run_metrics, METRIC_WINDOW
 from ..config import ENGINES, default
@@ -100,9 +98,9 @@ from ..design.tuning import tune_loop
 from ..model.steady import (operating_point, optimal_tip_speed_ratio,
                             rated_wind_speed)
 from ..model.turbine import TurbineParams
-from ..sim.fast import low_wind_response, high_wind_response
-from ..sim.loops import low_wind_loop, high_wind_loop, initial_state
+from ..sim.loops import Loop
 from ..sim.result import ScenarioResult, TIMESERIES_COLUMNS
+from ..sim.run import simulate
 from ..wind import (paper_low_wind, paper_high_wind, harmonic_wind,
                     TurbulenceParams, turbulent_wind, eog_wind,
                     TURBULENCE_CLASSES, WIND_CLASSES, EOG_PERIOD)
@@ -802,23 +800,17 @@ def run_scenario(scenario, controller="ip", options=None, controllers=None,
     T = dt * np.arange(int(round(o.duration / dt)) + 1)
     v = _wind(scenario, T, o)
     kind = loop_kind(scenario, o)
+    fault = None
     if kind == "low":
         op = operating_point(v[0], p)
-        pitched = o.low_wind_pitch == "optimal"
-        kw = dict(dt=dt, turbine=p, reference_filter=o.reference_filter,
-                  substeps=o.substeps)
         signals = dict(v=v[0], omega=op.omega, omega_ref=op.omega,
                        Tg_cmd=op.Tg, Tg=op.Tg, beta=p.pitch_min)
-        U = [v] if pitched else [v, np.full_like(T, p.pitch_min)]
+        loop = Loop("low", {"torque": ctrl["torque"]}, p, dt,
+                    start=signals, reference_filter=o.reference_filter,
+                    optimal_pitch=o.low_wind_pitch == "optimal",
+                    substeps=o.substeps)
         lam = optimal_tip_speed_ratio(p.pitch_min, p)[0]
         omega_ref, power_ref = lam * v / p.radius, None
-        fault = None
-        if engine == "fast":
-            resp = low_wind_response(ctrl["torque"], T, v,
-                                     None if pitched else U[1], signals,
-                                     optimal_pitch=pitched, **kw)
-        else:
-            loop = low_wind_loop(ctrl["torque"], optimal_pitch=pitched, **kw)
     else:
         fault = {"fault-efficiency": efficiency_fault,
                  "fault-bias": bias_fault}.get(scenario)
@@ -831,7 +823,6 @@ def run_scenario(scenario, controller="ip", options=None, controllers=None,
                     "fault time for short runs)")
             fault = fault(time=o.fault_time) if o.fault_value is None \
                 else fault(o.fault_value, time=o.fault_time)
-        kw = dict(dt=dt, turbine=p, fault=fault, substeps=o.substeps)
         w0, tg0 = p.omega_rated, p.power_rated / p.omega_rated
         signals = dict(v=v[0], omega=w0, omega_ref=w0, Tg_cmd=tg0, Tg=tg0,
                        beta=o.initial_pitch,
@@ -841,27 +832,16 @@ def run_scenario(scenario, controller="ip", options=None, controllers=None,
             op = operating_point(v[0], p)
             signals.update(omega=op.omega, Tg_cmd=op.Tg, Tg=op.Tg,
                            beta=op.beta, Pe_meas=op.Pe)
-        U = [v]
         omega_ref, power_ref = np.full_like(T, w0), p.power_rated
-        if engine == "fast":
-            resp = high_wind_response(ctrl["pitch"], ctrl["torque"], T, v,
-                                      signals, **kw)
-        else:
-            loop = high_wind_loop(ctrl["pitch"], ctrl["torque"], **kw)
-    if engine == "control":
-        x0 = initial_state(loop, signals)
-        resp = ct.input_output_response(loop, T, U, X0=x0)
-    bad = ~np.isfinite(resp.outputs)
-    if bad.any():       # defensive: the blocks raise before a NaN appears
-        i, k = np.argwhere(bad)[0]
-        raise ModelDomainError(resp.output_labels[i], resp.outputs[i, k],
-                               "the simulation produced a non-finite value",
-                               float(T[k]))
+        loop = Loop("high", {"pitch": ctrl["pitch"],
+                             "torque": ctrl["torque"]}, p, dt,
+                    start=signals, fault=fault, substeps=o.substeps)
+    resp = simulate(loop, T, v, engine=engine)
 
     sig = {name: resp.outputs[name] for name in
            ("omega", "Pt", "Pe", "Tg_cmd", "Tg")}
     sig["beta"] = resp.outputs["beta"] if "beta" in resp.output_labels \
-        else U[1]
+        else resp.inputs["beta"]
     kw = dict(power_ref=power_ref, torque_max=p.torque_max,
               pitch_limits=(p.pitch_min, p.pitch_max))
     metrics = run_metrics(T, sig, omega_ref, window=o.window, **kw)
