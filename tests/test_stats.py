@@ -175,3 +175,158 @@ def test_relative_difference_of_a_zero_baseline_is_nan():
     row = paired_differences(df, "pe_mae_kw", baseline="b").iloc[0]
     assert_allclose(row.mean_diff, 215.0, rtol=1e-12)
     assert math.isnan(row.relative)
+
+
+# --- failures, exact tests, AEP over seeds, practical significance -------
+
+from windctl.analysis.stats import (annual_energy_over_seeds,  # noqa: E402
+                                    failure_rates, mcnemar_exact,
+                                    paired_failures, PRACTICAL_THRESHOLD)
+
+
+def _failing(n=20, k=4, wind=16.0, controller="pi"):
+    return pd.DataFrame({"wind": wind, "controller": controller,
+                         "seed": range(n),
+                         "error": [None] * (n - k) + ["stall"] * k})
+
+
+@pytest.mark.parametrize("n, k", [(20, 0), (20, 4), (20, 20), (1, 1),
+                                  (6, 3)])
+def test_failure_rate_is_clopper_pearson(n, k):
+    r = failure_rates(_failing(n, k)).iloc[0]
+    assert (r.n_runs, r.n_failed) == (n, k)
+    # Clopper-Pearson by hand: beta quantiles
+    lo = 0.0 if k == 0 else scipy_stats.beta.ppf(0.025, k, n - k + 1)
+    hi = 1.0 if k == n else scipy_stats.beta.ppf(0.975, k + 1, n - k)
+    assert_allclose([r.rate, r.ci_low, r.ci_high], [k / n, lo, hi],
+                    rtol=1e-9, atol=1e-12)
+
+
+@pytest.mark.parametrize("b, c", [(0, 0), (2, 0), (4, 1), (0, 7), (3, 3)])
+def test_mcnemar_is_the_binomial_test_of_the_discordant_pairs(b, c):
+    a = np.array([True] * b + [False] * c + [True, False, False])
+    z = np.array([False] * b + [True] * c + [True, False, False])
+    got = mcnemar_exact(a, z)
+    # two-sided exact p by hand: 2 * P(X <= min(b, c)), X ~ Bin(b + c, 1/2)
+    m = b + c
+    p = 1.0 if m == 0 else min(1.0, 2 * sum(math.comb(m, i) for i in
+                                           range(min(b, c) + 1)) / 2 ** m)
+    assert got[:2] == (b, c)
+    assert_allclose(got[2], p, rtol=1e-12)
+
+
+@pytest.mark.parametrize("a, z, error, match", [
+    ([1, 0], [True, False], TypeError, "failed must be booleans"),
+    ([True], [True, False], ValueError, "must pair up, got 1 and 2"),
+])
+def test_mcnemar_bad_input(a, z, error, match):
+    with pytest.raises(error, match=match):
+        mcnemar_exact(a, z)
+
+
+def test_paired_failures_count_the_seeds():
+    pi, ip = _failing(6, 3), _failing(6, 0, controller="ip")
+    d = paired_failures(pd.concat([pi, ip]), "pi").iloc[0]
+    assert (d.n_pairs, d.both_failed, d.only_controller_failed,
+            d.only_baseline_failed) == (6, 0, 0, 3)
+    assert_allclose(d.p_value, 0.25)     # 2 / 2**3
+    with pytest.raises(ValueError, match="baseline 'pj' is not in"):
+        paired_failures(pi, "pj")
+
+
+def test_nonfinite_metric_of_a_run_without_error_is_a_failure():
+    df = _runs(n_seeds=4)
+    df["error"] = None
+    i = df.index[(df.wind == 6.0) & (df.controller == "ip")]
+    df.loc[i[0], "omega_mae"] = np.nan
+    df.loc[i[1], "omega_mae"] = np.inf
+    df["pe_mae_kw"] = np.nan            # a metric no run has: not measured
+    s = summarize(df, ["omega_mae", "pe_mae_kw"])
+    row = s.query("wind == 6.0 and controller == 'ip' and "
+                  "metric == 'omega_mae'").iloc[0]
+    assert (row.n, row.n_failed, row.n_nonfinite) == (2, 2, 2)
+    assert np.isfinite(row["mean"])
+    na = s.query("metric == 'pe_mae_kw'")
+    assert (na["n"] == 0).all() and (na["n_failed"] == 0).all()
+    d = paired_differences(df, "omega_mae", "pi").query("wind == 6.0")
+    assert int(d["n_pairs"].iloc[0]) == 2
+    assert np.isfinite(d["mean_diff"].iloc[0])
+
+
+def test_intervals_below_two_runs_are_nan_not_numbers():
+    df = _runs(n_seeds=1)
+    s = summarize(df, "omega_mae")
+    assert s["ci_low"].isna().all()
+    d = paired_differences(df, "omega_mae", "pi")
+    assert d["ci_low"].isna().all() and not d["resolved"].any()
+
+
+@pytest.mark.parametrize("shift, threshold, resolved, practical", [
+    (-0.05, 0.01, True, True),        # 5 % of a mean of 1: practical
+    (-0.05, 0.10, True, False),       # resolved but below 10 %
+    (-0.002, 0.01, True, False),      # 0.2 %: resolved, not practical
+    (0.0, 0.01, False, False),
+])
+def test_practical_significance(shift, threshold, resolved, practical):
+    df = _runs(n_seeds=30, shift=shift)
+    df.loc[df.controller == "ip", "omega_mae"] = (
+        df.loc[df.controller == "pi", "omega_mae"].to_numpy() + shift
+        + np.tile([1e-4, -1e-4], 30))
+    d = paired_differences(df, "omega_mae", "pi",
+                           practical_threshold=threshold).iloc[0]
+    base = df[(df.wind == 6.0) & (df.controller == "pi")]["omega_mae"]
+    assert_allclose(d.threshold, threshold * abs(base.mean()), rtol=1e-12)
+    assert (bool(d.resolved), bool(d.practical)) == (resolved, practical)
+    assert PRACTICAL_THRESHOLD == 0.01
+
+
+@pytest.mark.parametrize("value, error, match", [
+    (-0.01, ValueError, "practical_threshold must be non-negative"),
+    (math.nan, ValueError, "practical_threshold must be finite"),
+    ("1%", TypeError, "practical_threshold must be a real number"),
+    (True, TypeError, "practical_threshold must be a real number"),
+])
+def test_practical_threshold_bad_input(value, error, match):
+    with pytest.raises(error, match=match):
+        paired_differences(_runs(), "omega_mae", "pi",
+                           practical_threshold=value)
+
+
+def test_aep_over_seeds_is_the_t_interval_of_per_seed_aep():
+    df = _runs(n_seeds=8, winds=(6.0, 10.0, 14.0))
+    rng = np.random.default_rng(3)
+    common = rng.normal(0, 20, 8)          # bins fully correlated per seed
+    for v in (6.0, 10.0, 14.0):
+        for c in ("ip", "pi"):
+            m = (df.wind == v) & (df.controller == c)
+            df.loc[m, "pe_mean_kw"] = 30 * v + common
+    a = annual_energy_over_seeds(df, v_mean=8.5).set_index("controller")
+    # by hand: bins [4, 8], [8, 12], [12, 16] of a Rayleigh, V_ave = 8.5
+    F = wind_distribution(np.array([4.0, 8.0, 12.0, 16.0]), 8.5)
+    w = HOURS_PER_YEAR * np.diff(F) / 1e3
+    per_seed = sum(w[i] * (30 * v + common)
+                   for i, v in enumerate((6.0, 10.0, 14.0)))
+    lo, hi = scipy_stats.t.interval(0.95, 7, loc=per_seed.mean(),
+                                    scale=scipy_stats.sem(per_seed))
+    assert_allclose(a.loc["pi", ["aep_mwh", "ci_low", "ci_high"]],
+                    [per_seed.mean(), lo, hi], rtol=1e-12)
+    assert a.loc["pi", "n_seeds"] == 8
+    # the independent-bins interval of the same runs is narrower here
+    s = summarize(df, "pe_mean_kw")
+    ind = annual_energy(s, v_mean=8.5).set_index("controller")
+    assert_allclose(ind.loc["pi", "aep_mwh"], per_seed.mean(), rtol=1e-12)
+    assert (ind.loc["pi", "ci_high"] - ind.loc["pi", "aep_mwh"]
+            < 0.8 * (hi - per_seed.mean()))
+
+
+def test_aep_over_seeds_leaves_out_a_seed_that_failed():
+    df = _runs(n_seeds=4)
+    df["error"] = None
+    df.loc[(df.wind == 10.0) & (df.seed == 2) & (df.controller == "ip"),
+           "error"] = "stall"
+    a = annual_energy_over_seeds(df, v_mean=8.5).set_index("controller")
+    assert (a.loc["ip", "n_seeds"], a.loc["ip", "n_seeds_left_out"]) == (3, 1)
+    assert a.loc["pi", "n_seeds"] == 4
+    with pytest.raises(ValueError, match="other wind speeds"):
+        annual_energy_over_seeds(df[~((df.controller == "ip")
+                                      & (df.wind == 10.0))], v_mean=8.5)
