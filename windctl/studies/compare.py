@@ -54,28 +54,35 @@ pandas and the optional ``rainflow`` (DELs) are needed
 
 import math
 import os
+import re
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from .._checks import check_choice, check_positive, check_seed
+from .._checks import (check_choice, check_positive, check_seed,
+                       InputTypeError, ModelDomainError)
 from ..analysis import stats
-from ..analysis.loads import run_cost_metrics, require_rainflow
+from ..analysis.loads import energy, run_cost_metrics, require_rainflow
 from ..analysis.metrics import window_mask
 from ..config import ENGINES, default
+from ..model.steady import operating_point
 from ..model.turbine import TurbineParams, load_turbine
+from ..sim.fast import low_wind_response, high_wind_response
 from ..sim.result import METRIC_NAMES, METRIC_UNITS
 from ..wind.turbulence import WIND_CLASSES
 from . import scenarios
 from .envelope import ENVELOPE_CONTROLLERS, run_envelope, envelope_metrics
 from .runner import run_tasks
-from .sweep import flatten_metrics, sweep, parse_values
+from .sweep import flatten_metrics, sweep, parse_values, resolve_run
 
 __all__ = ["compare", "Comparison", "TURBINES", "DEFAULT_METRICS",
            "paper_comparison",
            "write_paper_report", "PAPER_WINDS", "PAPER_ARMS",
-           "format_summary", "turbulent_envelope_run"]
+           "format_summary", "turbulent_envelope_run", "FAILED_RUNS",
+           "ENERGY_METRICS", "METRIC_LABELS", "FAILURE_COLUMNS",
+           "run_until_failure", "explain_failure", "metric_label",
+           "MOSTLY_FAILED"]
 
 #: Turbines known to :func:`compare` by name (or a TurbineParams).
 TURBINES = ("paper-600kw", "nrel-5mw")
@@ -86,6 +93,53 @@ DEFAULT_METRICS = ("omega_mae", "omega_rms", "pe_mae_kw", "pe_mean_kw",
                    "beta_travel_rate_deg_s", "tg_del_knm", "beta_del_deg",
                    "tg_time_at_limits_s", "beta_time_at_limits_s",
                    "energy_kwh")
+
+
+#: How :func:`compare` counts a failed run in the energy metrics and AEP:
+#: by the energy it produced before it failed (default), as zero, or not
+#: at all (survivors only).
+FAILED_RUNS = ("energy", "zero", "exclude")
+
+#: Metrics that are energy (mean power over the metric window, or its
+#: integral): a failed run has a value for them, the energy it produced.
+ENERGY_METRICS = ("energy_kwh", "pe_mean_kw", "pt_mean_kw")
+
+#: Labels of the comparison's tables and figures.  The one-mass model has
+#: no shaft: the "torque" DEL is that of the generator-torque command T_g,
+#: and the pitch metrics measure the actuator's motion, not a blade load.
+METRIC_LABELS = {
+    "tg_del_knm": "T_g DEL (generator-torque command; m = 4, 1 Hz)",
+    "tg_travel_rate_knm_s": "T_g command travel rate",
+    "beta_del_deg": "β DEL (pitch-actuator travel; m = 10, 1 Hz)",
+    "beta_travel_rate_deg_s": "β travel rate (pitch-actuator duty)",
+}
+
+#: A wind where a controller fails in more than this fraction of its runs
+#: is flagged in the verdict.
+MOSTLY_FAILED = 0.5
+
+#: Columns of the tidy table that describe a failed run (NaN for the
+#: others), read from its record up to the failure
+#: (:func:`run_until_failure`, :func:`explain_failure`).
+FAILURE_COLUMNS = ("fail_time_s", "fail_energy_kwh", "fail_pe_mean_kw",
+                   "fail_pt_mean_kw", "fail_tg_min_knm", "fail_tg_max_knm",
+                   "fail_tg_limit_knm", "fail_tg_saturated",
+                   "fail_tg_rise_knm", "fail_beta_min_deg",
+                   "fail_dip_time_s", "fail_dip_wind", "fail_dip_omega",
+                   "fail_dip_tg_knm")
+
+
+def metric_label(metric):
+    """The label of a metric in the comparison's tables and figures.
+
+    Examples
+    --------
+    >>> metric_label("tg_del_knm")
+    'T_g DEL (generator-torque command; m = 4, 1 Hz)'
+    >>> metric_label("omega_mae")
+    'ω MAE'
+    """
+    return METRIC_LABELS.get(metric, METRIC_NAMES.get(metric, metric))
 
 
 def _turbine(turbine):
@@ -209,6 +263,211 @@ def turbulent_envelope_run(controller, options, engine="fast"):
     return m
 
 
+_TIME = re.compile(r" at t = ([-+0-9.eE]+) s")
+
+
+def run_until_failure(controller, options, params=None, envelope=False,
+                      error=None):
+    """The signals of a turbulent run up to the time it failed, on the fast
+    engine.
+
+    The fast engine stops a run that leaves the model's domain with a
+    :class:`~windctl.ModelDomainError` that names the time but keeps no
+    signal, so the run is stepped again on the same wind record (the
+    record of the full duration, cut before the failure time): the samples
+    are those of the failed run up to the failure.
+
+    Parameters
+    ----------
+    controller : str
+        Preset (``"ip"``, ``"pi"``, ``"pi-zn"``; with ``envelope=True``
+        ``"baseline"``, ``"ip"``, ``"pi"``).
+    options : ScenarioOptions
+        The run's options (mean wind, seed, duration, dt, turbine, ...).
+    params : dict, optional
+        Parameter paths of the run (as :func:`compare`'s arms).
+    envelope : bool
+        The full-envelope loop (:func:`turbulent_envelope_run`) instead of
+        the paper turbine's load-case loop.
+    error : str, optional
+        The failed run's message; its time (``"at t = … s"``) saves one
+        run.  Without it the full record is run first to find the time.
+
+    Returns
+    -------
+    record : dict
+        ``T``, ``v``, ``omega``, ``Tg``, ``beta``, ``Pe``, ``Pt`` (arrays
+        up to the last sample before the failure), ``time`` (the failure
+        time, s; None if the run completes), ``error`` (the message of
+        the re-run's failure, None if it completes), ``loop``.
+
+    Examples
+    --------
+    >>> o = scenarios.ScenarioOptions(wind_mean=8.0, seed=0, duration=20.0)
+    >>> r = run_until_failure("pi", o)
+    >>> r["time"] is None, r["T"].size
+    (True, 401)
+    """
+    o = options
+    params = {} if params is None else dict(params)
+    if envelope:
+        o = replace(o, **params)
+        T, v = scenarios.load_case_wind("turbulent", o)
+
+        def respond(k):
+            r = run_envelope("turbulent", controller, o.turbine,
+                             engine="fast", dt=o.dt,
+                             duration=float(T[k - 1]),
+                             substeps=o.substeps, wind=v[:k])
+            return {n: r.signals[n] for n in ("omega", "Tg", "beta", "Pe",
+                                              "Pt")}
+        loop = "envelope"
+    else:
+        _, _, o, ctrl = resolve_run("turbulent", controller, params, o)
+        T, v = scenarios.load_case_wind("turbulent", o)
+        p = o.turbine
+        loop = scenarios.load_case_loop(o.wind_mean, p)
+        op = operating_point(v[0], p)   # the run's initial steady point
+        if loop == "low":
+            signals = dict(v=v[0], omega=op.omega, omega_ref=op.omega,
+                           Tg_cmd=op.Tg, Tg=op.Tg, beta=p.pitch_min)
+
+            def respond(k):
+                r = low_wind_response(
+                    ctrl["torque"], T[:k], v[:k], p.pitch_min, signals,
+                    dt=o.dt, turbine=p, substeps=o.substeps,
+                    reference_filter=o.reference_filter)
+                out = {n: r.outputs[n] for n in ("omega", "Tg", "Pe", "Pt")}
+                out["beta"] = np.full(k, p.pitch_min)
+                return out
+        else:
+            signals = dict(v=v[0], omega=op.omega,
+                           omega_ref=p.omega_rated, Tg_cmd=op.Tg, Tg=op.Tg,
+                           beta=op.beta, Pe_meas=op.Pe,
+                           Pe_ref=p.power_rated)
+
+            def respond(k):
+                r = high_wind_response(
+                    ctrl["pitch"], ctrl["torque"], T[:k], v[:k], signals,
+                    dt=o.dt, turbine=p, substeps=o.substeps)
+                return {n: r.outputs[n] for n in ("omega", "Tg", "beta",
+                                                  "Pe", "Pt")}
+    m = _TIME.search(error or "")
+    t_fail, message = (float(m.group(1)), error) if m else (None, None)
+    if t_fail is None:
+        try:
+            return dict(T=T, v=v, time=None, error=None, loop=loop,
+                        **respond(T.size))
+        except ModelDomainError as err:
+            t_fail, message = err.time, f"{type(err).__name__}: {err}"
+    k = int(np.searchsorted(T, t_fail - 1e-9 * o.dt))   # samples before
+    while k >= 2:
+        try:
+            sig = respond(k)
+            break
+        except ModelDomainError:      # a substep of sample k - 1 failed
+            k -= 1
+    else:
+        sig = {n: np.full(k, np.nan) for n in ("omega", "Tg", "beta", "Pe",
+                                               "Pt")}
+    return dict(T=T[:k], v=v[:k], time=t_fail, error=message, loop=loop,
+                **sig)
+
+
+def explain_failure(record, turbine, window=(60.0, 600.0), lookback=60.0):
+    """What the signals of a failed run show, and the energy it produced.
+
+    Parameters
+    ----------
+    record : dict
+        :func:`run_until_failure`.
+    turbine : TurbineParams
+    window : (float, float)
+        The metric window (s): the energy counts from its start to the
+        failure, the mean powers divide it by the window's length.
+    lookback : float
+        Span (s) before the failure in which the dip (the wind's minimum)
+        is sought and the torque's rise measured (default 60).
+
+    Returns
+    -------
+    facts : dict
+        The :data:`FAILURE_COLUMNS`: ``fail_time_s``; ``fail_energy_kwh``
+        (∫P_e dt over the window up to the failure), ``fail_pe_mean_kw``
+        and ``fail_pt_mean_kw`` (that energy over the window's length: the
+        run's mean power with 0 after the failure); ``fail_tg_min_knm``,
+        ``fail_tg_max_knm`` (T_g over the whole run), ``fail_tg_limit_knm``
+        (the turbine's torque_max), ``fail_tg_saturated`` (1.0 if T_g
+        came within 0.1 % of it), ``fail_tg_rise_knm`` (T_g at the last
+        sample − T_g `lookback` before); ``fail_beta_min_deg`` (over the
+        last `lookback`); ``fail_dip_time_s``, ``fail_dip_wind``,
+        ``fail_dip_omega``, ``fail_dip_tg_knm`` (time of the wind's
+        minimum within the last `lookback`, and wind, ω and T_g then).
+
+    Examples
+    --------
+    >>> T = np.arange(0.0, 100.0, 1.0)
+    >>> rec = dict(T=T, v=10 - 0.05 * T, omega=3 - 0.03 * T,
+    ...            Tg=130e3 + 10 * T, beta=0 * T, Pe=3e5 + 0 * T,
+    ...            Pt=3e5 + 0 * T, time=99.5)
+    >>> f = explain_failure(rec, TurbineParams())
+    >>> round(f["fail_dip_wind"], 6), f["fail_tg_saturated"]
+    (5.05, 0.0)
+    >>> round(f["fail_tg_rise_knm"], 6)      # kN*m over the last 60 s
+    0.6
+    >>> round(f["fail_pe_mean_kw"], 2)     # 300 kW over 39 s of 540 s
+    21.67
+    """
+    T = np.asarray(record["T"], dtype=float)
+    t_fail = record["time"]
+    out = dict.fromkeys(FAILURE_COLUMNS, math.nan)
+    out.update(fail_energy_kwh=0.0, fail_pe_mean_kw=0.0,
+               fail_pt_mean_kw=0.0)            # no sample: no energy
+    out["fail_tg_limit_knm"] = turbine.torque_max / 1e3
+    if t_fail is not None:
+        out["fail_time_s"] = float(t_fail)
+    if T.size < 2 or not np.isfinite(record["Tg"]).all():
+        return out
+    lo, hi = window
+    length = hi - lo
+    mask = (T >= lo) & (T <= hi)
+    e_pe = energy(T[mask], record["Pe"][mask]) if mask.sum() >= 2 else 0.0
+    e_pt = energy(T[mask], record["Pt"][mask]) if mask.sum() >= 2 else 0.0
+    tg = record["Tg"] / 1e3
+    last = T >= T[-1] - lookback
+    i = np.flatnonzero(last)[np.argmin(record["v"][last])]
+    j = np.flatnonzero(last)[0]
+    out.update(
+        fail_energy_kwh=e_pe / 3.6e6, fail_pe_mean_kw=e_pe / length / 1e3,
+        fail_pt_mean_kw=e_pt / length / 1e3,
+        fail_tg_min_knm=float(tg.min()), fail_tg_max_knm=float(tg.max()),
+        fail_tg_saturated=float(tg.max() >= 0.999
+                                * out["fail_tg_limit_knm"]),
+        fail_tg_rise_knm=float(tg[-1] - tg[j]),
+        fail_beta_min_deg=float(np.min(record["beta"][last])),
+        fail_dip_time_s=float(T[i]), fail_dip_wind=float(record["v"][i]),
+        fail_dip_omega=float(record["omega"][i]),
+        fail_dip_tg_knm=float(tg[i]))
+    return out
+
+
+def _failure_chunk(task):
+    """Worker: [(index, facts), ...] of failed runs (re-run, explained)."""
+    items, = task
+    out = []
+    for i, (preset, params, o, envelope, error) in items:
+        try:
+            rec = run_until_failure(preset, o, params, envelope, error)
+            p = o.turbine
+            facts = explain_failure(rec, p, o.window)
+        except Exception:         # no record: nothing to read, 0 energy
+            facts = dict.fromkeys(FAILURE_COLUMNS, math.nan)
+            facts.update(fail_energy_kwh=0.0, fail_pe_mean_kw=0.0,
+                         fail_pt_mean_kw=0.0)
+        out.append((i, facts))
+    return out
+
+
 def _envelope_chunk(task):
     """Worker: [(index, row), ...] of turbulent envelope runs."""
     engine, items = task
@@ -254,7 +513,6 @@ def _envelope_table(arms, winds, seeds, base, engine, executor, jobs,
                     progress):
     """The tidy table of the envelope comparison (the sweep's executor)."""
     import pandas as pd
-    from dataclasses import replace
     runs, keys = [], []
     for w in winds:
         o_w = [replace(base, wind_mean=w, seed=s) for s in seeds]
@@ -303,17 +561,32 @@ class Comparison:
 
     Attributes
     ----------
-    table, summary, paired : pandas.DataFrame
+    table : pandas.DataFrame
+        One row per run (every run, failed or not), with ``error`` and,
+        for a failed run, the :data:`FAILURE_COLUMNS`.
+    summary, paired : pandas.DataFrame
+        :func:`windctl.analysis.stats.summarize` and
+        :func:`~windctl.analysis.stats.paired_differences`; the
+        :data:`ENERGY_METRICS` count failed runs as ``info["failed_runs"]``
+        says (column ``failed_runs`` of the summary), the other metrics
+        leave them out.
     aep : pandas.DataFrame or None
-        None if some wind has no run without error for some controller
-        (``info["aep_note"]`` says where).
+        :func:`windctl.analysis.stats.annual_energy_over_seeds` (per-seed
+        AEP and a t interval over the seeds); None without ``pe_mean_kw``.
     baseline : str
         The controller the paired differences are taken against.
     metrics : tuple of str
         The metrics of ``summary`` and ``paired``.
     info : dict
         The setup: controllers, winds, seeds, classes, duration, dt,
-        engine, turbine, confidence, V_ave.
+        engine, turbine, confidence, V_ave, failed_runs,
+        practical_threshold.
+    failures : pandas.DataFrame
+        :func:`windctl.analysis.stats.failure_rates` per wind and
+        controller (exact binomial intervals).
+    paired_failures : pandas.DataFrame
+        :func:`windctl.analysis.stats.paired_failures` against the
+        baseline (exact McNemar test).
     """
 
     table: object
@@ -323,6 +596,8 @@ class Comparison:
     baseline: str
     metrics: tuple
     info: dict = field(default_factory=dict)
+    failures: object = None
+    paired_failures: object = None
 
     def __repr__(self):
         i = self.info
@@ -348,8 +623,17 @@ def compare(controllers=("ip", "pi"), winds=(8.0, 16.0), seeds=6,
             turbulence_class="B", duration=600.0, turbine="paper-600kw",
             baseline=None, metrics=DEFAULT_METRICS, engine=None,
             executor=None, jobs=None, progress=None, options=None,
-            confidence=0.95, **overrides):
+            confidence=0.95, failed_runs="energy",
+            practical_threshold=stats.PRACTICAL_THRESHOLD, **overrides):
     """Run every controller on the same turbulent seeds at each mean wind.
+
+    Every run is a row of the table, failed or not.  A run fails when it
+    leaves the model's domain (e.g. the rotor stalls, ω → 0) or when a
+    metric its loop measures comes out NaN or ±inf (its ``error`` then
+    names the metric).  Each failed run is stepped again on the fast
+    engine up to its failure (:func:`run_until_failure`) and its record
+    read (:func:`explain_failure`): the energy it produced and what its
+    signals show go into the :data:`FAILURE_COLUMNS`.
 
     Parameters
     ----------
@@ -396,6 +680,17 @@ def compare(controllers=("ip", "pi"), winds=(8.0, 16.0), seeds=6,
         Base options (dt, wind class, rotor filter, ...).
     confidence : float
         Level of the intervals (default 0.95).
+    failed_runs : {"energy", "zero", "exclude"}
+        How a failed run counts in the :data:`ENERGY_METRICS` and the AEP:
+        by the energy it produced before it failed (default: the mean
+        power over the metric window with 0 after the failure), as zero,
+        or not at all (``"exclude"``: survivors only, labelled so).  The
+        other metrics always leave failed runs out.
+    practical_threshold : float
+        A paired difference counts as better or worse only when resolved
+        and larger than this fraction of the baseline's mean (default
+        0.01, :data:`windctl.analysis.stats.PRACTICAL_THRESHOLD`: the
+        model cannot tell smaller differences from its own error).
     **overrides
         Fields of the options, e.g. ``dt=0.1``, ``wind_class="II"``.
 
@@ -407,7 +702,11 @@ def compare(controllers=("ip", "pi"), winds=(8.0, 16.0), seeds=6,
     ------
     ValueError
         For an unknown or not-yet-available controller or turbine, a mean
-        wind near rated, bad seeds or options (before any run).
+        wind near rated, bad seeds or options, an unknown `failed_runs`,
+        a negative or NaN `practical_threshold` (before any run).
+    TypeError
+        If `failed_runs` is not a string or `practical_threshold` not a
+        real number.
     ImportError
         Without pandas or rainflow (the extras to install are named).
 
@@ -421,6 +720,14 @@ def compare(controllers=("ip", "pi"), winds=(8.0, 16.0), seeds=6,
     ('pi', ['ip'])
     """
     _need_rainflow()
+    if not isinstance(failed_runs, str):
+        raise InputTypeError(f"failed_runs must be one of "
+                             f"{', '.join(map(repr, FAILED_RUNS))}, got "
+                             f"{failed_runs!r} "
+                             f"({type(failed_runs).__name__})")
+    check_choice("failed_runs", failed_runs, FAILED_RUNS)
+    threshold = check_positive("practical_threshold", practical_threshold,
+                               allow_zero=True)
     p = _turbine(turbine)
     arms = _arms(controllers)
     envelope = (p != TurbineParams()
@@ -442,7 +749,6 @@ def compare(controllers=("ip", "pi"), winds=(8.0, 16.0), seeds=6,
                          + ", ".join(METRIC_UNITS))
     engine = check_choice("engine", default("study.engine", engine), ENGINES)
     base = scenarios.ScenarioOptions() if options is None else options
-    from dataclasses import replace
     base = replace(base, turbine=p, turbulence_class=turbulence_class,
                    duration=duration, **overrides)
     if envelope:
@@ -457,62 +763,203 @@ def compare(controllers=("ip", "pi"), winds=(8.0, 16.0), seeds=6,
         if m not in df.columns:
             df.insert(len(df.columns) - 1, m, np.nan)
     units = df.attrs["units"]
+    df = _mark_nonfinite(df, metrics)
+    df = _add_failures(df, arms, base, envelope, executor, jobs)
+    units.update({c: "kWh" if c == "fail_energy_kwh" else
+                  "kW" if c.endswith("_kw") else
+                  "kN*m" if c.endswith("_knm") else
+                  "s" if c.endswith("_s") else
+                  "m/s" if c == "fail_dip_wind" else
+                  "rad/s" if c == "fail_dip_omega" else
+                  "deg" if c.endswith("_deg") else "-"
+                  for c in FAILURE_COLUMNS})
     df.attrs = {"units": {c: units.get(c, "") for c in df.columns}}
     present = list(metrics)
-    summary = stats.summarize(df, present, confidence=confidence)
-    paired = _paired(df, present, baseline, confidence)
+    counted = _counted(df, failed_runs)
+    failures = stats.failure_rates(df, confidence=confidence)
+    summary = _summary(df, counted, present, failures, failed_runs,
+                       confidence)
+    paired = _paired(df, counted, present, baseline, confidence, threshold)
+    pfail = stats.paired_failures(df, baseline)
     v_ave = 0.2 * WIND_CLASSES[base.wind_class]
     cut_out = scenarios.eog_wind_speeds(p)["cut-out"]
     aep, aep_note = None, None
     if "pe_mean_kw" in present:
-        pe = summary[summary["metric"] == "pe_mean_kw"]
-        empty = pe[pe["n"] == 0]
-        if len(empty):
-            aep_note = (
-                "AEP not computed: every run failed at "
-                + ", ".join(f"{w:g} m/s ({c})" for w, c in
-                            zip(empty["wind"], empty["controller"]))
-                + " (see the error column)")
-        else:
-            aep = stats.annual_energy(summary, v_mean=v_ave,
-                                      cut_out=cut_out)
+        aep = stats.annual_energy_over_seeds(counted, v_mean=v_ave,
+                                             cut_out=cut_out,
+                                             confidence=confidence)
+        none = aep[aep["n_seeds"] == 0]["controller"].tolist()
+        if none:
+            aep_note = ("AEP not computed for " + ", ".join(none)
+                        + ": no seed ran at every wind without failing "
+                        "(failed runs excluded; see the error column)")
     info = dict(controllers=list(arms), arms=arms, winds=winds, seeds=seeds,
                 turbulence_class=turbulence_class,
                 wind_class=base.wind_class, duration=float(base.duration),
                 dt=base.dt, engine=engine, v_ave=v_ave, cut_out=cut_out,
                 confidence=confidence, rotor_filter=base.rotor_filter,
-                aep_note=aep_note,
+                aep_note=aep_note, failed_runs=failed_runs,
+                practical_threshold=threshold, window=tuple(base.window),
                 v_rated=scenarios.rated_wind_speed(p),
                 turbine=turbine if isinstance(turbine, str) else "custom",
                 loop="envelope" if envelope else "load-case")
     return Comparison(table=df, summary=summary, paired=paired, aep=aep,
-                      baseline=baseline, metrics=tuple(present), info=info)
+                      baseline=baseline, metrics=tuple(present), info=info,
+                      failures=failures, paired_failures=pfail)
 
 
-def _paired(df, metrics, baseline, confidence):
+def _mark_nonfinite(df, metrics):
+    """A run without error whose loop measures a metric (some error-free
+    run of the same loop has it finite) but that is NaN or ±inf in the run
+    fails: its error names the metric."""
+    ok = ~stats.failed_mask(df)
+    df = df.copy()
+    for loop, g in df[ok].groupby("loop", sort=False):
+        vals = g[list(metrics)].astype(float)
+        fin = np.isfinite(vals)
+        measured = [m for m in metrics
+                    if fin[m].any() or np.isinf(vals[m]).any()]
+        for i in g.index[~fin[measured].all(axis=1)]:
+            bad = [f"{m} = {df.at[i, m]!r}" for m in measured
+                   if not np.isfinite(float(df.at[i, m]))]
+            df.at[i, "error"] = "NonFiniteMetric: " + ", ".join(bad)
+    return df
+
+
+def _add_failures(df, arms, base, envelope, executor, jobs):
+    """The FAILURE_COLUMNS of the failed runs (re-run up to the failure)."""
+    failed = stats.failed_mask(df)
+    for c in FAILURE_COLUMNS:
+        df.insert(len(df.columns) - 1, c, np.nan)
+    if not failed.any():
+        return df
+    tasks = []
+    for i in df.index[failed]:
+        r = df.loc[i]
+        preset, params = arms[r["controller"]]
+        o = replace(base, wind_mean=float(r["wind"]), seed=int(r["seed"]))
+        tasks.append(([(i, (preset, params, o, envelope, r["error"]))],))
+    for i, facts in run_tasks(tasks, _failure_chunk, executor, jobs,
+                              progress=False, desc="failed runs"):
+        for c in FAILURE_COLUMNS:
+            df.at[i, c] = facts[c]
+    return df
+
+
+def _counted(df, failed_runs):
+    """The table with the energy metrics of the failed runs filled as
+    `failed_runs` says (and their error cleared), or `df` for
+    ``"exclude"``."""
+    if failed_runs == "exclude":
+        return df
+    c = df.copy()
+    f = stats.failed_mask(df)
+    for m in ENERGY_METRICS:
+        if m in c.columns:
+            c.loc[f, m] = (c.loc[f, f"fail_{m}"] if failed_runs == "energy"
+                           else 0.0)
+    c.loc[f, "error"] = None
+    return c
+
+
+def _summary(df, counted, metrics, failures, failed_runs, confidence):
+    """summarize() of the metrics: energy metrics on `counted`."""
     import pandas as pd
-    frames = [stats.paired_differences(df, m, baseline,
-                                       confidence=confidence)
-              for m in metrics if df[m].notna().any()]
+    en = [m for m in metrics if m in ENERGY_METRICS]
+    other = [m for m in metrics if m not in ENERGY_METRICS]
+    parts = []
+    if other:
+        s = stats.summarize(df, other, confidence=confidence)
+        s["failed_runs"] = "left out"
+        parts.append(s)
+    if en:
+        s = stats.summarize(counted, en, confidence=confidence)
+        if failed_runs != "exclude":       # n_failed: the real failures
+            k = failures.set_index(["wind", "controller"])["n_failed"]
+            s["n_failed"] = [int(k.loc[x]) for x in
+                             zip(s["wind"], s["controller"])]
+        s["failed_runs"] = ("survivors only" if failed_runs == "exclude"
+                            else failed_runs)
+        parts.append(s)
+    out = pd.concat(parts, ignore_index=True)
+    order = {m: i for i, m in enumerate(metrics)}
+    out["_o"] = out["metric"].map(order)
+    out = out.sort_values(["wind", "controller", "_o"], kind="stable")
+    out = out.drop(columns="_o").reset_index(drop=True)
+    out.attrs["confidence"] = confidence
+    return out
+
+
+def _paired(df, counted, metrics, baseline, confidence, threshold):
+    import pandas as pd
+    frames = [stats.paired_differences(
+        counted if m in ENERGY_METRICS else df, m, baseline,
+        confidence=confidence, practical_threshold=threshold)
+        for m in metrics if df[m].notna().any()
+        or (m in ENERGY_METRICS and counted[m].notna().any())]
     frames = [f for f in frames if len(f)]
     return pd.concat(frames, ignore_index=True) if frames else \
         pd.DataFrame()
 
 
 def _pm(row, digits=4):
+    """mean ± half width, "mean (n < 2)" without an interval."""
     h = (row["ci_high"] - row["ci_low"]) / 2
     if not math.isfinite(row["mean"]):
         return "—"
     if not math.isfinite(h):
-        return f"{row['mean']:.{digits}g}"
+        return f"{row['mean']:.{digits}g} (n < 2)"
     return f"{row['mean']:.{digits}g} ± {h:.2g}"
+
+
+def _ci(lo, hi, n, digits=3, sign="+"):
+    """[lo, hi], or "[n < 2]" where there is no interval."""
+    if n < 2 or not (math.isfinite(lo) and math.isfinite(hi)):
+        return "[n < 2]"
+    return f"[{lo:{sign}.{digits}g}, {hi:{sign}.{digits}g}]"
+
+
+def _rate(r, conf=None):
+    """k / n (rate, exact CI)."""
+    ci = "" if conf is None else f"; {conf:.0%} CI"
+    return (f"{int(r['n_failed'])} / {int(r['n_runs'])} "
+            f"({r['rate']:.0%}{ci} {r['ci_low']:.0%}–{r['ci_high']:.0%})")
+
+
+def _counting(c):
+    return {"energy": "failed runs counted by the energy they produced "
+                      "before failing",
+            "zero": "failed runs counted as zero",
+            "exclude": "survivors only (failed runs excluded)"}[
+        c.info["failed_runs"]]
+
+
+def _explain(r):
+    """One line of what a failed run's signals show."""
+    if not math.isfinite(r["fail_tg_max_knm"]):
+        return f"no record to read ({r['error']})"
+    t = r["fail_time_s"]
+    sat = ("saturated at its limit" if r["fail_tg_saturated"] else
+           f"never at its {r['fail_tg_limit_knm']:.0f} kN·m limit")
+    when = (f"failed at t = {t:.1f} s" if math.isfinite(t) else
+            "completed with a non-finite metric")
+    return (f"{when}; T_g {r['fail_tg_min_knm']:.1f}–"
+            f"{r['fail_tg_max_knm']:.1f} kN·m ({sat}), "
+            f"{r['fail_tg_rise_knm']:+.1f} kN·m over the last 60 s; "
+            f"dip: wind {r['fail_dip_wind']:.2f} m/s, ω "
+            f"{r['fail_dip_omega']:.2f} rad/s, T_g "
+            f"{r['fail_dip_tg_knm']:.1f} kN·m at t = "
+            f"{r['fail_dip_time_s']:.1f} s; β ≥ "
+            f"{r['fail_beta_min_deg']:.2f}° then; energy produced "
+            f"{r['fail_energy_kwh']:.1f} kWh")
 
 
 def format_summary(comparison, metrics=("omega_mae", "pe_mae_kw",
                                         "pe_mean_kw", "tg_del_knm",
                                         "beta_travel_rate_deg_s")):
-    """Text tables: means ± CI half widths per wind and controller, the
-    paired differences against the baseline, and the AEP.
+    """Text tables: failure rates, means ± CI half widths per wind and
+    controller, the paired differences against the baseline, the failed
+    runs and what their signals show, and the AEP over seeds.
 
     Returns
     -------
@@ -522,8 +969,17 @@ def format_summary(comparison, metrics=("omega_mae", "pe_mae_kw",
     metrics = [m for m in metrics if m in c.metrics]
     s = c.summary
     conf = c.info["confidence"]
-    lines = [f"mean ± {conf:.0%} CI half width over seeds "
-             f"(n runs; failed runs left out)"]
+    lines = []
+    if c.failures is not None:
+        lines.append(f"failed runs per wind and controller: k / n (rate; "
+                     f"{conf:.0%} exact binomial CI)")
+        for _, r in c.failures.iterrows():
+            lines.append(f"{r['wind']:6g} {r['controller']:18s} "
+                         f"{_rate(r)}")
+        lines.append("")
+    lines.append(f"mean ± {conf:.0%} CI half width over seeds (n runs; "
+                 f"failed runs left out; {', '.join(ENERGY_METRICS)}: "
+                 f"{_counting(c)})")
     head = f"{'wind':>6} {'controller':14s} {'n':>3} {'fail':>4}" + "".join(
         f" {m + ' (' + METRIC_UNITS.get(m, '') + ')':>24s}" for m in metrics)
     lines.append(head)
@@ -534,16 +990,47 @@ def format_summary(comparison, metrics=("omega_mae", "pe_mae_kw",
                      f"{int(first['n_failed']):4d}" + "".join(
                          f" {_pm(row.loc[m]):>24s}" for m in metrics))
     if len(c.paired):
+        thr = c.info.get("practical_threshold", stats.PRACTICAL_THRESHOLD)
         lines.append("")
         lines.append(f"paired differences vs {c.baseline} on the same "
-                     f"seeds: mean [{conf:.0%} CI] (relative), p")
+                     f"seeds: mean [{conf:.0%} CI] (relative), p; "
+                     f"practical = resolved and |Δ| > {thr:.0%} of the "
+                     f"baseline's mean")
         d = c.paired[c.paired["metric"].isin(metrics)]
         for _, r in d.sort_values(["wind", "controller"]).iterrows():
+            n = int(r["n_pairs"])
+            tag = ("practical" if r["practical"] else
+                   "resolved, below threshold" if r["resolved"] else
+                   "not resolved")
             lines.append(
                 f"{r['wind']:6g} {r['controller']:14s} {r['metric']:24s} "
-                f"{r['mean_diff']:+.4g} [{r['ci_low']:+.3g}, "
-                f"{r['ci_high']:+.3g}] ({r['relative']:+.1%}), "
-                f"p = {r['p_value']:.2g}, n = {int(r['n_pairs'])}")
+                f"{r['mean_diff']:+.4g} "
+                f"{_ci(r['ci_low'], r['ci_high'], n)} "
+                f"({r['relative']:+.1%}), p = {r['p_value']:.2g}, "
+                f"n = {n}: {tag}")
+    if c.paired_failures is not None and len(c.paired_failures):
+        pf = c.paired_failures
+        pf = pf[(pf["only_controller_failed"] + pf["only_baseline_failed"]
+                 + pf["both_failed"]) > 0]
+        if len(pf):
+            lines.append("")
+            lines.append(f"paired failures vs {c.baseline} (same seeds; "
+                         "exact McNemar p):")
+            for _, r in pf.iterrows():
+                lines.append(
+                    f"{r['wind']:6g} {r['controller']:14s} only it failed "
+                    f"{int(r['only_controller_failed'])}, only "
+                    f"{c.baseline} {int(r['only_baseline_failed'])}, both "
+                    f"{int(r['both_failed'])} of {int(r['n_pairs'])}: "
+                    f"p = {r['p_value']:.2g}")
+    fails = c.table[stats.failed_mask(c.table)]
+    if len(fails):
+        lines.append("")
+        lines.append("what the failed runs' signals show (re-run on the "
+                     "fast engine up to the failure):")
+        for _, r in fails.iterrows():
+            lines.append(f"{r['wind']:6g} {r['controller']:14s} seed "
+                         f"{int(r['seed']):3d}: {_explain(r)}")
     if c.info.get("aep_note"):
         lines.append("")
         lines.append(c.info["aep_note"])
@@ -551,10 +1038,12 @@ def format_summary(comparison, metrics=("omega_mae", "pe_mae_kw",
         lines.append("")
         lines.append(f"AEP, Rayleigh V_ave = {c.info['v_ave']:g} m/s "
                      f"(wind class {c.info['wind_class']}), bins of the "
-                     f"winds run:")
+                     f"winds run; mean of the per-seed AEPs [{conf:.0%} t "
+                     f"interval over the seeds]; {_counting(c)}:")
         for _, r in c.aep.iterrows():
-            lines.append(f"  {r['controller']:14s} {r['aep_mwh']:10.1f} MWh "
-                         f"[{r['ci_low']:.1f}, {r['ci_high']:.1f}]")
+            lines.append(f"  {r['controller']:18s} {r['aep_mwh']:10.1f} MWh "
+                         f"{_ci(r['ci_low'], r['ci_high'], r['n_seeds'], 5, '')}"
+                         f" (n = {int(r['n_seeds'])} seeds)")
     return "\n".join(lines)
 
 
