@@ -6,15 +6,19 @@ import sys
 
 import numpy as np
 import pytest
+from numpy.testing import assert_allclose
 
 pd = pytest.importorskip("pandas")
 
 from windctl.analysis import loads
 from windctl.cli import main
-from windctl.studies.compare import (compare, paper_comparison, write_paper_report,
-                             DEFAULT_METRICS, PAPER_ARMS, PAPER_WINDS)
+from windctl.studies.compare import (compare, paper_comparison,
+                                     write_paper_report, run_until_failure,
+                                     explain_failure, DEFAULT_METRICS,
+                                     FAILURE_COLUMNS, PAPER_ARMS,
+                                     PAPER_WINDS)
 from windctl.report.comparison import plot_comparison, save_comparison_figures
-from windctl.studies.scenarios import run_scenario
+from windctl.studies.scenarios import ScenarioOptions, run_scenario
 
 TINY = dict(controllers=("ip", "pi"), winds=(8.0, 16.0), seeds=2,
             duration=20.0, progress=False)
@@ -218,22 +222,176 @@ def test_paper_report_numbers_come_from_the_run(tmp_path):
     assert "2 seeds (0 … 1)" in text
     # deterministic: the same comparison writes the same text
     assert write_paper_report(c, path) == text
+    # no nan printed, honest names, the threshold stated
+    import re
+    assert not re.search(r"\bnan\b", text.lower())
+    assert "generator-torque command" in text and "LSS" not in text
+    assert "larger than 1% of the baseline's mean" in text
+    assert "exact (Clopper–Pearson)" in text
+    assert "## Annual energy" in text
     with pytest.raises(ValueError, match="run paper_comparison"):
         write_paper_report(compare(jobs=1, **TINY), tmp_path / "x.md")
 
 
-def test_a_wind_where_every_run_stalls_is_said_not_hidden():
+@pytest.fixture(scope="module")
+def stall():
     """At 12 m/s (1.1 m/s above rated) the paper's high-wind loop stalls
-    the rotor in class B turbulence: the rows carry the error, the AEP is
-    not computed and the summary says why."""
-    c = compare(["ip", "pi"], winds=[12.0], seeds=[0], duration=600.0,
-                jobs=1, progress=False)
-    assert c.table["error"].str.contains("omega").all()
-    assert c.aep is None
-    assert "AEP not computed: every run failed at 12 m/s (ip)" in \
-        c.format_summary()
+    the rotor in class B turbulence."""
+    return compare(["ip", "pi"], winds=[12.0], seeds=[0, 1],
+                   duration=600.0, jobs=1, progress=False)
+
+
+def test_every_failed_run_is_in_the_table_with_its_error(stall):
+    df = stall.table
+    assert len(df) == 4 and df["error"].str.contains("omega = -").all()
+    for col in FAILURE_COLUMNS:
+        assert df[col].notna().all(), col
+    r = stall.failures.set_index("controller").loc["ip"]
+    assert (r["n_runs"], r["n_failed"], r["rate"]) == (2, 2, 1.0)
+    # Clopper-Pearson of 2 / 2: [0.025^(1/2), 1]
+    assert_allclose([r["ci_low"], r["ci_high"]], [0.025 ** 0.5, 1.0],
+                    rtol=1e-9)
+    q = stall.paired_failures.iloc[0]
+    assert (q["both_failed"], q["p_value"]) == (2, 1.0)
+    s = stall.summary.query("metric == 'omega_mae'")
+    assert (s["n"] == 0).all() and (s["n_failed"] == 2).all()
+
+
+def test_the_rerun_reproduces_the_failure_and_its_energy(stall):
+    row = stall.table.query("controller == 'ip' and seed == 1").iloc[0]
+    o = ScenarioOptions(wind_mean=12.0, seed=1, duration=600.0)
+    rec = run_until_failure("ip", o)            # without the time
+    assert rec["error"] == row["error"]
+    assert rec["T"][-1] < rec["time"] <= rec["T"][-1] + o.dt
+    assert rec["time"] == pytest.approx(row["fail_time_s"])
+    facts = explain_failure(rec, o.turbine, o.window)
+    for k in FAILURE_COLUMNS:
+        assert_allclose(facts[k], row[k], rtol=1e-12)
+    # by hand: the energy of P_e over [60, t_fail], and T_g's range
+    T, Pe, Tg = rec["T"], rec["Pe"], rec["Tg"]
+    m = T >= 60.0
+    e = np.sum((Pe[m][1:] + Pe[m][:-1]) / 2 * np.diff(T[m])) / 3.6e6
+    assert_allclose(row["fail_energy_kwh"], e, rtol=1e-12)
+    assert_allclose(row["fail_pe_mean_kw"], e * 3.6e6 / 540.0 / 1e3,
+                    rtol=1e-12)
+    assert_allclose([row["fail_tg_min_knm"], row["fail_tg_max_knm"]],
+                    [Tg.min() / 1e3, Tg.max() / 1e3], rtol=1e-12)
+    assert row["fail_tg_saturated"] == float(Tg.max() >= 0.999 * 162e3)
+    assert rec["omega"][-1] < 0.05          # the rotor has stopped
+
+
+@pytest.mark.parametrize("wind, controller", [(16.0, "ip"), (8.0, "pi")])
+def test_the_rerun_is_the_run(wind, controller):
+    """On a run that completes, run_until_failure steps the same samples as
+    run_scenario on the fast engine."""
+    o = ScenarioOptions(wind_mean=wind, seed=1, duration=20.0)
+    rec = run_until_failure(controller, o)
+    r = run_scenario("turbulent", controller, engine="fast", options=o)
+    assert rec["time"] is None and rec["error"] is None
+    for k in ("omega", "Tg", "Pe", "Pt"):
+        assert_allclose(rec[k], r.response.outputs[k], rtol=1e-13)
+
+
+@pytest.mark.parametrize("mode", ["energy", "zero", "exclude"])
+def test_failed_runs_in_energy_and_aep(stall, mode):
+    c = compare(["ip", "pi"], winds=[12.0], seeds=[0, 1], duration=600.0,
+                jobs=1, progress=False, failed_runs=mode)
+    df = c.table
+    pe = c.summary.query("metric == 'pe_mean_kw' and controller == 'ip'"
+                         ).iloc[0]
+    fill = {"energy": df.query("controller == 'ip'")["fail_pe_mean_kw"],
+            "zero": pd.Series([0.0, 0.0])}.get(mode)
+    if mode == "exclude":
+        assert pe["n"] == 0 and pe["failed_runs"] == "survivors only"
+        assert c.aep.set_index("controller").loc["ip", "n_seeds"] == 0
+        assert "AEP not computed for ip, pi" in c.format_summary()
+        assert "survivors only" in c.format_summary()
+    else:
+        assert pe["n"] == 2 and pe["n_failed"] == 2
+        assert_allclose(pe["mean"], fill.mean(), rtol=1e-12)
+        # per-seed AEP by hand: one bin [11.5, 12.5] m/s, V_ave = 10 m/s
+        F = [1 - math.exp(-math.pi / 4 * (v / 10.0) ** 2)
+             for v in (11.5, 12.5)]
+        aep = 8760 * fill.to_numpy() * (F[1] - F[0]) / 1e3
+        a = c.aep.set_index("controller").loc["ip"]
+        assert_allclose(a["aep_mwh"], aep.mean(), rtol=1e-12)
+        assert a["n_seeds"] == 2
+    assert c.info["failed_runs"] == mode
+
+
+def test_a_nonfinite_metric_fails_the_run(monkeypatch):
+    real = run_scenario
+
+    def nan_at_seed_1(*args, **kw):
+        r = real(*args, **kw)
+        if kw["options"].seed == 1:
+            r.metrics["omega_mae"] = float("nan")
+        return r
+    monkeypatch.setattr("windctl.studies.scenarios.run_scenario",
+                        nan_at_seed_1)
+    c = compare(["ip", "pi"], winds=[8.0], seeds=3, duration=20.0, jobs=1,
+                progress=False)
+    bad = c.table[c.table["seed"] == 1]
+    assert bad["error"].str.startswith("NonFiniteMetric: omega_mae = nan"
+                                       ).all()
+    assert c.table.loc[c.table["seed"] != 1, "error"].isna().all()
     s = c.summary.query("metric == 'omega_mae'")
-    assert (s["n"] == 0).all() and (s["n_failed"] == 1).all()
+    assert (s["n"] == 2).all() and (s["n_failed"] == 1).all()
+    f = c.failures.set_index("controller")
+    assert (f["n_failed"] == 1).all()
+    # the run completed: its energy counts in full
+    row = bad.iloc[0]
+    assert math.isnan(row["fail_time_s"]) and row["fail_energy_kwh"] > 0
+
+
+def test_practical_threshold_decides_better(tiny):
+    d = tiny.paired.query("wind == 8.0 and metric == 'pe_mean_kw'").iloc[0]
+    assert_allclose(d["threshold"], 0.01 * abs(
+        tiny.table.query("wind == 8.0 and controller == 'pi'")[
+            "pe_mean_kw"].mean()), rtol=1e-12)
+    assert d["practical"] == (d["resolved"]
+                              and abs(d["mean_diff"]) > d["threshold"])
+    big = compare(practical_threshold=10.0, jobs=1, **TINY)
+    assert not big.paired["practical"].any()
+    assert big.info["practical_threshold"] == 10.0
+
+
+@pytest.mark.parametrize("kw, error, match", [
+    (dict(failed_runs="none"), ValueError,
+     "unknown failed_runs 'none'; allowed: 'energy', 'zero', 'exclude'"),
+    (dict(failed_runs=0), TypeError, "failed_runs must be one of"),
+    (dict(failed_runs=None), TypeError, "failed_runs must be one of"),
+    (dict(practical_threshold=-0.01), ValueError,
+     "practical_threshold must be non-negative"),
+    (dict(practical_threshold=float("nan")), ValueError,
+     "practical_threshold must be finite"),
+    (dict(practical_threshold="1%"), TypeError,
+     "practical_threshold must be a real number"),
+])
+def test_bad_failure_options(kw, error, match):
+    with pytest.raises(error, match=match):
+        compare(jobs=1, **TINY, **kw)
+
+
+@pytest.mark.parametrize("argv, match", [
+    (["--failed-runs", "none"], "invalid choice: 'none'"),
+    (["--practical-threshold", "-1"], "must be a finite number >= 0"),
+    (["--practical-threshold", "nan"], "must be a finite number >= 0"),
+])
+def test_cli_failure_options_errors(argv, match, capsys):
+    with pytest.raises(SystemExit) as info:
+        main(["compare", "--seeds", "1", "--duration", "20"] + argv)
+    assert info.value.code == 2
+    assert match in capsys.readouterr().err
+
+
+def test_cli_failure_options(tmp_path, capsys):
+    assert main(["compare", "--winds", "8", "--seeds", "2", "--duration",
+                 "20", "--jobs", "1", "--failed-runs", "exclude",
+                 "--practical-threshold", "0.05"]) == 0
+    text = capsys.readouterr().out
+    assert "survivors only (failed runs excluded)" in text
+    assert "|Δ| > 5% of the baseline's mean" in text
 
 
 # --- the full-envelope loop: any turbine, the baseline controller ---------

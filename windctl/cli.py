@@ -31,7 +31,8 @@
                     [--winds 4:24:2] [--seeds 6] [--class B]
                     [--duration S] [--jobs N | --scheduler ADDRESS]
                     [--engine fast|control] [--baseline C] [--out FILE.csv]
-                    [--figures DIR]
+                    [--figures DIR] [--failed-runs energy|zero|exclude]
+                    [--practical-threshold FRACTION]
     windctl compare --paper [--seeds 20] [--jobs N] --report FILE.md
 
 Heavy imports (python-control, matplotlib) are made inside the commands,
@@ -63,7 +64,9 @@ from .report.envelope import (envelope_comparison, envelope_markdown,
 from .report.plots import FIGURE_FORMATS, plot_result, save_figure
 from .report.reproduction import reproduce, format_tables, write_report
 from .sim.result import METRIC_UNITS
-from .studies.compare import compare, paper_comparison, write_paper_report
+from .analysis.stats import PRACTICAL_THRESHOLD
+from .studies.compare import (compare, paper_comparison, write_paper_report,
+                              FAILED_RUNS)
 from .studies.envelope import (run_envelope, envelope_control,
                                ENVELOPE_SCENARIOS)
 from .studies.scenarios import run_scenario, SCENARIOS
@@ -101,6 +104,17 @@ def _positive_float(text):
     if not value > 0 or value == float("inf"):
         raise argparse.ArgumentTypeError(
             f"must be a finite number > 0, got {text!r}")
+    return value
+
+
+def _nonnegative_float(text):
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
+    if not value >= 0 or value == float("inf"):
+        raise argparse.ArgumentTypeError(
+            f"must be a finite number >= 0, got {text!r}")
     return value
 
 
@@ -661,7 +675,9 @@ def _cmd_compare(args, out):
             check_output_file(path, option, ext)
     seeds = args.seeds or (20 if args.paper else 6)
     kw = dict(duration=args.duration, engine=args.engine, progress=None,
-              seeds=seeds, turbulence_class=args.turbulence_class)
+              seeds=seeds, turbulence_class=args.turbulence_class,
+              failed_runs=args.failed_runs,
+              practical_threshold=args.practical_threshold)
     client = None
     if args.scheduler:
         try:
@@ -1038,6 +1054,16 @@ def build_parser():
                         "pi and the open choices) over --seeds (use 20)")
     p.add_argument("--report", metavar="FILE.md",
                    help="with --paper: write the Markdown verdict")
+    p.add_argument("--failed-runs", choices=FAILED_RUNS, default="energy",
+                   help="how a failed run counts in the energy metrics and "
+                        "AEP: energy (default: the energy it produced "
+                        "before failing), zero, or exclude (survivors "
+                        "only)")
+    p.add_argument("--practical-threshold", type=_nonnegative_float,
+                   default=PRACTICAL_THRESHOLD, metavar="FRACTION",
+                   help="a paired difference counts as better only when "
+                        "resolved and larger than this fraction of the "
+                        f"baseline's mean (default {PRACTICAL_THRESHOLD:g})")
     p.set_defaults(func=_cmd_compare, parser=p)
     return parser
 

@@ -10,8 +10,8 @@
 import os
 
 from .plots import new_figure, outside_legend, save_figure
-from ..sim.result import METRIC_NAMES, METRIC_UNITS
-from ..studies.compare import Comparison
+from ..sim.result import METRIC_UNITS
+from ..studies.compare import Comparison, metric_label
 
 __all__ = ["plot_comparison", "save_comparison_figures", "PLOT_METRICS"]
 
@@ -22,8 +22,12 @@ PLOT_METRICS = ("omega_mae", "pe_mean_kw", "tg_travel_rate_knm_s",
 
 def _label(metric):
     unit = METRIC_UNITS.get(metric, "")
-    name = METRIC_NAMES.get(metric, metric)
+    name = metric_label(metric)
     return f"{name} ({unit})" if unit and unit != "-" else name
+
+
+_COUNTED = {"energy": "counted by their energy", "zero": "counted as 0",
+            "survivors only": "excluded: survivors only"}
 
 
 def plot_comparison(summary, metric, ax=None, v_rated=None):
@@ -51,6 +55,19 @@ def plot_comparison(summary, metric, ax=None, v_rated=None):
     ------
     ValueError
         If the summary has no rows of `metric`.
+
+    Examples
+    --------
+    >>> import pandas as pd
+    >>> s = pd.DataFrame({"wind": [8.0, 16.0], "controller": "pi",
+    ...     "metric": "tg_del_knm", "n": [20, 18], "n_failed": [0, 2],
+    ...     "failed_runs": "left out", "mean": [55.0, 0.35],
+    ...     "ci_low": [54.0, 0.3], "ci_high": [56.0, 0.4]})
+    >>> ax = plot_comparison(s, "tg_del_knm", v_rated=10.9).axes[0]
+    >>> ax.get_ylabel()
+    'T_g DEL (generator-torque command; m = 4, 1 Hz) (kN*m)'
+    >>> [t.get_text() for t in ax.get_legend().get_texts()][0]
+    'pi (n = 18–20; 2 runs failed, left out)'
     """
     if isinstance(summary, Comparison):
         if v_rated is None:
@@ -67,13 +84,15 @@ def plot_comparison(summary, metric, ax=None, v_rated=None):
     conf = summary.attrs.get("confidence", 0.95)
     for controller, g in s.groupby("controller", sort=False):
         failed = int(g["n_failed"].sum())
+        how = _COUNTED.get(g["failed_runs"].iloc[0], "left out") \
+            if "failed_runs" in g.columns else "left out"
         g = g[g["n"] > 0].sort_values("wind")     # winds where all failed
         if g.empty:
             continue
         n_lo, n_hi = int(g["n"].min()), int(g["n"].max())
         label = f"{controller} (n = {n_lo}" + (
             f"–{n_hi}" if n_lo != n_hi else "") + (
-            f"; {failed} runs failed)" if failed else ")")
+            f"; {failed} runs failed, {how})" if failed else ")")
         # the low- and high-wind loops are separate lines (no switching)
         parts = [g] if v_rated is None else [g[g["wind"] < v_rated],
                                              g[g["wind"] > v_rated]]
@@ -91,7 +110,7 @@ def plot_comparison(summary, metric, ax=None, v_rated=None):
                    label=f"rated wind {v_rated:.1f} m/s")
     ax.set_xlabel("mean wind speed (m/s)")
     ax.set_ylabel(_label(metric))
-    ax.set_title(f"{METRIC_NAMES.get(metric, metric)}: mean over seeds, "
+    ax.set_title(f"{metric_label(metric)}: mean over seeds, "
                  f"{conf:.0%} CI", fontsize="medium")
     ax.grid(True, alpha=0.3)
     outside_legend(ax)

@@ -820,7 +820,7 @@ def _mark_nonfinite(df, metrics):
         measured = [m for m in metrics
                     if fin[m].any() or np.isinf(vals[m]).any()]
         for i in g.index[~fin[measured].all(axis=1)]:
-            bad = [f"{m} = {df.at[i, m]!r}" for m in measured
+            bad = [f"{m} = {float(df.at[i, m])!r}" for m in measured
                    if not np.isfinite(float(df.at[i, m]))]
             df.at[i, "error"] = "NonFiniteMetric: " + ", ".join(bad)
     return df
@@ -1076,9 +1076,20 @@ _PAPER_METRICS = {"low": (("omega_mae", True), ("pt_mean_kw", False)),
 
 def paper_comparison(seeds=20, duration=600.0, turbulence_class="B",
                      engine=None, executor=None, jobs=None, progress=None,
+                     failed_runs="energy",
+                     practical_threshold=stats.PRACTICAL_THRESHOLD,
                      **overrides):
     """The paper's low-wind (7, 8, 9 m/s) and high-wind (16, 20 m/s)
     comparisons over turbulent seeds, with the open choices as extra arms.
+
+    Parameters
+    ----------
+    seeds, duration, turbulence_class, engine, executor, jobs, progress
+        As :func:`compare`.
+    failed_runs, practical_threshold
+        As :func:`compare` (defaults ``"energy"`` and 0.01).
+    **overrides
+        Fields of the options.
 
     Returns
     -------
@@ -1088,36 +1099,112 @@ def paper_comparison(seeds=20, duration=600.0, turbulence_class="B",
     return compare(PAPER_ARMS, PAPER_WINDS, seeds, turbulence_class,
                    duration, baseline="pi", engine=engine,
                    executor=executor, jobs=jobs, progress=progress,
-                   **overrides)
+                   failed_runs=failed_runs,
+                   practical_threshold=practical_threshold, **overrides)
 
 
-def _diff(df, metric, arm, against, confidence):
+def _diff(df, metric, arm, against, confidence, threshold):
     """Paired differences arm − against per wind (DataFrame by wind)."""
     sub = df[df["controller"].isin([arm, against])]
     d = stats.paired_differences(sub, metric, against,
-                                 confidence=confidence)
+                                 confidence=confidence,
+                                 practical_threshold=threshold)
     return d.set_index("wind")
 
 
 def _fmt_ci(r, digits=3):
-    return (f"{r['mean_diff']:+.{digits}g} [{r['ci_low']:+.{digits}g}, "
-            f"{r['ci_high']:+.{digits}g}]")
+    return (f"{r['mean_diff']:+.{digits}g} "
+            + _ci(r["ci_low"], r["ci_high"], int(r["n_pairs"]), digits))
 
 
-def _verdict(r, lower_better):
-    if not (math.isfinite(r["ci_low"]) and math.isfinite(r["ci_high"])):
-        return "not resolved (too few pairs)"
-    if r["ci_low"] > 0 or r["ci_high"] < 0:
-        good = (r["ci_high"] < 0) == lower_better
-        return "**iP better**" if good else "**PI better**"
-    return "no resolved difference"
+def _verdict(r, lower_better, names=("iP", "PI")):
+    """better / no practical difference / not resolved."""
+    if int(r["n_pairs"]) < 2:
+        return "not resolved (n < 2)"
+    if not r["resolved"]:
+        return "no resolved difference"
+    if not r["practical"]:
+        return "no practical difference"
+    good = (r["mean_diff"] < 0) == lower_better
+    return f"**{names[0]} better**" if good else f"**{names[1]} better**"
+
+
+def _fail_cell(rates, w, arm):
+    r = rates.get((w, arm))
+    return "—" if r is None else f"{int(r['n_failed'])}/{int(r['n_runs'])}"
+
+
+def _range(x, fmt=".1f", sep="–"):
+    """"lo–hi" of the finite values (one value if they agree)."""
+    x = np.asarray(x, dtype=float)
+    x = x[np.isfinite(x)]
+    if not x.size:
+        return "—"
+    lo, hi = f"{x.min():{fmt}}", f"{x.max():{fmt}}"
+    return lo if lo == hi else f"{lo}{sep}{hi}"
+
+
+def _stall_paragraph(fails, loop, p):
+    """What the failed runs of one loop show, in numbers from their
+    records."""
+    f = fails[np.isfinite(fails["fail_tg_max_knm"].astype(float))]
+    if f.empty:
+        return (f"{len(fails)} failed runs left no record to read.")
+    n_sat = int(f["fail_tg_saturated"].sum())
+    limit = p.torque_max / 1e3
+    arms = ", ".join(f"`{a}` {k}" for a, k in
+                     f["controller"].value_counts().sort_index().items())
+    span = (f["fail_tg_max_knm"] - f["fail_tg_min_knm"]).astype(float)
+    text = (
+        f"**{'Low' if loop == 'low' else 'High'}-wind loop, {len(f)} "
+        f"failed runs ({arms}), mean winds "
+        f"{', '.join(f'{w:g}' for w in sorted(set(f['wind'])))} m/s.** "
+        f"They stop at t = {_range(f['fail_time_s'])} s with "
+        "ω → 0 (a ModelDomainError). Over each whole run T_g stays "
+        f"within {_range(f['fail_tg_min_knm'])} … "
+        f"{_range(f['fail_tg_max_knm'])} kN·m (its range in one run: "
+        f"{_range(span)} kN·m); ")
+    if n_sat == 0:
+        text += (f"it never reaches its {limit:.0f} kN·m limit. ")
+    else:
+        text += (f"it reaches its {limit:.0f} kN·m limit in {n_sat} of "
+                 f"the {len(f)} runs. ")
+    rise = f["fail_tg_rise_knm"].astype(float)
+    text += (
+        f"In the last 60 s before the failure T_g changes by "
+        f"{_range(rise, '+.1f', ' to ')} kN·m, while the wind dips to "
+        f"{_range(f['fail_dip_wind'], '.2f')} m/s (its minimum in those "
+        f"60 s, at {_range(f['fail_time_s'] - f['fail_dip_time_s'])} s "
+        f"before the failure) with ω = "
+        f"{_range(f['fail_dip_omega'], '.2f')} rad/s and T_g = "
+        f"{_range(f['fail_dip_tg_knm'])} kN·m then")
+    if loop != "low":
+        at_min = int((f["fail_beta_min_deg"].astype(float)
+                      <= p.pitch_min + 1e-6).sum())
+        text += (f"; the pitch is at its lower limit ({p.pitch_min:g}°) "
+                 f"during those 60 s in {at_min} of the {len(f)} runs")
+    text += (". So the torque does not run to its limit: the loop holds "
+             "T_g near its pre-dip value while the aerodynamic torque "
+             "falls with the wind, and nothing in the loop lowers the "
+             "torque at low speed, so the rotor decelerates until ω "
+             "reaches 0." if n_sat == 0 else
+             ". Where T_g saturates, the loop asks for more torque than "
+             "the generator gives while the rotor slows.")
+    return text
 
 
 def write_paper_report(comparison, path):
     """Write the Markdown section of the paper's claim over turbulent seeds.
 
     Every number comes from `comparison` (:func:`paper_comparison`); the
-    text holds no timing, so the same run writes the same file.
+    text holds no timing, so the same run writes the same file.  The
+    verdicts call a controller better on a metric only when the paired
+    difference is resolved (its interval excludes 0) and larger than the
+    comparison's practical threshold; they state the failure rates beside
+    the differences and flag every wind where an arm fails in more than
+    :data:`MOSTLY_FAILED` of its runs.  The paragraphs on the failed runs
+    are written from the failed runs' records (the
+    :data:`FAILURE_COLUMNS`).
 
     Parameters
     ----------
@@ -1130,6 +1217,11 @@ def write_paper_report(comparison, path):
     -------
     text : str
         The Markdown written.
+
+    Raises
+    ------
+    ValueError
+        If the comparison lacks an arm of :data:`PAPER_ARMS`.
     """
     c = comparison
     missing = set(PAPER_ARMS) - set(c.info["controllers"])
@@ -1137,29 +1229,41 @@ def write_paper_report(comparison, path):
         raise ValueError(f"the comparison lacks the arms {sorted(missing)} "
                          "of PAPER_ARMS: run paper_comparison()")
     i, df = c.info, c.table
+    p = _turbine(i["turbine"]) if i["turbine"] != "custom" else \
+        TurbineParams()
     # a low-wind-only choice gives the default arm's runs in high wind
     df = df[~((df["loop"] == "high") & df["controller"].isin(_LOW_ONLY))]
     conf = i["confidence"]
+    thr = i["practical_threshold"]
+    mode = i["failed_runs"]
+    counted = _counted(df, mode)
+    rates = {(r["wind"], r["controller"]): r for _, r in
+             stats.failure_rates(df, confidence=conf).iterrows()}
     n_seeds = len(i["seeds"])
+    extra = ("" if mode == "energy" else f" --failed-runs {mode}") + (
+        "" if thr == stats.PRACTICAL_THRESHOLD
+        else f" --practical-threshold {thr:g}")
     L = []
     L.append("# The paper's claim over turbulent seeds\n")
     L.append(
         f"Generated by `windctl compare --paper --seeds {n_seeds} "
-        f"--duration {i['duration']:g} --class {i['turbulence_class']} "
-        f"--report {os.fspath(path)}` (`windctl.studies.compare."
+        f"--duration {i['duration']:g} --class {i['turbulence_class']}"
+        f"{extra} --report {os.fspath(path)}` (`windctl.studies.compare."
         "write_paper_report`); every number below comes from that run.\n")
     L.append("## Setup\n")
     L.append(
         f"* Wind: IEC 61400-1 normal turbulence, Kaimal spectrum, class "
-        f"{i['turbulence_class']}, "
+        f"{i['turbulence_class']}, record σ scaled to σ₁, "
         + ("rotor-effective (disc average under the IEC exponential "
            "coherence: the one-mass model feels the disc-averaged wind)"
            if i["rotor_filter"]
            else "point wind")
         + f"; {n_seeds} seeds (0 … {n_seeds - 1}) per mean wind, each "
         f"{i['duration']:g} s at dt = {i['dt']:g} s; metrics over "
-        f"[60, {i['duration']:g}] s as the paper.  Seed s is the same wind "
-        "for every controller, so differences are paired on the seeds.")
+        f"[{i['window'][0]:g}, {i['window'][1]:g}] s as the paper.  Seed s "
+        "at a mean wind is the same record for every controller, so "
+        "differences are paired on the seeds; each (mean wind, seed) has "
+        "its own random stream, so the wind bins are independent.")
     L.append(
         f"* Means: {', '.join(f'{w:g}' for w in i['winds'] if w < i['v_rated'])}"
         f" m/s with the paper's low-wind torque loop (objective: mean "
@@ -1177,11 +1281,42 @@ def write_paper_report(comparison, path):
     L.append(
         f"* Statistics: means with {conf:.0%} Student-t intervals over the "
         f"seeds; paired differences (same seeds) with {conf:.0%} intervals "
-        "and the paired t-test p-value (`windctl.analysis.stats`). A difference is "
-        "*resolved* when its interval excludes 0. Engine: "
-        f"`{i['engine']}`.\n")
+        "and the paired t-test p-value (`windctl.analysis.stats`); "
+        f"failure rates with {conf:.0%} exact (Clopper–Pearson) binomial "
+        "intervals, paired failures by the exact McNemar test. An "
+        "interval from fewer than two runs is written \"n < 2\". A "
+        "difference is *resolved* when its interval excludes 0, and a "
+        "controller is called *better* only when the difference is "
+        f"resolved and larger than {thr:.0%} of the baseline's mean "
+        "(`practical_threshold`); a resolved difference below that is "
+        "*no practical difference*. The "
+        f"{thr:.0%} default: a one-mass model with a fitted C_p surface "
+        "and a turbulence model does not predict power or speed tracking "
+        "to better than a few per cent (of the order of the standard "
+        "uncertainty of a measured power curve, IEC 61400-12-1), so "
+        f"a smaller difference says nothing about a turbine. Engine: "
+        f"`{i['engine']}`.")
+    L.append(
+        "* Failed runs are outcomes: every run is in the table with its "
+        "error. The tracking and load metrics leave failed runs out (their "
+        "means are over the survivors, their pairs over the seeds both "
+        "arms survived); the energy metrics (P_t, P_e mean, energy) and "
+        "the AEP count a failed run "
+        + {"energy": "by the energy it produced before it failed (its "
+                     "mean power over the window, 0 after the failure; "
+                     "`failed_runs=\"energy\"`)",
+           "zero": "as zero (`failed_runs=\"zero\"`)",
+           "exclude": "not at all: **survivors only** "
+                      "(`failed_runs=\"exclude\"`)"}[mode] + ".")
+    L.append(
+        "* Load metrics: the one-mass model has no shaft, so the "
+        "\"torque DEL\" is the damage-equivalent range of the "
+        "generator-torque command T_g (m = 4, 1 Hz), a measure of how much "
+        "the torque command varies, not a shaft load; the pitch metrics "
+        "(β travel rate, β DEL with m = 10) measure the pitch actuator's "
+        "travel and duty, not a blade load.\n")
 
-    fails = df[df["error"].notna()]
+    fails = df[stats.failed_mask(df)]
     L.append("## Failed runs\n")
     if fails.empty:
         L.append("No run failed.\n")
@@ -1190,27 +1325,82 @@ def write_paper_report(comparison, path):
             "omega = -", regex=False).sum())
         L.append(
             f"{len(fails)} of {len(df)} runs failed; {stalls} of them are "
-            "rotor stalls (ω → 0 rad/s, a ModelDomainError). Neither "
-            "paper loop has a fallback: in high wind a turbulent dip far "
-            "below rated drives the power loop (P_e → P_rated) to full "
-            "torque, in low wind a weak torque loop lets λ leave the "
-            "optimum. Failed runs are left out of the means, and their "
-            "seeds out of the pairs (so the high-wind means are over the "
-            "seeds a controller survived).\n")
-        L.append("| wind (m/s) | controller | failed / runs |")
-        L.append("|---:|---|---:|")
-        for (w, ctrl), g in df.groupby(["wind", "controller"], sort=True):
-            nf = int(g["error"].notna().sum())
-            if nf:
-                L.append(f"| {w:g} | {ctrl} | {nf} / {len(g)} |")
+            "rotor stalls (ω → 0 rad/s, a ModelDomainError). Per wind and "
+            f"arm, failed / runs with the failure rate and its {conf:.0%} "
+            "exact interval; *vs default arm* compares the failures on "
+            "the same seeds with the arm it is measured against (iP and "
+            "variants of the PI against `pi`, variants of the iP against "
+            "`ip`): seeds where only this arm failed / only the other / "
+            "both, and the exact McNemar p.\n")
+        L.append("| wind (m/s) | controller | failed / runs | rate "
+                 f"[{conf:.0%} CI] | vs default arm: only this / only "
+                 "other / both | McNemar p |")
+        L.append("|---:|---|---:|---|---|---:|")
+        against = dict(_CHOICE_OF, ip="pi")
+        for (w, ctrl), r in sorted(rates.items()):
+            other = against.get(ctrl)
+            if r["n_failed"] == 0 and (other is None or rates[
+                    (w, other)]["n_failed"] == 0):
+                continue
+            cell, pv = "—", "—"
+            if other is not None:
+                pf = stats.paired_failures(
+                    df[(df["wind"] == w)
+                       & df["controller"].isin([ctrl, other])], other)
+                if len(pf):
+                    q = pf.iloc[0]
+                    cell = (f"{int(q['only_controller_failed'])} / "
+                            f"{int(q['only_baseline_failed'])} / "
+                            f"{int(q['both_failed'])} (vs `{other}`)")
+                    pv = f"{q['p_value']:.2g}"
+            L.append(f"| {w:g} | {ctrl} | {int(r['n_failed'])} / "
+                     f"{int(r['n_runs'])} | {r['rate']:.0%} "
+                     f"[{r['ci_low']:.0%}, {r['ci_high']:.0%}] | {cell} | "
+                     f"{pv} |")
+        n0 = [r for r in rates.values() if r["n_failed"] == 0]
+        if n0:
+            L.append(
+                f"\nEvery other arm and wind: 0 / {int(n0[0]['n_runs'])} "
+                f"failed ({conf:.0%} CI 0 – {n0[0]['ci_high']:.0%}).\n")
+        L.append("### What the failed runs' signals show\n")
+        L.append(
+            "Each failed run was stepped again on the fast engine on the "
+            "same wind record up to the sample before its failure (the "
+            "engine stops a run that leaves the model's domain without "
+            "keeping its signals; `run_until_failure`), and its record "
+            "read (`explain_failure`). The *dip* is the wind's minimum in "
+            "the last 60 s before the failure.\n")
+        for loop in ("low", "high"):
+            f = fails[fails["loop"] == loop]
+            if len(f):
+                L.append(_stall_paragraph(f, loop, p) + "\n")
+        L.append("| wind (m/s) | controller | seed | failed at (s) | "
+                 "T_g min–max (kN·m) | T_g change, last 60 s (kN·m) | "
+                 "dip: wind (m/s) | ω (rad/s) | at t (s) | energy before "
+                 "failure (kWh) |")
+        L.append("|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|")
+        for _, r in fails.sort_values(["wind", "controller",
+                                       "seed"]).iterrows():
+            L.append(
+                f"| {r['wind']:g} | {r['controller']} | {int(r['seed'])} | "
+                f"{r['fail_time_s']:.1f} | {r['fail_tg_min_knm']:.1f}–"
+                f"{r['fail_tg_max_knm']:.1f} | "
+                f"{r['fail_tg_rise_knm']:+.1f} | "
+                f"{r['fail_dip_wind']:.2f} | {r['fail_dip_omega']:.2f} | "
+                f"{r['fail_dip_time_s']:.1f} | "
+                f"{r['fail_energy_kwh']:.1f} |")
         L.append("")
 
     L.append("## Means over the seeds\n")
-    L.append(f"mean ± {conf:.0%} CI half width.\n")
-    L.append("| wind (m/s) | loop | controller | n | ω MAE (rad/s) | "
-             "P_t mean (kW) | P_e MAE (kW) | T_g DEL (kN·m) | "
-             "β travel rate (deg/s) |")
-    L.append("|---:|---|---|---:|---:|---:|---:|---:|---:|")
+    L.append(
+        f"mean ± {conf:.0%} CI half width; *n* = runs in the tracking and "
+        "load means (the survivors), *failed* = failed runs; P_t mean: "
+        + _counting(c) + ".\n")
+    L.append("| wind (m/s) | loop | controller | n | failed | ω MAE (rad/s) "
+             "| P_t mean (kW) | P_e MAE (kW) | T_g DEL, generator-torque "
+             "command (kN·m) | β travel rate, pitch-actuator duty "
+             "(deg/s) |")
+    L.append("|---:|---|---|---:|---:|---:|---:|---:|---:|---:|")
     s = c.summary
     for (w, ctrl), g in s.groupby(["wind", "controller"], sort=True):
         row = g.set_index("metric")
@@ -1224,7 +1414,10 @@ def write_paper_report(comparison, path):
             if loop == "low" and m in ("pe_mae_kw", "beta_travel_rate_deg_s"):
                 return "—"
             return _pm(row.loc[m], digits)
-        L.append(f"| {w:g} | {loop} | {ctrl} | {int(row.iloc[0]['n'])} | "
+        r0 = row.loc["omega_mae"] if "omega_mae" in row.index else \
+            row.iloc[0]
+        L.append(f"| {w:g} | {loop} | {ctrl} | {int(r0['n'])} | "
+                 f"{_fail_cell(rates, w, ctrl)} | "
                  f"{cell('omega_mae')} | {cell('pt_mean_kw')} | "
                  f"{cell('pe_mae_kw')} | {cell('tg_del_knm')} | "
                  f"{cell('beta_travel_rate_deg_s')} |")
@@ -1235,28 +1428,32 @@ def write_paper_report(comparison, path):
         f"Paired differences on the same seeds, mean [{conf:.0%} CI]: iP − "
         "PI, the iP with τ read as 20 samples − PI, and the effect of each "
         "open choice measured the same way (variant − its default arm). "
-        "For ω MAE and P_e MAE lower is better, for P_t higher. *ratio* = "
-        "largest effect of an iP choice (τ reading, estimator) / abs(iP − "
-        "PI).\n")
-    L.append("| wind (m/s) | metric | iP − PI | relative | p | verdict | "
-             "iP (τ samples) − PI | verdict | τ as samples − iP | "
-             "mean estimator − iP | PI in N·m − PI | ratio |")
-    L.append("|---:|---|---:|---:|---:|---|---:|---|---:|---:|---:|---:|")
+        "For ω MAE and P_e MAE lower is better, for P_t higher. *failed* = "
+        "failed runs of iP / PI at that wind. *ratio* = largest effect of "
+        "an iP choice (τ reading, estimator) / abs(iP − PI). Verdicts: "
+        f"better only when resolved and |Δ| > {thr:.0%} of the PI's "
+        "mean.\n")
+    L.append("| wind (m/s) | metric | failed iP / PI | iP − PI | relative "
+             "| p | verdict | iP (τ samples) − PI | verdict | τ as samples "
+             "− iP | mean estimator − iP | PI in N·m − PI | ratio |")
+    L.append("|---:|---|---|---:|---:|---:|---|---:|---|---:|---:|---:|"
+             "---:|")
     rows = []
     for w in i["winds"]:
         loop = "low" if w < i["v_rated"] else "high"
         for metric, lower_better in _PAPER_METRICS[loop]:
-            d = _diff(df, metric, "ip", "pi", conf)
+            src = counted if metric in ENERGY_METRICS else df
+            d = _diff(src, metric, "ip", "pi", conf, thr)
             if w not in d.index:
                 continue
             r = d.loc[w]
-            ds = _diff(df, metric, "ip tau=20 samples", "pi", conf)
+            ds = _diff(src, metric, "ip tau=20 samples", "pi", conf, thr)
             rs = ds.loc[w] if w in ds.index else None
             choice = {}
             for arm, against in _CHOICE_OF.items():
                 if loop == "high" and arm in _LOW_ONLY:
                     continue
-                dd = _diff(df, metric, arm, against, conf)
+                dd = _diff(src, metric, arm, against, conf, thr)
                 choice[arm] = dd.loc[w] if w in dd.index else None
             eff = [abs(choice[a]["mean_diff"]) for a in
                    ("ip tau=20 samples", "ip mean estimator")
@@ -1271,14 +1468,48 @@ def write_paper_report(comparison, path):
             def cc(x):
                 return "—" if x is None else _fmt_ci(x)
             L.append(
-                f"| {w:g} | {metric} | {_fmt_ci(r)} | "
-                f"{r['relative']:+.1%} | {r['p_value']:.2g} | {v} | "
+                f"| {w:g} | {metric} | {_fail_cell(rates, w, 'ip')} / "
+                f"{_fail_cell(rates, w, 'pi')} | {_fmt_ci(r)} | "
+                f"{r['relative']:+.2%} | {r['p_value']:.2g} | {v} | "
                 f"{cc(rs)} | {vs} | {cc(choice.get('ip tau=20 samples'))} "
                 f"| {cc(choice.get('ip mean estimator'))} | "
                 f"{cc(choice.get('pi gains in N*m'))} | {ratio:.2g} |")
     L.append("")
 
+    L.append("## Annual energy\n")
+    L.append(
+        f"AEP with the Rayleigh wind of class {i['wind_class']} (V_ave = "
+        f"{i['v_ave']:g} m/s), bins of the winds run (so it is not a full "
+        "AEP: the bins near rated are not run). Each seed's AEP is the "
+        "weighted sum of its runs at every wind; the AEP is the mean over "
+        f"the seeds with a {conf:.0%} t interval over the seeds (no "
+        "assumption about the correlation between the wind bins). The "
+        "three ways of counting a failed run side by side; the report's "
+        "choice is *" + {"energy": "energy before failure", "zero": "zero",
+                         "exclude": "survivors only"}[mode] + "*.\n")
+    L.append(f"| controller | energy before failure: MWh [{conf:.0%} CI] "
+             "| failed runs as zero | survivors only (seeds that never "
+             "failed) |")
+    L.append("|---|---:|---:|---:|")
+    aeps = {m: stats.annual_energy_over_seeds(
+        _counted(c.table, m), v_mean=i["v_ave"], cut_out=i["cut_out"],
+        confidence=conf).set_index("controller") for m in FAILED_RUNS}
+
+    def acell(a, unit=""):
+        if a["n_seeds"] == 0:
+            return "— (no seed)"
+        return (f"{a['aep_mwh']:.1f}{unit} "
+                + _ci(a["ci_low"], a["ci_high"], int(a["n_seeds"]), 5, "")
+                + f", n = {int(a['n_seeds'])}")
+    for arm in i["controllers"]:
+        L.append(f"| {arm} | {acell(aeps['energy'].loc[arm])} | "
+                 f"{acell(aeps['zero'].loc[arm])} | "
+                 f"{acell(aeps['exclude'].loc[arm])} |")
+    L.append("")
+
     L.append("## Verdict\n")
+    flagged = [(w, a, r) for (w, a), r in sorted(rates.items())
+               if r["rate"] > MOSTLY_FAILED]
     for loop, name in (("low", "Low wind"), ("high", "High wind")):
         sel = [x for x in rows if x["loop"] == loop]
         if not sel:
@@ -1295,13 +1526,22 @@ def write_paper_report(comparison, path):
             alt = sorted({x["vs"].replace("**", "") for x in m})
             parts.append(
                 f"{metric}: {' / '.join(verdicts)} (iP − PI "
-                f"{min(rel):+.1%} to {max(rel):+.1%} of the PI's mean); "
-                + (f"the largest iP open-choice effect is "
+                f"{min(rel):+.2%} to {max(rel):+.2%} of the PI's mean)"
+                + (f"; the largest iP open-choice effect is "
                    f"{min(ratios):.2g}–{max(ratios):.2g}× the iP − PI "
                    "difference" if ratios else "")
                 + f"; with τ read as 20 samples: {' / '.join(alt)}")
+        fr = [f"{w:g} m/s iP {_rate(rates[(w, 'ip')])}, PI "
+              f"{_rate(rates[(w, 'pi')])}" for w in winds
+              if rates[(w, "ip")]["n_failed"] or rates[(w, "pi")][
+                  "n_failed"]]
+        n_runs = sum(int(rates[(w, a)]["n_runs"]) for w in winds
+                     for a in ("ip",))
+        fr = ("; ".join(fr) if fr else
+              f"none of iP or PI (0 / {n_runs} each)")
         L.append(f"* **{name} ({', '.join(f'{w:g}' for w in winds)} "
-                 f"m/s).** " + ". ".join(parts) + ".")
+                 f"m/s).** " + ". ".join(parts) + ". Failed runs: "
+                 + fr + ".")
     cost = []
     for loop, metrics in (("low", ("tg_del_knm",)),
                           ("high", ("tg_del_knm", "beta_del_deg",
@@ -1309,24 +1549,40 @@ def write_paper_report(comparison, path):
         winds = [w for w in i["winds"] if (w < i["v_rated"]) == (loop ==
                                                                  "low")]
         for metric in metrics:
-            d = _diff(df, metric, "ip", "pi", conf)
+            d = _diff(df, metric, "ip", "pi", conf, thr)
             d = d[d.index.isin(winds)]
             if d.empty:
                 continue
             v = sorted({_verdict(r, True).replace("**", "")
                         for _, r in d.iterrows()})
             cost.append(
-                f"{loop} wind {METRIC_NAMES.get(metric, metric)}: iP − PI "
+                f"{loop} wind {metric_label(metric)}: iP − PI "
                 f"{d['relative'].min():+.0%} to {d['relative'].max():+.0%}"
                 f" of the PI's ({' / '.join(v)})")
     if cost:
-        L.append("* **Cost (lower is better).** " + "; ".join(cost) + ".")
+        L.append("* **Cost (lower is better; survivors).** "
+                 + "; ".join(cost) + ".")
+    ae = aeps[mode]
+    L.append(
+        "* **AEP (" + {"energy": "failed runs by their energy",
+                       "zero": "failed runs as zero",
+                       "exclude": "survivors only"}[mode] + ").** "
+        + "; ".join(f"{a} {acell(ae.loc[a], ' MWh')} seeds"
+                    for a in ("ip", "pi")) + ".")
+    if flagged:
+        L.append(
+            f"* **Winds where an arm fails in most runs (> "
+            f"{MOSTLY_FAILED:.0%}).** "
+            + "; ".join(f"{w:g} m/s `{a}`: {_rate(r, conf)}"
+                        for w, a, r in flagged)
+            + ". There the arm's tracking and load means are of the few "
+            "survivors, and most of its runs end in a stall.")
     L.append(
         "\nA ratio above 1 means an unstated choice of the paper moves the "
         "metric more than the choice of controller does: the iP − PI "
         "difference is then not a property of the control law alone. The "
         "verdicts hold for this turbine model, these gains (the paper's, "
-        "unretuned) and this wind; runs that stalled are not in them.\n")
+        "unretuned) and this wind.\n")
     text = "\n".join(L)
     with open(path, "w", encoding="utf-8") as f:
         f.write(text)
