@@ -1160,10 +1160,9 @@ def _stall_paragraph(fails, loop, p):
         f"failed runs ({arms}), mean winds "
         f"{', '.join(f'{w:g}' for w in sorted(set(f['wind'])))} m/s.** "
         f"They stop at t = {_range(f['fail_time_s'])} s with "
-        "ω → 0 (a ModelDomainError). Over each whole run T_g stays "
-        f"within {_range(f['fail_tg_min_knm'])} … "
-        f"{_range(f['fail_tg_max_knm'])} kN·m (its range in one run: "
-        f"{_range(span)} kN·m); ")
+        "ω → 0 (a ModelDomainError). T_g peaks at "
+        f"{_range(f['fail_tg_max_knm'])} kN·m in a run and moves by "
+        f"{_range(span)} kN·m within a run (its maximum − minimum); ")
     if n_sat == 0:
         text += (f"it never reaches its {limit:.0f} kN·m limit. ")
     else:
@@ -1174,22 +1173,35 @@ def _stall_paragraph(fails, loop, p):
         f"In the last 60 s before the failure T_g changes by "
         f"{_range(rise, '+.1f', ' to ')} kN·m, while the wind dips to "
         f"{_range(f['fail_dip_wind'], '.2f')} m/s (its minimum in those "
-        f"60 s, at {_range(f['fail_time_s'] - f['fail_dip_time_s'])} s "
+        f"60 s, {_range(f['fail_time_s'] - f['fail_dip_time_s'])} s "
         f"before the failure) with ω = "
         f"{_range(f['fail_dip_omega'], '.2f')} rad/s and T_g = "
         f"{_range(f['fail_dip_tg_knm'])} kN·m then")
     if loop != "low":
         at_min = int((f["fail_beta_min_deg"].astype(float)
                       <= p.pitch_min + 1e-6).sum())
-        text += (f"; the pitch is at its lower limit ({p.pitch_min:g}°) "
-                 f"during those 60 s in {at_min} of the {len(f)} runs")
-    text += (". So the torque does not run to its limit: the loop holds "
-             "T_g near its pre-dip value while the aerodynamic torque "
-             "falls with the wind, and nothing in the loop lowers the "
-             "torque at low speed, so the rotor decelerates until ω "
-             "reaches 0." if n_sat == 0 else
-             ". Where T_g saturates, the loop asks for more torque than "
-             "the generator gives while the rotor slows.")
+        text += (f"; the pitch reaches its lower limit ({p.pitch_min:g}°) "
+                 f"in those 60 s in {at_min} of the {len(f)} runs")
+    text += ". "
+    if n_sat:
+        text += ("Where T_g saturates, the loop asks for more torque than "
+                 "the generator gives while the rotor slows.")
+        return text
+    if (rise > 0).all():
+        text += ("So the loop does not drive the torque to its limit: T_g "
+                 f"rises by at most {rise.max():.1f} kN·m as the power "
+                 "loop tries to hold P_e while ω falls, ")
+    elif (rise < 0).all():
+        text += ("So the loop barely moves the torque: T_g falls by at "
+                 f"most {-rise.min():.1f} kN·m while the aerodynamic "
+                 "torque drops with the wind, ")
+    else:
+        text += ("So T_g stays within "
+                 f"{np.nanmax(np.abs(rise)):.1f} kN·m of its value 60 s "
+                 "before, ")
+    text += ("nothing in the loop lowers the torque enough at low speed, "
+             "and the rotor decelerates under a nearly constant T_g until "
+             "ω reaches 0.")
     return text
 
 
