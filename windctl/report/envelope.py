@@ -33,8 +33,14 @@ VARIANTS = {
 
 def envelope_comparison(turbines=("paper-600kw", "nrel-5mw"),
                         scenarios=ENVELOPE_SCENARIOS, variants=None,
-                        dt=0.05, jit=None, engine=None):
+                        dt=0.05, jit=None, engine=None, return_runs=False):
     """Run the comparison.
+
+    Parameters
+    ----------
+    return_runs : bool, optional
+        Also return the runs themselves (default False), to draw them
+        (:func:`plot_envelope`) without running them again.
 
     Returns
     -------
@@ -43,10 +49,14 @@ def envelope_comparison(turbines=("paper-600kw", "nrel-5mw"),
         ``controller`` (the variant's label), ``duration``, and either
         the metrics of :func:`windctl.studies.envelope.envelope_metrics` or
         ``error`` (the message of the ModelDomainError).
+    runs : dict, with `return_runs`
+        ``runs[turbine, scenario]`` is a dict of
+        :class:`windctl.studies.envelope.EnvelopeResult` by variant label,
+        in the order of the rows (a run that left the domain is not in it).
     """
     engine = default("study.engine", engine)
     labels = list(VARIANTS) if variants is None else list(variants)
-    rows = []
+    rows, runs = [], {}
     for name in turbines:
         p = load_turbine(name)
         controls = {}
@@ -54,6 +64,7 @@ def envelope_comparison(turbines=("paper-600kw", "nrel-5mw"),
             kind, opts = VARIANTS[label]
             controls[label] = envelope_control(kind, p, **opts)
         for scenario in scenarios:
+            drawn = runs.setdefault((name, scenario), {})
             for label in labels:
                 row = dict(turbine=name, scenario=scenario,
                            controller=label,
@@ -63,10 +74,12 @@ def envelope_comparison(turbines=("paper-600kw", "nrel-5mw"),
                                      control=controls[label], jit=jit,
                                      engine=engine)
                     row.update(r.metrics)
+                    if return_runs:
+                        drawn[label] = r
                 except ModelDomainError as err:
                     row["error"] = str(err)
                 rows.append(row)
-    return rows
+    return (rows, runs) if return_runs else rows
 
 
 _COLUMNS = (
