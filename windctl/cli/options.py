@@ -1,0 +1,314 @@
+"""Options shared by several ``windctl`` commands, each defined once.
+
+The argument types (:func:`positive_float`, :func:`positive_int`,
+:func:`wind_speed`), the output-path checks made before any run
+(:func:`check_output_file`, :func:`check_output_dir`) and one ``add_*``
+function per shared option, which adds it to a command's parser:
+
+========================  ====================================================
+option                    commands
+========================  ====================================================
+``--turbine``             operating-points, schedule, tune, run, envelope
+                          (repeatable), compare (presets only)
+``--engine``              run, reproduce, sweep, compare
+``--dt``                  run, envelope, wind turbulent
+``--duration``            run, reproduce, sweep, compare, wind turbulent
+``--jobs``/``--scheduler``  reproduce (``--jobs`` only), sweep, compare
+``--class``               run, compare, wind turbulent
+``--seed``                run, wind turbulent
+``--omega-ref``           operating-points, tune
+``--zeta``/``--omega-n``  schedule, tune
+``--csv``/``--json``      operating-points, schedule (a table on standard
+                          output)
+========================  ====================================================
+
+Each ``add_*`` keeps the command's own default and help where they differ
+(``schedule`` takes ``nrel-5mw`` by default, ``envelope`` several
+turbines).
+"""
+
+import argparse
+import os
+import tempfile
+
+from .. import config
+from ..config import ENGINES
+from ..model.steady import MAX_WIND_SPEED
+from ..model.turbines import PRESETS
+
+__all__ = ["positive_float", "positive_int", "wind_speed",
+           "check_output_file", "check_output_dir", "new_parser",
+           "add_turbine", "add_engine", "add_dt", "add_duration",
+           "add_workers", "add_turbulence_class", "add_seed",
+           "add_omega_ref", "add_pole_placement", "add_table_format"]
+
+
+# ---- argument types --------------------------------------------------------
+
+def positive_float(text):
+    """Argument type: a finite number > 0.
+
+    Raises
+    ------
+    argparse.ArgumentTypeError
+        If `text` is not a number, or not finite and > 0.
+    """
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
+    if not value > 0 or value == float("inf"):
+        raise argparse.ArgumentTypeError(
+            f"must be a finite number > 0, got {text!r}")
+    return value
+
+
+def wind_speed(text):
+    """Argument type: a wind speed, m/s, > 0 and at most
+    :data:`windctl.model.steady.MAX_WIND_SPEED`.
+
+    Raises
+    ------
+    argparse.ArgumentTypeError
+    """
+    value = positive_float(text)
+    if value > MAX_WIND_SPEED:
+        raise argparse.ArgumentTypeError(
+            f"must be <= {MAX_WIND_SPEED:g} m/s (beyond any turbine's "
+            f"operating range), got {text!r}")
+    return value
+
+
+def positive_int(text):
+    """Argument type: a whole number >= 1.
+
+    Raises
+    ------
+    argparse.ArgumentTypeError
+    """
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"not a whole number: {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be >= 1, got {text!r}")
+    return value
+
+
+# ---- output paths, checked before a run -----------------------------------
+
+def check_output_file(path, option, extensions=None, make_folder=False):
+    """Check, before a run, that a file can be written.
+
+    Its folder exists (or, with `make_folder`, can be created by the
+    writer), it is not a folder, and its extension is one of `extensions`
+    (if given).  Nothing is left behind.
+
+    Parameters
+    ----------
+    path : str
+        The file.
+    option : str
+        The option that names it (``"--csv"``), for the message.
+    extensions : collection of str, optional
+        Allowed extensions, lower case with the dot (``(".csv",)``).
+    make_folder : bool, optional
+        The writer creates the missing folders (default False).
+
+    Raises
+    ------
+    ValueError
+        Naming the option, the path and what is wrong.
+    """
+    if not path:
+        raise ValueError(f"{option} needs a file name, got {path!r}")
+    if os.path.isdir(path):
+        raise ValueError(f"{option} {path!r} is a folder, not a file")
+    if extensions is not None:
+        ext = os.path.splitext(path)[1].lower()
+        if ext not in extensions:
+            raise ValueError(
+                f"{option} {path!r}: the extension must be "
+                + " or ".join(sorted(extensions)))
+    folder = os.path.dirname(os.path.abspath(path))
+    if make_folder and not os.path.exists(folder):
+        check_output_dir(folder, option)
+        return
+    if not os.path.isdir(folder):
+        what = "is not a folder" if os.path.exists(folder) \
+            else "does not exist"
+        raise ValueError(f"{option} {path!r}: {folder!r} {what}")
+    existed = os.path.exists(path)
+    try:                            # the real test (os.access trusts root)
+        with open(path, "a"):
+            pass
+        if not existed:
+            os.remove(path)
+    except OSError as err:
+        raise ValueError(f"{option} {path!r} is not writable: "
+                         f"{err.strerror}") from None
+
+
+def check_output_dir(path, option):
+    """Check, before a run, that a folder exists or can be created, and is
+    writable.
+
+    Parameters
+    ----------
+    path : str
+        The folder.
+    option : str
+        The option that names it (``"--out"``), for the message.
+
+    Raises
+    ------
+    ValueError
+        Naming the option, the path and what is wrong.
+    """
+    if not path:
+        raise ValueError(f"{option} needs a folder name, got {path!r}")
+    if os.path.exists(path) and not os.path.isdir(path):
+        raise ValueError(f"{option} {path!r} is a file, not a folder")
+    parent = os.path.abspath(path)
+    while not os.path.exists(parent):
+        parent = os.path.dirname(parent)
+    if not os.path.isdir(parent):
+        raise ValueError(f"{option} {path!r}: {parent!r} is a file, "
+                         "not a folder")
+    try:                            # the real test (os.access trusts root)
+        with tempfile.TemporaryFile(dir=parent):
+            pass
+    except OSError as err:
+        raise ValueError(f"{option} {path!r}: {parent!r} is not writable: "
+                         f"{err.strerror}") from None
+
+
+# ---- parsers and shared options --------------------------------------------
+
+def new_parser(subparsers, name, **kwargs):
+    """A command's parser: ``subparsers.add_parser(name, **kwargs)`` that
+    knows itself (``args.parser``, for the command's usage in errors).
+
+    Returns
+    -------
+    parser : argparse.ArgumentParser
+    """
+    parser = subparsers.add_parser(name, **kwargs)
+    parser.set_defaults(parser=parser)
+    return parser
+
+
+def add_turbine(parser, default=None, default_text=None, note=None,
+                repeat=False, files=True):
+    """``--turbine NAME|FILE.toml``: a preset or a TOML turbine file.
+
+    Parameters
+    ----------
+    parser : argparse.ArgumentParser
+    default : str, optional
+        The value when not given (None: the command's own default).
+    default_text : str, optional
+        What the help says the default is (default: `default`).
+    note : str, optional
+        The command's own remark, after the accepted values (in
+        parentheses, as ``"(the whole envelope)"``).
+    repeat : bool, optional
+        The option may be given several times (a list; default False).
+    files : bool, optional
+        A TOML file is taken too (default True; else presets only).
+    """
+    names = ", ".join(PRESETS)
+    what = f"{names} or a TOML turbine file" if files else names
+    text = (f"a turbine (repeat for more): {what}" if repeat
+            else f"{what}")
+    if note:
+        text += f" {note}"
+    shown = default if default_text is None else default_text
+    if shown is not None:
+        text += f"; default {shown}"
+    parser.add_argument("--turbine", default=default,
+                        action="append" if repeat else "store",
+                        metavar="NAME|FILE.toml" if files else "NAME",
+                        help=text)
+
+
+def add_engine(parser, name):
+    """``--engine control|fast``, whose default is the config entry `name`
+    (``run.engine`` for one run, ``study.engine`` for many)."""
+    what = "one run" if name == "run.engine" else "many runs"
+    parser.add_argument(
+        "--engine", choices=ENGINES, default=None,
+        help=f"control (python-control's input_output_response) or fast "
+             f"(windctl's engine on the kernels, same samples to "
+             f"round-off); default {config.defaults[name]} ({what}: "
+             f"windctl.config {name})")
+
+
+def add_dt(parser, default=None, default_text="0.05", required=False):
+    """``--dt``: the sample period, s."""
+    text = "sample period, s"
+    if not required:
+        text += f" (default {default_text})"
+    parser.add_argument("--dt", type=positive_float, default=default,
+                        required=required, help=text)
+
+
+def add_duration(parser, help, default=None, required=False):
+    """``--duration``: the length of a run, s, with the command's `help`."""
+    parser.add_argument("--duration", type=positive_float, default=default,
+                        required=required, help=help)
+
+
+def add_workers(parser, default=None, default_text="one per core",
+                scheduler=True):
+    """``--jobs N`` worker processes and, with `scheduler`, the exclusive
+    ``--scheduler ADDRESS`` of a Dask cluster."""
+    group = parser.add_mutually_exclusive_group() if scheduler else parser
+    group.add_argument("--jobs", type=positive_int, default=default,
+                       help=f"worker processes (default: {default_text})"
+                       if scheduler else
+                       f"worker processes (default {default_text})")
+    if scheduler:
+        group.add_argument("--scheduler", metavar="ADDRESS",
+                           help="run on a Dask cluster, e.g. "
+                                "tcp://host:8786")
+
+
+def add_turbulence_class(parser, help, default=None, required=False):
+    """``--class``: the IEC turbulence class (``args.turbulence_class``)."""
+    parser.add_argument("--class", dest="turbulence_class", default=default,
+                        required=required, metavar="CLASS", help=help)
+
+
+def add_seed(parser, help, required=False):
+    """``--seed``: a wind seed, an integer."""
+    parser.add_argument("--seed", type=int, default=None, required=required,
+                        help=help)
+
+
+def add_omega_ref(parser, help):
+    """``--omega-ref``: the rotor speed held above rated wind, rad/s."""
+    parser.add_argument("--omega-ref", type=positive_float, default=None,
+                        help=help)
+
+
+def add_pole_placement(parser, zeta=None, omega_n=None, what="closed-loop",
+                       defaults=(0.7, 0.6)):
+    """``--zeta`` and ``--omega-n``: the damping ratio and natural
+    frequency of a pole placement (`zeta`, `omega_n` the values when not
+    given; `defaults` those the help states)."""
+    parser.add_argument("--zeta", type=positive_float, default=zeta,
+                        help=f"{what} damping ratio (default "
+                             f"{defaults[0]:g})")
+    parser.add_argument("--omega-n", type=positive_float, default=omega_n,
+                        help=f"{what} natural frequency, rad/s (default "
+                             f"{defaults[1]:g})")
+
+
+def add_table_format(parser, csv_help, json_help):
+    """``--csv`` or ``--json`` (exclusive flags): the table on standard
+    output as CSV or JSON instead of text."""
+    group = parser.add_mutually_exclusive_group()
+    group.add_argument("--csv", action="store_true", help=csv_help)
+    group.add_argument("--json", action="store_true", help=json_help)

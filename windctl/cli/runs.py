@@ -1,0 +1,216 @@
+"""``windctl run`` and ``reproduce``: one scenario, and every run of the
+paper.
+
+:func:`add_parsers` adds the two commands to the ``windctl`` parser.
+"""
+
+import csv
+import json
+import os
+import sys
+import time
+
+from ..model.turbine import load_turbine
+from ..report.envelope import plot_envelope
+from ..report.plots import FIGURE_FORMATS, plot_result, save_figure
+from ..report.reproduction import reproduce, format_tables, write_report
+from ..sim.result import METRIC_UNITS
+from ..studies.envelope import run_envelope, ENVELOPE_SCENARIOS
+from ..studies.scenarios import run_scenario
+from .options import (add_dt, add_duration, add_engine, add_seed,
+                      add_turbine, add_turbulence_class, add_workers,
+                      check_output_dir, check_output_file, new_parser,
+                      positive_float)
+
+__all__ = ["add_parsers", "cmd_run", "cmd_reproduce"]
+
+
+def _run_envelope_scenario(args, out):
+    """``windctl run`` of an envelope scenario (the full-envelope loop)."""
+    if args.plot is not None:
+        check_output_file(args.plot, "--plot", (".png", ".pdf"))
+    ctrl = args.controller or "baseline"
+    res = run_envelope(args.scenario, ctrl, args.turbine or "paper-600kw",
+                       engine=args.engine, dt=args.dt or 0.05,
+                       duration=args.duration)
+    m = res.metrics
+    out.write(f"{args.scenario} with {ctrl} on {args.turbine or 'paper-600kw'}"
+              f" (dt = {res.T[1] - res.T[0]:g} s, whole run)\n")
+    for key, value in m.items():
+        if key == "time_region":
+            value = " / ".join(f"{value[r]:.1f}" for r in value)
+            key = "time in regions 1.5 / 2 / 2.5 / 3 (s)"
+        elif isinstance(value, float):
+            value = f"{value:.6g}"
+        out.write(f"  {key}: {value}\n")
+    if args.csv:
+        names = list(res.signals)
+        with open(args.csv, "w", newline="") as f:
+            w = csv.writer(f)
+            w.writerow(["time", "v"] + names)
+            for k in range(res.T.size):
+                w.writerow([res.T[k], res.v[k]]
+                           + [res.signals[n][k] for n in names])
+        out.write(f"time series written to {args.csv}\n")
+    if args.plot:
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+        fig = plot_envelope({ctrl: res}, f"{res.scenario} with {ctrl}")
+        fig.savefig(args.plot, dpi=100)
+        plt.close(fig)
+        out.write(f"figure written to {args.plot}\n")
+
+
+def cmd_run(args, out):
+    """``windctl run``: one scenario, its metrics on `out`, its time
+    series (``--csv``) and figure (``--plot``)."""
+    if args.csv is not None:
+        check_output_file(args.csv, "--csv", (".csv",))
+    if args.scenario in ENVELOPE_SCENARIOS:
+        return _run_envelope_scenario(args, out)
+    if args.plot is not None:
+        check_output_file(args.plot, "--plot", FIGURE_FORMATS)
+    options = {name: value for name, value in (
+        ("dt", args.dt), ("duration", args.duration),
+        ("fault_time", args.fault_time)) if value is not None}
+    if args.turbine is not None:
+        options["turbine"] = load_turbine(args.turbine)
+    args.controller = args.controller or "ip"
+    options.update((k, v) for k, v in (("wind_mean", args.wind_mean),
+                                       ("seed", args.seed),
+                                       ("turbulence_class",
+                                        args.turbulence_class))
+                   if v is not None)
+    res = run_scenario(args.scenario, args.controller,
+                       engine=args.engine, **options)
+    m = res.metrics
+    out.write(f"{args.scenario} with {args.controller} "
+              f"(dt = {res.options.dt:g} s, metrics over "
+              f"t in [{m['window'][0]:g}, {m['window'][1]:g}] s)\n")
+    _write_metrics(m, out)
+    for part in ("before", "after"):
+        if part in m:
+            out.write(f"{part} the fault:\n")
+            _write_metrics(m[part], out, indent="  ")
+    if args.csv:
+        res.to_csv(args.csv)
+        out.write(f"time series written to {args.csv}\n")
+    if args.plot:
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+        fig = plot_result(res)
+        save_figure(fig, args.plot)
+        plt.close(fig)
+        out.write(f"figure written to {args.plot}\n")
+
+
+def _write_metrics(m, out, indent=""):
+    for key, unit in METRIC_UNITS.items():
+        if key in m:
+            out.write(f"{indent}  {key:22s} {m[key]:12.4f}  {unit}\n")
+
+
+def _reproduce_paths(args):
+    """(out folder, report, JSON) of ``reproduce``, checked before the run:
+    everything goes under ``--out`` unless ``--report``/``--json`` say
+    otherwise."""
+    check_output_dir(args.out, "--out")
+    report = os.path.join(args.out, "reproduction.md") \
+        if args.report is None else args.report
+    check_output_file(report, "--report", (".md",), make_folder=True)
+    data = os.path.join(args.out, "results.json") \
+        if args.json is None else args.json
+    out_dir = os.path.abspath(args.out)     # a folder inside --out will exist
+    inside = os.path.commonpath([out_dir, os.path.abspath(data)]) == out_dir
+    check_output_file(data, "--json", (".json",), make_folder=inside)
+    return args.out, report, data
+
+
+def _progress_line(run, seconds, n_done, n_total):
+    print(f"windctl reproduce: [{n_done}/{n_total}] {run.title} "
+          f"{seconds:.1f} s", file=sys.stderr, flush=True)
+
+
+def cmd_reproduce(args, out):
+    """``windctl reproduce``: every run of the paper, the tables on `out`,
+    the figures, report and JSON under ``--out``."""
+    out_dir, report, data = _reproduce_paths(args)
+    t0 = time.perf_counter()
+    results = reproduce(out_dir, extras=not args.no_extras, jobs=args.jobs,
+                        duration=args.duration, progress=_progress_line,
+                        engine=args.engine)
+    elapsed = time.perf_counter() - t0
+    out.write(format_tables(results) + "\n")
+    fig_dir = os.path.join(out_dir, "figures")
+    write_report(results, report, fig_dir)
+    os.makedirs(os.path.dirname(os.path.abspath(data)), exist_ok=True)
+    with open(data, "w", encoding="utf-8") as f:
+        json.dump(results, f, indent=2)
+    out.write(f"figures written to {fig_dir}/, report to {report}, "
+              f"metrics to {data} ({elapsed:.0f} s)\n")
+
+
+def add_parsers(subparsers):
+    """Add ``run`` and ``reproduce`` to the ``windctl`` sub-parsers."""
+    p = new_parser(
+        subparsers, "run",
+        help="run one scenario: metrics, CSV time series, figure",
+        description="Run one of the paper's scenarios (600 s) and print "
+                    "its metrics over t in [60, 600] s (or over the run's "
+                    "window, for a shorter --duration).")
+    p.add_argument("scenario", help="low-wind, high-wind, fault-efficiency, "
+                                    "fault-bias, turbulent or eog; or the "
+                                    "whole envelope: "
+                                    "envelope-ramp, rated-crossing, "
+                                    "gust-step")
+    p.add_argument("--controller", default=None,
+                   help="ip (default), pi (the paper's gains) or pi-zn "
+                        "(Ziegler-Nichols gains); envelope scenarios: "
+                        "baseline (default), ip or pi")
+    add_turbine(p, default_text="paper-600kw")
+    add_engine(p, "run.engine")
+    add_dt(p)
+    add_duration(p, "length of the run, s (default 600)")
+    p.add_argument("--fault-time", type=positive_float, default=None,
+                   help="time of the fault in the fault scenarios, s "
+                        "(default 300; inside the metric window)")
+    p.add_argument("--csv", metavar="FILE.csv",
+                   help="write the time series (time, v, omega, omega_ref, "
+                        "Pe, Pt, Tg, beta, Tg_cmd; SI units)")
+    p.add_argument("--plot", metavar="FILE.png",
+                   help="write a paper-style figure (.png or .pdf)")
+    p.add_argument("--wind-mean", type=positive_float, default=None,
+                   help="turbulent, eog: mean wind, m/s (default 8)")
+    add_seed(p, "turbulent: wind seed (default 0)")
+    add_turbulence_class(p, "turbulent, eog: IEC turbulence class A+, A, B "
+                            "(default), C")
+    p.set_defaults(func=cmd_run)
+
+    p = new_parser(
+        subparsers, "reproduce",
+        help="reproduce the paper: tables, figures, report",
+        description="Run every scenario with every controller and the "
+                    "extra rows of the open choices; print the paper's "
+                    "Tables VI and IX beside windctl's values; write one "
+                    "figure per run, the Markdown report and every metric "
+                    "as JSON, all under --out (nothing else is written "
+                    "unless asked). One line per finished run goes to "
+                    "stderr.")
+    p.add_argument("--out", default="windctl-out", metavar="DIR",
+                   help="folder for the figures, report and JSON (default "
+                        "windctl-out)")
+    p.add_argument("--report", default=None, metavar="FILE.md",
+                   help="Markdown report (default DIR/reproduction.md; "
+                        "--report docs/reproduction.md regenerates the "
+                        "committed one)")
+    p.add_argument("--json", default=None, metavar="FILE.json",
+                   help="every metric as JSON (default DIR/results.json)")
+    add_workers(p, default=2, default_text="2", scheduler=False)
+    p.add_argument("--no-extras", action="store_true",
+                   help="skip the extra rows of the open choices")
+    add_duration(p, "shorter runs for a quick look, s (default: the "
+                    "paper's 600 s; the tables need 600 s)")
+    add_engine(p, "run.engine")
+    p.set_defaults(func=cmd_reproduce)

@@ -1,0 +1,279 @@
+"""``windctl sweep``, ``compare`` and ``envelope``: studies of many runs
+(the fast engine by default, ``windctl.config`` ``study.engine``).
+
+:func:`add_parsers` adds the three commands to the ``windctl`` parser.
+"""
+
+import json
+import os
+
+from ..report.comparison import save_comparison_figures
+from ..report.envelope import (envelope_comparison, envelope_markdown,
+                               plot_envelope, VARIANTS)
+from ..studies.compare import compare, paper_comparison, write_paper_report
+from ..studies.envelope import (run_envelope, envelope_control,
+                                ENVELOPE_SCENARIOS)
+from ..studies.scenarios import SCENARIOS
+from ..studies.sweep import parse_vary, sweep
+from .options import (add_dt, add_duration, add_engine, add_turbine,
+                      add_turbulence_class, add_workers, check_output_dir,
+                      check_output_file, new_parser, positive_int)
+
+__all__ = ["add_parsers", "cmd_sweep", "cmd_compare", "cmd_envelope",
+           "ENVELOPE_TURBINES"]
+
+#: The turbines of ``windctl envelope`` without ``--turbine``.
+ENVELOPE_TURBINES = ("paper-600kw", "nrel-5mw")
+
+
+def cmd_sweep(args, out):
+    """``windctl sweep``: a scenario over a grid of parameters, one CSV
+    row per run."""
+    folder = os.path.dirname(os.path.abspath(args.out))
+    if not os.path.isdir(folder):
+        raise ValueError(f"--out {args.out}: folder {folder} does not exist")
+    axes = {}
+    for spec in args.vary:
+        path, values = parse_vary(spec)
+        if path in axes:
+            raise ValueError(f"--vary {path} is given twice")
+        axes[path] = values
+    overrides = {}
+    if args.duration is not None:
+        overrides["duration"] = args.duration
+        if args.scenario in SCENARIOS[2:] and "fault_time" not in axes:
+            # as reproduce --duration: the fault at half the run, the
+            # metrics over its last 90 %
+            overrides.update(fault_time=args.duration / 2, metric_window=(
+                0.1 * args.duration, args.duration))
+    n = 1
+    for values in axes.values():
+        n *= len(values)
+    kw = dict(controller=args.controller, engine=args.engine,
+              units_in_names=True, **overrides)
+    if args.scheduler:
+        try:
+            from distributed import Client
+        except ImportError:
+            raise ValueError('--scheduler needs Dask: pip install '
+                             '"windctl[dask]"') from None
+        with Client(args.scheduler) as client:
+            where = f"Dask scheduler {args.scheduler}"
+            df = sweep(args.scenario, axes, executor=client.get_executor(),
+                       jobs=sum(client.nthreads().values()), **kw)
+    else:
+        where = f"{args.jobs or os.cpu_count()} worker process(es)"
+        df = sweep(args.scenario, axes, jobs=args.jobs, **kw)
+    df.to_csv(args.out, index=False)
+    failed = df.attrs["failed"]
+    out.write(f"{args.scenario} with {args.controller}: {n} runs on "
+              f"{where} in {df.attrs['elapsed_s']:.1f} s, {failed} failed; "
+              f"written to {args.out}\n")
+    if failed:
+        first = df["error"].dropna().iloc[0]
+        out.write(f"first error: {first}\n")
+
+
+def cmd_compare(args, out):
+    """``windctl compare``: controllers over turbulent seeds, the summary
+    on `out`, the runs as CSV, figures and (``--paper``) the report."""
+    if args.paper and not args.report:
+        raise ValueError("--paper needs --report FILE.md (the Markdown "
+                         "section it writes)")
+    if args.report and not args.paper:
+        raise ValueError("--report is written by --paper only")
+    for option, path, ext in (("--out", args.out, (".csv",)),
+                              ("--report", args.report, (".md",))):
+        if path is not None:
+            check_output_file(path, option, ext)
+    seeds = args.seeds or (20 if args.paper else 6)
+    kw = dict(duration=args.duration, engine=args.engine, progress=None,
+              seeds=seeds, turbulence_class=args.turbulence_class)
+    client = None
+    if args.scheduler:
+        try:
+            from distributed import Client
+        except ImportError:
+            raise ValueError('--scheduler needs Dask: pip install '
+                             '"windctl[dask]"') from None
+        client = Client(args.scheduler)
+        kw["executor"] = client.get_executor()
+        kw["jobs"] = sum(client.nthreads().values())
+        where = f"Dask scheduler {args.scheduler}"
+    else:
+        kw["jobs"] = args.jobs
+        where = f"{args.jobs or os.cpu_count()} worker process(es)"
+    try:
+        if args.paper:
+            res = paper_comparison(**kw)
+        else:
+            res = compare(args.controllers, args.winds, turbine=args.turbine,
+                          baseline=args.baseline, **kw)
+    except ImportError as err:      # an optional extra is missing
+        raise ValueError(str(err)) from None
+    finally:
+        if client is not None:
+            client.close()
+    out.write(f"{len(res.table)} runs on {where}, "
+              f"{int(res.table['error'].notna().sum())} failed\n")
+    out.write(res.format_summary() + "\n")
+    if args.out:
+        res.to_csv(args.out)
+        out.write(f"runs written to {args.out}\n")
+    if args.figures:
+        paths = save_comparison_figures(res, args.figures)
+        out.write(f"{len(paths)} figures written to {args.figures}/\n")
+    if args.report:
+        write_paper_report(res, args.report)
+        out.write(f"report written to {args.report}\n")
+
+
+def cmd_envelope(args, out):
+    """``windctl envelope``: the envelope comparison as Markdown, its
+    metrics as JSON, and (``--out``) figures drawn from the same runs."""
+    if args.report != "-":
+        check_output_file(args.report, "--report", (".md",), make_folder=True)
+    if args.json is not None:
+        check_output_file(args.json, "--json", (".json",))
+    if args.out is not None:
+        check_output_dir(args.out, "--out")
+    turbines = args.turbine or ENVELOPE_TURBINES
+    rows = envelope_comparison(turbines=turbines, dt=args.dt)
+    text = envelope_markdown(rows)
+    if args.report == "-":
+        out.write(text)
+    else:
+        folder = os.path.dirname(args.report)
+        if folder:
+            os.makedirs(folder, exist_ok=True)
+        with open(args.report, "w", encoding="utf-8") as f:
+            f.write(text)
+        out.write(f"report written to {args.report} ({len(rows)} runs)\n")
+    if args.json:
+        with open(args.json, "w", encoding="utf-8") as f:
+            json.dump(rows, f, indent=2)
+        out.write(f"metrics written to {args.json}\n")
+    if args.out:
+        _envelope_figures(turbines, args, out)
+
+
+def _envelope_figures(turbines, args, out):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    os.makedirs(args.out, exist_ok=True)
+    for name in turbines:
+        controls = {lab: envelope_control(kind, name, **opts)
+                    for lab, (kind, opts) in VARIANTS.items()}
+        for scenario in ENVELOPE_SCENARIOS:
+            runs = {}
+            for lab, c in controls.items():
+                try:
+                    runs[lab] = run_envelope(scenario, turbine=name,
+                                             dt=args.dt, control=c)
+                except ValueError:       # left the domain: in the report
+                    pass
+            fig = plot_envelope(runs, f"{name}, {scenario}")
+            stem = os.path.basename(str(name)).replace(".toml", "")
+            path = os.path.join(args.out, f"{stem}-{scenario}.png")
+            fig.savefig(path, dpi=100)
+            plt.close(fig)
+            out.write(f"figure written to {path}\n")
+
+
+def add_parsers(subparsers):
+    """Add ``envelope``, ``sweep`` and ``compare`` to the ``windctl``
+    sub-parsers."""
+    p = new_parser(
+        subparsers, "envelope",
+        help="baseline, iP and PI over the whole envelope",
+        description="Run the envelope scenarios (envelope-ramp, "
+                    "rated-crossing, gust-step) with the baseline, iP and "
+                    "PI variants on each turbine (fast engine) and write "
+                    "the comparison as Markdown.")
+    add_turbine(p, repeat=True, default_text=" and ".join(ENVELOPE_TURBINES))
+    add_dt(p, default=0.05)
+    p.add_argument("--report", default=os.path.join("windctl-out",
+                                                    "envelope.md"),
+                   metavar="FILE.md",
+                   help="Markdown report (default windctl-out/envelope.md; "
+                        "--report docs/envelope.md regenerates the "
+                        "committed one; - for "
+                        "standard output)")
+    p.add_argument("--json", metavar="FILE", help="write every metric as "
+                                                  "JSON")
+    p.add_argument("--out", metavar="DIR", default=None,
+                   help="also write one figure per turbine and scenario "
+                        "(PNG) into DIR")
+    p.set_defaults(func=cmd_envelope)
+
+    p = new_parser(
+        subparsers, "sweep",
+        help="run a scenario over a grid of parameters, to CSV",
+        description="Run a scenario over the cartesian grid of the --vary "
+                    "parameters, on worker processes or a Dask cluster; "
+                    "one CSV row per run with its parameters and every "
+                    "metric (units in the header). A failed run is a row "
+                    "with its error.")
+    p.add_argument("scenario", help="low-wind, high-wind, fault-efficiency, "
+                                    "or fault-bias")
+    p.add_argument("--controller", default="ip",
+                   help="ip (default), pi or pi-zn: the preset the "
+                        "parameters change")
+    p.add_argument("--vary", action="append", required=True,
+                   metavar="PATH=VALUES",
+                   help="a parameter and its values: START:STOP:STEP (STOP "
+                        "included) or a comma list; PATH is a controller "
+                        "field by loop (pitch.K_P, torque.alpha, "
+                        "torque.window, pitch.Kp, ...; windctl's SI "
+                        "convention), an option (dt, estimator, duration, "
+                        "fault_time, ...) or turbine.FIELD; repeat for a grid")
+    add_workers(p)
+    add_duration(p, "length of each run, s (default 600; the fault then "
+                    "comes at half the run, the metrics are over its last "
+                    "90 %%)")
+    add_engine(p, "study.engine")
+    p.add_argument("--out", required=True, metavar="FILE.csv",
+                   help="CSV file of the results")
+    p.set_defaults(func=cmd_sweep)
+
+    p = new_parser(
+        subparsers, "compare",
+        help="compare controllers over turbulent seeds (IEC DLC 1.2-like): "
+             "table, CIs, paired differences, AEP",
+        description="Run every controller on the same turbulent seeds at "
+                    "each mean wind (the turbulent load case), print the "
+                    "means with 95 % confidence intervals, the paired "
+                    "differences against a baseline and the AEP; write the "
+                    "runs as CSV and figures of each metric vs wind.")
+    add_turbine(p, default="paper-600kw", files=False,
+                note="(another turbine than the paper's, or baseline, runs "
+                     "every controller in the full-envelope loop)")
+    p.add_argument("--controllers", default="ip,pi",
+                   help="comma list of ip, pi, pi-zn, baseline (default "
+                        "ip,pi); the full-envelope loop: baseline, ip, pi")
+    p.add_argument("--winds", default="4:24:2",
+                   help="mean winds, m/s: START:STOP:STEP (STOP included) "
+                        "or a comma list (default 4:24:2); means within "
+                        "0.5 m/s of rated are refused")
+    p.add_argument("--seeds", type=positive_int, default=None,
+                   help="seeds 0..N-1 per wind and controller (default 6; "
+                        "20 with --paper)")
+    add_turbulence_class(p, "IEC turbulence class A+, A, B (default) or C",
+                         default="B")
+    add_duration(p, "length of each run, s (default 600)", default=600.0)
+    add_workers(p)
+    add_engine(p, "study.engine")
+    p.add_argument("--baseline", default=None,
+                   help="controller of the paired differences (default "
+                        "baseline, else pi if compared, else the first)")
+    p.add_argument("--out", metavar="FILE.csv",
+                   help="CSV of the runs (one row per run)")
+    p.add_argument("--figures", metavar="DIR",
+                   help="write one PNG per metric vs wind speed")
+    p.add_argument("--paper", action="store_true",
+                   help="the paper's comparisons (7, 8, 9, 16, 20 m/s; ip, "
+                        "pi and the open choices) over --seeds (use 20)")
+    p.add_argument("--report", metavar="FILE.md",
+                   help="with --paper: write the Markdown verdict")
+    p.set_defaults(func=cmd_compare)
