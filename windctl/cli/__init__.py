@@ -38,7 +38,8 @@ One module per family of commands adds its sub-parsers
 (``add_parsers``): :mod:`windctl.cli.steady` (operating-points, schedule,
 tune), :mod:`windctl.cli.runs` (run, reproduce), :mod:`windctl.cli.studies`
 (envelope, sweep, compare) and :mod:`windctl.cli.wind` (wind); the options
-they share are defined once in :mod:`windctl.cli.options`.
+they share are defined once in :mod:`windctl.cli.options`.  No option takes
+an abbreviation (``--wind`` is not ``--wind-mean``).
 
 Every failure is one line on stderr and an exit status (:func:`run_guarded`;
 the catalogue is ``docs/input-errors.md``); output paths and extensions are
@@ -66,9 +67,10 @@ def build_parser():
     Returns
     -------
     parser : argparse.ArgumentParser
+        No option of it or of its commands takes an abbreviation.
     """
     parser = argparse.ArgumentParser(
-        prog="windctl",
+        prog="windctl", allow_abbrev=False,
         description="Control of variable-speed wind turbines "
                     "(Lafont et al. model-free control, with python-control).")
     parser.add_argument("--version", action="version",

@@ -188,13 +188,14 @@ def check_output_dir(path, option):
 
 def new_parser(subparsers, name, **kwargs):
     """A command's parser: ``subparsers.add_parser(name, **kwargs)`` that
+    takes no abbreviated option (``--wind`` is not ``--wind-mean``) and
     knows itself (``args.parser``, for the command's usage in errors).
 
     Returns
     -------
     parser : argparse.ArgumentParser
     """
-    parser = subparsers.add_parser(name, **kwargs)
+    parser = subparsers.add_parser(name, allow_abbrev=False, **kwargs)
     parser.set_defaults(parser=parser)
     return parser
 
