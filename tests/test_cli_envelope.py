@@ -118,3 +118,36 @@ def test_envelope_figures(tmp_path):
     assert names == ["paper-600kw-envelope-ramp.png",
                      "paper-600kw-gust-step.png",
                      "paper-600kw-rated-crossing.png"]
+
+
+def test_envelope_out_runs_each_run_once_and_draws_those(tmp_path,
+                                                         monkeypatch):
+    import windctl.cli.studies
+    import windctl.report.envelope
+    import windctl.studies.envelope
+
+    made, drawn = [], []
+    real_run = windctl.report.envelope.run_envelope
+    real_plot = windctl.cli.studies.plot_envelope
+
+    def counted_run(*args, **kwargs):
+        made.append(real_run(*args, **kwargs))
+        return made[-1]
+
+    def recorded_plot(results, title=None):
+        drawn.append((title, dict(results)))
+        return real_plot(results, title)
+
+    for module in (windctl.report.envelope, windctl.studies.envelope):
+        monkeypatch.setattr(module, "run_envelope", counted_run)
+    monkeypatch.setattr(windctl.cli.studies, "plot_envelope", recorded_plot)
+    status, text = run(["envelope", "--turbine", "paper-600kw", "--report",
+                        str(tmp_path / "e.md"), "--out", str(tmp_path)])
+    assert status == 0
+    assert "report written to" in text and "(18 runs)" in text
+    assert len(made) == 18               # 3 scenarios x 6 variants, once
+    assert [t for t, _ in drawn] == [f"paper-600kw, {s}" for s in (
+        "envelope-ramp", "rated-crossing", "gust-step")]
+    figured = [r for _, runs in drawn for r in runs.values()]
+    assert len(figured) == 18
+    assert all(any(r is m for m in made) for r in figured)   # the same runs

@@ -9,10 +9,8 @@ import os
 
 from ..report.comparison import save_comparison_figures
 from ..report.envelope import (envelope_comparison, envelope_markdown,
-                               plot_envelope, VARIANTS)
+                               plot_envelope)
 from ..studies.compare import compare, paper_comparison, write_paper_report
-from ..studies.envelope import (run_envelope, envelope_control,
-                                ENVELOPE_SCENARIOS)
 from ..studies.scenarios import SCENARIOS
 from ..studies.sweep import parse_vary, sweep
 from .options import (add_dt, add_duration, add_engine, add_turbine,
@@ -138,7 +136,8 @@ def cmd_envelope(args, out):
     if args.out is not None:
         check_output_dir(args.out, "--out")
     turbines = args.turbine or ENVELOPE_TURBINES
-    rows = envelope_comparison(turbines=turbines, dt=args.dt)
+    rows, runs = envelope_comparison(turbines=turbines, dt=args.dt,
+                                     return_runs=True)
     text = envelope_markdown(rows)
     if args.report == "-":
         out.write(text)
@@ -154,31 +153,23 @@ def cmd_envelope(args, out):
             json.dump(rows, f, indent=2)
         out.write(f"metrics written to {args.json}\n")
     if args.out:
-        _envelope_figures(turbines, args, out)
+        _envelope_figures(runs, args.out, out)
 
 
-def _envelope_figures(turbines, args, out):
+def _envelope_figures(runs, folder, out):
+    """One figure per turbine and scenario of the report's own `runs`
+    (``envelope_comparison(..., return_runs=True)``), into `folder`."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    os.makedirs(args.out, exist_ok=True)
-    for name in turbines:
-        controls = {lab: envelope_control(kind, name, **opts)
-                    for lab, (kind, opts) in VARIANTS.items()}
-        for scenario in ENVELOPE_SCENARIOS:
-            runs = {}
-            for lab, c in controls.items():
-                try:
-                    runs[lab] = run_envelope(scenario, turbine=name,
-                                             dt=args.dt, control=c)
-                except ValueError:       # left the domain: in the report
-                    pass
-            fig = plot_envelope(runs, f"{name}, {scenario}")
-            stem = os.path.basename(str(name)).replace(".toml", "")
-            path = os.path.join(args.out, f"{stem}-{scenario}.png")
-            fig.savefig(path, dpi=100)
-            plt.close(fig)
-            out.write(f"figure written to {path}\n")
+    os.makedirs(folder, exist_ok=True)
+    for (name, scenario), drawn in runs.items():
+        fig = plot_envelope(drawn, f"{name}, {scenario}")
+        stem = os.path.basename(str(name)).replace(".toml", "")
+        path = os.path.join(folder, f"{stem}-{scenario}.png")
+        fig.savefig(path, dpi=100)
+        plt.close(fig)
+        out.write(f"figure written to {path}\n")
 
 
 def add_parsers(subparsers):
@@ -204,7 +195,7 @@ def add_parsers(subparsers):
                                                   "JSON")
     p.add_argument("--out", metavar="DIR", default=None,
                    help="also write one figure per turbine and scenario "
-                        "(PNG) into DIR")
+                        "(PNG) into DIR, drawn from the report's runs")
     p.set_defaults(func=cmd_envelope)
 
     p = new_parser(
