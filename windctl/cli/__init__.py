@@ -39,7 +39,9 @@ One module per family of commands adds its sub-parsers
 tune), :mod:`windctl.cli.runs` (run, reproduce), :mod:`windctl.cli.studies`
 (envelope, sweep, compare) and :mod:`windctl.cli.wind` (wind); the options
 they share are defined once in :mod:`windctl.cli.options`.  No option takes
-an abbreviation (``--wind`` is not ``--wind-mean``).
+an abbreviation (``--wind`` is not ``--wind-mean``).  The reference of every
+command, ``docs/cli.md``, is generated from the parser
+(:mod:`windctl.cli.reference`).
 
 Every failure is one line on stderr and an exit status (:func:`run_guarded`;
 the catalogue is ``docs/input-errors.md``); output paths and extensions are
