@@ -53,7 +53,8 @@ def add_parsers(subparsers):
     kinds = p.add_subparsers(dest="wind_command", metavar="KIND",
                              required=True)
     p = new_parser(
-        kinds, "turbulent", help="IEC 61400-1 turbulent hub-height wind to CSV",
+        kinds, "turbulent",
+        help="IEC 61400-1 turbulent hub-height wind to CSV",
         description="Turbulent hub-height wind of IEC 61400-1 (Kaimal "
                     "spectrum, NTM or ETM) by the spectral representation "
                     "method (random phases, inverse FFT), written as CSV "
