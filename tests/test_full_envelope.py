@@ -288,3 +288,66 @@ def test_a_wind_series_of_another_length_is_refused():
                      wind=np.full(100, 8.0), engine="fast")
     with pytest.raises(ValueError, match="scenario"):
         run_envelope("turbulent", "pi", "nrel-5mw", wind=np.full(100, 8.0), engine="fast")
+
+
+def _users_torque_law(k):
+    """A home-made region-2 law T_g = k ω² as a static python-control block."""
+    import control as ct
+    return ct.nlsys(None, lambda t, x, u, prm: np.array([k * u[0] ** 2]),
+                    inputs=["omega"], outputs=["Tg_law"], dt=None,
+                    name="my_torque")
+
+
+def test_a_users_block_replaces_the_torque_law():
+    """The envelope loop on python-control with a home-made torque law:
+    while the torque loop acts (mode 0) the applied torque is that law,
+    clipped to [0, T_rated] and then to the rate limit, recomputed here from
+    the run's own ω; with the pitch active, the constant-power law."""
+    import dataclasses
+    lam = windctl.optimal_tip_speed_ratio(turbine=NREL)[0]
+    k = region2_gain(NREL)
+    c = dataclasses.replace(baseline_control(NREL), name="mine",
+                            torque_mode="track", torque_gains=None,
+                            torque_block=_users_torque_law(k), lam_opt=lam)
+    r = run_envelope("rated-crossing", control=c, turbine=NREL,
+                     engine="control", duration=120.0)
+    w, tg, mode = r.signals["omega"], r.signals["Tg"], r.signals["mode"]
+    step = NREL.torque_rate_max * 0.05
+    acts = (mode[1:] == 0) & (mode[:-1] == 0)
+    law = np.clip(k * w[1:] ** 2, 0.0, NREL.torque_rated)
+    want = np.clip(law, tg[:-1] - step, tg[:-1] + step)
+    assert acts.sum() > 100 and (~acts).sum() > 100   # both regimes
+    np.testing.assert_allclose(tg[1:][acts], want[acts], rtol=1e-12)
+    pitched = (mode[1:] == 1) & (mode[:-1] == 1)
+    power = NREL.power_rated / (NREL.generator_efficiency * w[1:])
+    want3 = np.clip(np.clip(power, 0.0, NREL.torque_max), tg[:-1] - step,
+                    tg[:-1] + step)
+    np.testing.assert_allclose(tg[1:][pitched], want3[pitched], rtol=1e-12)
+
+
+def test_a_users_block_runs_on_python_control_only():
+    import dataclasses
+    c = dataclasses.replace(baseline_control(NREL), torque_mode="track",
+                            torque_gains=None,
+                            torque_block=_users_torque_law(1.0))
+    with pytest.raises(TypeError, match="runs on python-control only"):
+        run_envelope("gust-step", control=c, turbine=NREL, engine="fast",
+                     duration=10.0)
+
+
+def test_law_block_checks():
+    import dataclasses
+    import control as ct
+    base = baseline_control(NREL)
+    with pytest.raises(ValueError, match="exactly one of torque_gains"):
+        dataclasses.replace(base, torque_block=_users_torque_law(1.0))
+    wrong = ct.nlsys(None, lambda t, x, u, p: u, inputs=["omega"],
+                     outputs=["Tg"], dt=None)
+    with pytest.raises(ValueError, match="one output 'Tg_law'"):
+        dataclasses.replace(base, torque_mode="track", torque_gains=None,
+                            torque_block=wrong)
+    wrong = ct.nlsys(None, lambda t, x, u, p: u, inputs=["Pe"],
+                     outputs=["Tg_law"], dt=None)
+    with pytest.raises(ValueError, match="inputs must be among"):
+        dataclasses.replace(base, torque_mode="track", torque_gains=None,
+                            torque_block=wrong)

@@ -101,7 +101,7 @@ PI_SIZE = 8
 AW_CLAMPING, AW_BACK, AW_NONE = 0, 1, 2
 
 # --- controller kinds, fault kinds, loop kinds -----------------------
-CTRL_IP, CTRL_PI = 0, 1
+CTRL_IP, CTRL_PI, CTRL_EXT = 0, 1, 2     # CTRL_EXT: a law given as an input
 FAULT_NONE, FAULT_EFFICIENCY, FAULT_BIAS = 0, 1, 2
 LOOP_LOW, LOOP_HIGH = 0, 1
 
@@ -800,7 +800,8 @@ def pi_saturated(integral_prev, u_prev, e, kp, ki, dt, lo, hi, max_step):
 
 @kernel
 def env_output(ep, sb, skp, ski, es, p_prm, p_a, p_b, p_ybuf, p_ubuf, p_st,
-               q_prm, q_a, q_b, q_ybuf, q_ubuf, q_st, omega, v):
+               q_prm, q_a, q_b, q_ybuf, q_ubuf, q_st, omega, v, ext_tg,
+               ext_beta):
     """Torque and pitch commands of the full-envelope controller at one
     sample (no state change except the iPs' limits in ``*_prm``).
 
@@ -810,6 +811,9 @@ def env_output(ep, sb, skp, ski, es, p_prm, p_a, p_b, p_ybuf, p_ubuf, p_st,
     P_rated/(η ω) or constant torque T_rated) holds.  The pitch loop may
     leave fine pitch only when the torque is at rated (T_g(k−1) ≥ T_rated)
     or the pitch is already active: its upper limit is β_min otherwise.
+    A law of kind ``CTRL_EXT`` is the value `ext_tg` (torque) or
+    `ext_beta` (pitch) that another block computed, limited and switched
+    as the built-in laws.
 
     Returns
     -------
@@ -829,7 +833,9 @@ def env_output(ep, sb, skp, ski, es, p_prm, p_a, p_b, p_ybuf, p_ubuf, p_st,
     upper = ep[EP_BMAX] if (pitch_active or tg_prev >= t_rated) else bmin
     # --- pitch -----------------------------------------------------------
     p_int = 0.0
-    if int(ep[EP_PKIND]) == CTRL_PI:
+    if int(ep[EP_PKIND]) == CTRL_EXT:
+        beta = limit_rate_last(ext_beta, b_prev, bmin, upper, ep[EP_BSTEP])
+    elif int(ep[EP_PKIND]) == CTRL_PI:
         kp = interp_clamped(b_prev, sb, skp)
         ki = interp_clamped(b_prev, sb, ski)
         beta, p_int = pi_saturated(es[ES_PI], b_prev, omega - wr, kp, ki,
@@ -870,6 +876,8 @@ def env_output(ep, sb, skp, ski, es, p_prm, p_a, p_b, p_ybuf, p_ubuf, p_st,
             law = ep[EP_TMAX]
         tg = limit_rate_last(law, tg_prev, 0.0, ep[EP_TMAX], ep[EP_TSTEP])
         q_int = tg                   # the torque PI resumes from here
+    elif int(ep[EP_QKIND]) == CTRL_EXT:
+        tg = limit_rate_last(ext_tg, tg_prev, lower, t_rated, ep[EP_TSTEP])
     elif int(ep[EP_QKIND]) == CTRL_PI:
         tg, q_int = pi_saturated(es[ES_QI], tg_prev, omega - w_ref,
                                  ep[EP_QKP], ep[EP_QKI], dt, lower,
@@ -886,13 +894,14 @@ def env_output(ep, sb, skp, ski, es, p_prm, p_a, p_b, p_ybuf, p_ubuf, p_st,
 
 @kernel
 def env_update(ep, sb, skp, ski, es, p_prm, p_a, p_b, p_ybuf, p_ubuf, p_st,
-               q_prm, q_a, q_b, q_ybuf, q_ubuf, q_st, omega, v):
+               q_prm, q_a, q_b, q_ybuf, q_ubuf, q_st, omega, v, ext_tg,
+               ext_beta):
     """Advance the full-envelope controller past one sample (in place):
     previous commands, PI integrals, the iPs' windows (fed the applied
     commands)."""
     tg, beta, w_ref, q_int, p_int, m_int, mode = env_output(
         ep, sb, skp, ski, es, p_prm, p_a, p_b, p_ybuf, p_ubuf, p_st, q_prm,
-        q_a, q_b, q_ybuf, q_ubuf, q_st, omega, v)
+        q_a, q_b, q_ybuf, q_ubuf, q_st, omega, v, ext_tg, ext_beta)
     if int(ep[EP_PKIND]) == CTRL_IP:
         _ctrl_update(CTRL_IP, p_prm, p_ybuf, p_ubuf, p_st, omega,
                      ep[EP_WRATED], beta)
@@ -931,7 +940,8 @@ def run_envelope(t, v, omega0, tp, cp_kind, cp_coeffs, substeps, ep, sb,
         vk = v[k]
         tg, beta, w_ref, q_int, p_int, m_int, mode = env_output(
             ep, sb, skp, ski, es, p_prm, p_a, p_b, p_ybuf, p_ubuf, p_st,
-            q_prm, q_a, q_b, q_ybuf, q_ubuf, q_st, omega, vk)
+            q_prm, q_a, q_b, q_ybuf, q_ubuf, q_st, omega, vk, math.nan,
+            math.nan)
         code = turbine_domain(omega, vk, tg, beta, tp)
         if code != DOM_OK:
             return code, k, domain_value(code, omega, vk, tg, beta), 0.0
@@ -952,7 +962,8 @@ def run_envelope(t, v, omega0, tp, cp_kind, cp_coeffs, substeps, ep, sb,
         if code != DOM_OK:
             return code, k, value, offset
         env_update(ep, sb, skp, ski, es, p_prm, p_a, p_b, p_ybuf, p_ubuf,
-                   p_st, q_prm, q_a, q_b, q_ybuf, q_ubuf, q_st, omega, vk)
+                   p_st, q_prm, q_a, q_b, q_ybuf, q_ubuf, q_st, omega, vk,
+                   math.nan, math.nan)
         omega = omega_next
     return DOM_OK, 0, 0.0, 0.0
 

@@ -49,6 +49,7 @@ pitch
     (linear between points, constant beyond), or an iP.
 """
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -59,7 +60,7 @@ from .ip import IPParams, ip_design
 from .. import kernels
 
 __all__ = ["EnvelopeControl", "envelope_controller", "controller_arrays",
-           "TORQUE_LAWS", "ENVELOPE_OUTPUTS"]
+           "TORQUE_LAWS", "ENVELOPE_OUTPUTS", "LAW_INPUTS"]
 
 TORQUE_LAWS = ("constant-power", "constant-torque")
 
@@ -96,6 +97,15 @@ class EnvelopeControl:
         (β, α) of a pitch iP whose α is scheduled on the previous pitch
         command (linear between points, constant beyond); None: the iP's
         own α.
+    torque_block, pitch_block : control.NonlinearIOSystem or None
+        A user's own torque or pitch law as a block (python-control path
+        only): a discrete-time block of the loop's sample period or a
+        static one (``dt=None``) whose inputs are among
+        ``omega``, ``v`` and ``omega_ref`` (the torque loop's speed
+        reference) and whose output is ``Tg_law`` (N·m, rotor shaft) or
+        ``beta_law`` (deg).  The controller applies it as its own laws:
+        the same switching, limits and rate limits.  Its initial state is
+        ``block.windctl_x0`` if it has states (else zeros).
     """
 
     name: str
@@ -110,6 +120,8 @@ class EnvelopeControl:
     lam_opt: float = 0.0
     pitch_alpha_schedule: tuple = None
     notes: dict = field(default_factory=dict)
+    torque_block: object = None
+    pitch_block: object = None
 
     def __post_init__(self):
         if self.torque_mode not in ("baseline", "track"):
@@ -118,14 +130,21 @@ class EnvelopeControl:
         if self.torque_law not in TORQUE_LAWS:
             raise ValueError(f"torque_law must be one of {TORQUE_LAWS}, got "
                              f"{self.torque_law!r}")
-        if (self.torque_gains is None) == (self.torque_ip is None):
-            raise ValueError("give exactly one of torque_gains and "
-                             "torque_ip")
-        if (self.pitch_schedule is None) == (self.pitch_ip is None):
-            raise ValueError("give exactly one of pitch_schedule and "
-                             "pitch_ip")
-        if self.torque_mode == "baseline" and self.torque_ip is not None:
+        given = [x is not None for x in (self.torque_gains, self.torque_ip,
+                                         self.torque_block)]
+        if sum(given) != 1:
+            raise ValueError("give exactly one of torque_gains, torque_ip "
+                             "and torque_block")
+        given = [x is not None for x in (self.pitch_schedule, self.pitch_ip,
+                                         self.pitch_block)]
+        if sum(given) != 1:
+            raise ValueError("give exactly one of pitch_schedule, pitch_ip "
+                             "and pitch_block")
+        if self.torque_mode == "baseline" and self.torque_gains is None:
             raise ValueError("the baseline torque law is a PI")
+        for name, out in (("torque_block", "Tg_law"),
+                          ("pitch_block", "beta_law")):
+            _check_law_block(name, getattr(self, name), out)
         if self.pitch_alpha_schedule is not None and self.pitch_ip is None:
             raise ValueError("pitch_alpha_schedule needs a pitch iP")
 
@@ -153,12 +172,31 @@ class EnvelopeControl:
                                 else kernels.TQ_TRACK)
         if self.torque_gains is not None:
             ep[kernels.EP_QKP], ep[kernels.EP_QKI] = self.torque_gains
-        ep[kernels.EP_PKIND] = (kernels.CTRL_IP if self.pitch_ip
-                                else kernels.CTRL_PI)
-        ep[kernels.EP_QKIND] = (kernels.CTRL_IP if self.torque_ip
-                                else kernels.CTRL_PI)
+        ep[kernels.EP_PKIND] = (kernels.CTRL_EXT if self.pitch_block
+                                is not None else kernels.CTRL_IP
+                                if self.pitch_ip else kernels.CTRL_PI)
+        ep[kernels.EP_QKIND] = (kernels.CTRL_EXT if self.torque_block
+                                is not None else kernels.CTRL_IP
+                                if self.torque_ip else kernels.CTRL_PI)
         ep[kernels.EP_PALPHA] = float(self.pitch_alpha_schedule is not None)
         return ep
+
+
+#: The signals a user's law block may take as inputs.
+LAW_INPUTS = ("omega", "v", "omega_ref")
+
+
+def _check_law_block(name, block, output):
+    if block is None:
+        return
+    labels = getattr(block, "output_labels", None)
+    if labels != [output]:
+        raise ValueError(f"{name} must be a python-control block with the "
+                         f"one output {output!r}, got outputs {labels!r}")
+    extra = [s for s in block.input_labels if s not in LAW_INPUTS]
+    if extra:
+        raise ValueError(f"{name}'s inputs must be among {LAW_INPUTS}, got "
+                         f"{extra[0]!r}")
 
 
 def _ip_arrays(spec, dt, y0, u0):
@@ -228,7 +266,8 @@ def envelope_controller(control, dt, omega0, tg0, beta0, name="controller"):
     Returns
     -------
     sys : control.NonlinearIOSystem
-        Inputs ``omega`` (rad/s) and ``v`` (m/s); outputs
+        Inputs ``omega`` (rad/s) and ``v`` (m/s) (and ``Tg_law``,
+        ``beta_law`` from a user's law blocks); outputs
         :data:`ENVELOPE_OUTPUTS` (T_g in N·m on the rotor shaft, β in deg,
         the torque loop's speed reference, 1 when the pitch is active);
         ``sys.windctl_x0`` its initial state.
@@ -252,18 +291,28 @@ def envelope_controller(control, dt, omega0, tg0, beta0, name="controller"):
             a[i] = part
         return a
 
+    inputs = ["omega", "v"] + (["Tg_law"] if control.torque_block
+                               is not None else []) \
+        + (["beta_law"] if control.pitch_block is not None else [])
+    i_tg = inputs.index("Tg_law") if "Tg_law" in inputs else None
+    i_beta = inputs.index("beta_law") if "beta_law" in inputs else None
+
+    def laws(u):
+        return (math.nan if i_tg is None else float(u[i_tg]),
+                math.nan if i_beta is None else float(u[i_beta]))
+
     def outfcn(t, x, u, params):
         a = unpack(x)
-        tg, beta, w_ref, _, _, _, mode = kernels.env_output(*a, float(u[0]),
-                                                       float(u[1]))
+        tg, beta, w_ref, _, _, _, mode = kernels.env_output(
+            *a, float(u[0]), float(u[1]), *laws(u))
         return np.array([tg, beta, w_ref, mode])
 
     def updfcn(t, x, u, params):
         a = unpack(x)
-        kernels.env_update(*a, float(u[0]), float(u[1]))
+        kernels.env_update(*a, float(u[0]), float(u[1]), *laws(u))
         return np.concatenate([a[i] for i in _STATE_PARTS])
 
-    sys = ct.nlsys(updfcn, outfcn, inputs=["omega", "v"],
+    sys = ct.nlsys(updfcn, outfcn, inputs=inputs,
                    outputs=list(ENVELOPE_OUTPUTS), states=x0.size, dt=dt,
                    name=name)
     sys.windctl_x0 = x0

@@ -373,6 +373,9 @@ def envelope_response(control, T, v, substeps=1, jit=None, name="envelope"):
     ModelDomainError
         If the turbine leaves the model's domain (names signal and time).
     """
+    if control.torque_block is not None or control.pitch_block is not None:
+        raise TypeError("a user's law block (torque_block, pitch_block) runs "
+                        "on python-control only: use engine='control'")
     T, v = _grid(T, float(T[1] - T[0]), v)
     dt = float(T[1] - T[0])
     p = control.turbine

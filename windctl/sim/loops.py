@@ -235,9 +235,14 @@ def envelope_loop(control, dt, v0, substeps=1, name="envelope"):
     w0, tg0, b0 = envelope_start(control, v0)
     ctrl = envelope_controller(control, dt, w0, tg0, b0)
     turb = turbine_system(control.turbine, dt=dt, substeps=substeps)
-    loop = ct.interconnect([turb, ctrl], inputs=["v"],
+    laws = [b for b in (control.torque_block, control.pitch_block)
+            if b is not None]
+    loop = ct.interconnect([turb, ctrl, *laws], inputs=["v"],
                            outputs=list(ENVELOPE_SIGNALS), name=name)
-    loop.windctl_x0 = np.concatenate([[w0], ctrl.windctl_x0])
+    loop.windctl_x0 = np.concatenate(
+        [[w0], ctrl.windctl_x0]
+        + [np.asarray(getattr(b, "windctl_x0", np.zeros(b.nstates)), float)
+           for b in laws])
     return loop
 
 
