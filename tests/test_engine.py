@@ -9,6 +9,7 @@ import control as ct
 import windctl
 from windctl import kernels
 from windctl.control import IPParams, PIParams, ip_design
+from windctl.control.references import optimal_pitch
 from windctl.sim.fast import low_wind_response, high_wind_response
 from windctl.studies.scenarios import run_scenario, SCENARIOS
 
@@ -25,7 +26,9 @@ CASES = ([(s, c, ()) for s in SCENARIOS for c in ("ip", "pi", "pi-zn")]
          + [(s, "ip", (("window_reading", "samples"),)) for s in SCENARIOS]
          + [("high-wind", "ip", (("estimator", "mean"),)),
             ("low-wind", "ip", (("reference_filter", 2.0),)),
-            ("low-wind", "pi", (("reference_filter", 2.0),))])
+            ("low-wind", "pi", (("reference_filter", 2.0),))]
+         + [("low-wind", c, (("low_wind_pitch", "optimal"),))
+            for c in ("ip", "pi")])
 
 
 @functools.lru_cache(maxsize=None)
@@ -49,9 +52,23 @@ def _assert_parity(a, b):
     np.testing.assert_array_equal(ra.time, rb.time)
     np.testing.assert_allclose(rb.outputs["omega"], ra.outputs["omega"],
                                rtol=0, atol=1e-9)
-    for s in ("Pe", "Tg", "Tg_cmd", "beta"):
+    for s in ("Pe", "Tg", "Tg_cmd"):
         np.testing.assert_allclose(b.signal(s), a.signal(s), rtol=1e-6,
                                    atol=0, err_msg=s)
+    if a.options.low_wind_pitch == "optimal":
+        # β = argmax Cp(λ, β): Cp is flat to second order at an inner
+        # optimum, so a round-off difference in λ (ω agrees to 1e-9) moves
+        # the argmax by up to ~1e-7 deg; each engine's β is the exact
+        # argmax at its own λ, and the two agree to 1e-6 deg
+        lam, beta = b.signal("lambda"), b.signal("beta")
+        assert all(beta[k] == optimal_pitch(lam[k])
+                   for k in range(0, lam.size, 7))
+        np.testing.assert_allclose(b.signal("beta"), a.signal("beta"),
+                                   rtol=0, atol=1e-6)
+        assert b.signal("beta").max() > 0.5     # the pitch does move
+    else:
+        np.testing.assert_allclose(b.signal("beta"), a.signal("beta"),
+                                   rtol=1e-6, atol=0, err_msg="beta")
 
 
 @pytest.mark.parametrize("jit", JITS)

@@ -53,7 +53,8 @@ __all__ = ["kernel", "compiled", "numba_available", "cp_analytic",
            "turbine_step", "limit", "ip_estimate", "ip_law",
            "ip_sliding_sums", "ip_sliding_push", "ip_sliding_estimate",
            "pi_law", "pi_integral", "torque_fault", "power_measurement",
-           "speed_reference", "filtered_reference", "run_loop",
+           "speed_reference", "filtered_reference", "optimal_pitch",
+           "run_loop",
            "interp_clamped", "limit_rate_last", "pi_saturated",
            "env_output", "env_update",
            "run_envelope"]
@@ -527,6 +528,64 @@ def filtered_reference(prev, v, gain, a):
     return a * prev + (1 - a) * gain * v
 
 
+# optimal_pitch: a coarse grid (Cp(λ, ·) has two local maxima on [0°, 2°]
+# for 9 ≲ λ ≲ 13, so a local search alone could stop at the wrong one),
+# then golden-section refinement around the best grid point
+OPT_GRID_POINTS = 41
+OPT_GOLDEN_STEPS = 40
+OPT_INV_PHI = (math.sqrt(5.0) - 1.0) / 2.0
+
+
+@kernel
+def optimal_pitch(lam, lo, hi, c):
+    """argmax over β in [lo, hi] of the analytic Cp(λ, β) (deg), ``c`` as
+    :func:`cp_analytic`: Cp on :data:`OPT_GRID_POINTS` pitches (the grid
+    of ``numpy.linspace(lo, hi, OPT_GRID_POINTS)``), the best one refined
+    by :data:`OPT_GOLDEN_STEPS` golden-section steps inside its two grid
+    cells, then the best of the refined point, the grid point and the two
+    ends (the first of equals)."""
+    n = OPT_GRID_POINTS
+    step = (hi - lo) / (n - 1)
+    i = 0
+    best_cp = cp_analytic(lam, lo, c)
+    for j in range(1, n):
+        x = hi if j == n - 1 else j * step + lo
+        f = cp_analytic(lam, x, c)
+        if f > best_cp:
+            i = j
+            best_cp = f
+    ia = i - 1 if i > 0 else 0
+    ib = i + 1 if i < n - 1 else n - 1
+    a = lo if ia == 0 else (hi if ia == n - 1 else ia * step + lo)
+    b = hi if ib == n - 1 else (lo if ib == 0 else ib * step + lo)
+    g = hi if i == n - 1 else (lo if i == 0 else i * step + lo)
+    x1 = b - OPT_INV_PHI * (b - a)
+    x2 = a + OPT_INV_PHI * (b - a)
+    f1 = cp_analytic(lam, x1, c)
+    f2 = cp_analytic(lam, x2, c)
+    for _ in range(OPT_GOLDEN_STEPS):
+        if f1 >= f2:
+            b = x2
+            x2 = x1
+            f2 = f1
+            x1 = b - OPT_INV_PHI * (b - a)
+            f1 = cp_analytic(lam, x1, c)
+        else:
+            a = x1
+            x1 = x2
+            f1 = f2
+            x2 = a + OPT_INV_PHI * (b - a)
+            f2 = cp_analytic(lam, x2, c)
+    result = 0.5 * (a + b)
+    best_cp = cp_analytic(lam, result, c)
+    for x in (g, lo, hi):
+        f = cp_analytic(lam, x, c)
+        if f > best_cp:
+            result = x
+            best_cp = f
+    return result
+
+
 # =====================================================================
 # The sampled loop
 # =====================================================================
@@ -593,8 +652,9 @@ def _ctrl_update(kind, prm, ybuf, ubuf, st, y, y_ref, out):
 
 
 @kernel
-def run_loop(loop_kind, t, v, beta_in, omega0, tp, cp_kind, cp_coeffs,
-             substeps, ref_gain, ref_a, ref_state0, omega_ref, power_ref,
+def run_loop(loop_kind, t, v, beta_in, opt_pitch, omega0, tp, cp_kind,
+             cp_coeffs, substeps, ref_gain, ref_a, ref_state0, omega_ref,
+             power_ref,
              fault_kind, fault_value, fault_time, sensor0,
              p_kind, p_prm, p_a, p_b, p_ybuf, p_ubuf, p_st,
              q_kind, q_prm, q_a, q_b, q_ybuf, q_ubuf, q_st, out):
@@ -604,8 +664,13 @@ def run_loop(loop_kind, t, v, beta_in, omega0, tp, cp_kind, cp_coeffs,
     system: at each sample k the outputs from the state at k and the
     input at k, then every state's update.  Controller ``p`` is the pitch
     (high wind only), ``q`` the torque controller; their states are
-    updated in place.  `ref_a` < 0 means no ω* filter.  Signals go to the
-    rows ``ROW_*`` of `out` (shape (N_ROWS, len(t))).
+    updated in place.  `ref_a` < 0 means no ω* filter.  Low wind: the
+    pitch is `beta_in` (held), or, if ``opt_pitch = [lo, hi, c1..c6, x1,
+    x2]`` has lo < hi, β = :func:`optimal_pitch` at the measured
+    λ = R ω / V (the block
+    :func:`windctl.control.references.optimal_pitch_reference`; pass
+    ``[nan, nan]`` for a held pitch).  Signals go to the rows ``ROW_*`` of
+    `out` (shape (N_ROWS, len(t))).
 
     Returns
     -------
@@ -618,6 +683,7 @@ def run_loop(loop_kind, t, v, beta_in, omega0, tp, cp_kind, cp_coeffs,
     omega = omega0
     ref_state = ref_state0
     tg_prev = sensor0
+    pitched = loop_kind == LOOP_LOW and opt_pitch[0] < opt_pitch[1]
     for k in range(t.shape[0]):
         tk = t[k]
         vk = v[k]
@@ -629,7 +695,15 @@ def run_loop(loop_kind, t, v, beta_in, omega0, tp, cp_kind, cp_coeffs,
                 w_ref = filtered_reference(ref_state, vk, ref_gain, ref_a)
             if not math.isfinite(w_ref):
                 return BLK_REFERENCE, ROW_OMEGA_REF, k, w_ref, 0.0
-            beta = beta_in[k]
+            if pitched:
+                lam_k = tp[TP_RADIUS] * omega / vk
+                if lam_k > 0.0:
+                    beta = optimal_pitch(lam_k, opt_pitch[0], opt_pitch[1],
+                                         opt_pitch[2:])
+                else:       # as the block: the turbine refuses it below
+                    beta = opt_pitch[0]
+            else:
+                beta = beta_in[k]
             pe_meas = math.nan
             pitch_f = math.nan
             y_q, y_q_ref = omega, w_ref

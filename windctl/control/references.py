@@ -16,7 +16,6 @@ import control as ct
 
 from .._checks import check_positive, check_output
 from .. import kernels
-from ..model.aero import _cp
 from ..model.steady import optimal_tip_speed_ratio
 from ..model.turbine import load_turbine
 from ..model.aero import CpCoefficients
@@ -28,12 +27,6 @@ __all__ = ["optimal_speed_reference", "rated_reference", "optimal_pitch",
 #: "β varies between 0 and 2 degrees".
 LOW_WIND_PITCH_RANGE = (0.0, 2.0)
 
-# optimal_pitch: coarse grid (Cp(λ, ·) has two local maxima on [0°, 2°]
-# for 9 ≲ λ ≲ 13, so a local search alone could stop at the wrong one),
-# then golden-section refinement around the best grid point
-_GRID_POINTS = 41
-_GOLDEN_STEPS = 40
-_INV_PHI = (math.sqrt(5.0) - 1.0) / 2.0
 
 
 def optimal_speed_reference(turbine=None, dt=None, filter_tau=None,
@@ -143,7 +136,9 @@ def optimal_pitch(lam, coeffs=None, beta_range=LOW_WIND_PITCH_RANGE):
     grid of 41 pitches over `beta_range`, then the best grid point is
     refined by 40 golden-section steps inside its two grid cells (to
     ≈ 1e−9 deg).  The grid is needed because, for 9 ≲ λ ≲ 13, Cp(λ, ·) has
-    a local maximum at β = 0 and another inside the range.
+    a local maximum at β = 0 and another inside the range.  The search is
+    the kernel :func:`windctl.kernels.optimal_pitch`, which the fast
+    engine runs too.
 
     Parameters
     ----------
@@ -181,26 +176,7 @@ def optimal_pitch(lam, coeffs=None, beta_range=LOW_WIND_PITCH_RANGE):
         raise ValueError(f"beta_range must be (lo, hi) with -1 < lo < hi "
                          f"(deg), got {beta_range}")
     c = CpCoefficients() if coeffs is None else coeffs
-    grid = np.linspace(lo, hi, _GRID_POINTS)
-    i = int(np.argmax(_cp(lam, grid, c)))
-    a, b = grid[max(i - 1, 0)], grid[min(i + 1, _GRID_POINTS - 1)]
-    x1, x2 = b - _INV_PHI * (b - a), a + _INV_PHI * (b - a)
-    f1, f2 = _cp(lam, x1, c), _cp(lam, x2, c)
-    for _ in range(_GOLDEN_STEPS):
-        if f1 >= f2:
-            b, x2, f2 = x2, x1, f1
-            x1 = b - _INV_PHI * (b - a)
-            f1 = _cp(lam, x1, c)
-        else:
-            a, x1, f1 = x1, x2, f2
-            x2 = a + _INV_PHI * (b - a)
-            f2 = _cp(lam, x2, c)
-    best = 0.5 * (a + b)
-    # the refined point, unless an end of the range (or the grid point)
-    # is better: Cp often peaks at the lower end
-    candidates = (best, float(grid[i]), lo, hi)
-    values = [float(_cp(lam, x, c)) for x in candidates]
-    return float(candidates[int(np.argmax(values))])
+    return float(kernels.optimal_pitch(lam, lo, hi, c.as_array()))
 
 
 def optimal_pitch_reference(turbine=None, beta_range=LOW_WIND_PITCH_RANGE,

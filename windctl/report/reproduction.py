@@ -164,8 +164,6 @@ def _cost(run):
 
 def _execute(run, fig_dir, engine="control"):
     """Worker: run one scenario, draw its figure, return its metrics."""
-    if run.overrides.get("low_wind_pitch") == "optimal":
-        engine = "control"      # the fast engine holds the low-wind pitch
     t0 = time.perf_counter()
     res = run_scenario(run.scenario, run.controller, engine=engine,
                        **run.overrides)
@@ -209,9 +207,8 @@ def reproduce(out_dir="windctl-out", controllers=None, extras=True, jobs=2,
         run finishes (in the order they finish).
     engine : str
         ``"control"`` (default, python-control) or ``"fast"``
-        (:mod:`windctl.sim.fast`); see :func:`windctl.studies.scenarios.run_scenario`.
-        The rows with ``low_wind_pitch="optimal"`` run on ``"control"``
-        either way (the fast engine holds the low-wind pitch).
+        (:mod:`windctl.sim.fast`, every row, the optimal-pitch rows
+        too); see :func:`windctl.studies.scenarios.run_scenario`.
 
     Returns
     -------

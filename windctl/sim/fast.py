@@ -38,6 +38,7 @@ from ..control import IPParams, PIParams
 from ..control.ip import ip_design
 from ..control.pi import _AW_CODES
 from ..control.faults import TorqueFault
+from ..control.references import LOW_WIND_PITCH_RANGE
 from .loops import LOW_WIND_OUTPUTS, HIGH_WIND_OUTPUTS, DEFAULT_DT
 from ..model.steady import optimal_tip_speed_ratio
 from ..model.turbine import load_turbine
@@ -164,14 +165,18 @@ _LAW_SIGNALS = {_plain.CTRL_IP: "u (iP law)",
                 _plain.CTRL_PI: "u (unsaturated PI output)"}
 
 
+_HELD_PITCH = np.array([math.nan, math.nan])
+
+
 def _run(loop_kind, T, v, beta, p, substeps, ref, refs, fault, pitch,
-         torque, jit):
+         torque, jit, opt_pitch=_HELD_PITCH):
     k = kernels_module(jit)
     tp, cp_kind, cp_coeffs = p.kernel_params()
     out = np.full((_plain.N_ROWS, T.size), np.nan)
     # non-finite values are detected and reported by run_loop itself
     with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
-        status = k.run_loop(loop_kind, T, v, beta, refs["omega0"], tp,
+        status = k.run_loop(loop_kind, T, v, beta, opt_pitch,
+                            refs["omega0"], tp,
                             cp_kind, cp_coeffs, int(substeps), ref[0],
                             ref[1], ref[2], refs["omega_ref"],
                             refs["power_ref"], *fault, refs["sensor0"],
@@ -203,7 +208,7 @@ def _response(T, out, labels, U, input_labels, name):
 def low_wind_response(torque, T, v, beta, signals, dt=DEFAULT_DT,
                       turbine=None, fault=None, reference_filter=None,
                       substeps=1, jit=None, estimator_form="auto",
-                      name="low-wind"):
+                      name="low-wind", optimal_pitch=False):
     """Response of :func:`windctl.sim.loops.low_wind_loop` on the kernels.
 
     Parameters
@@ -213,12 +218,16 @@ def low_wind_response(torque, T, v, beta, signals, dt=DEFAULT_DT,
     T : array_like
         Time grid (s), uniform with step `dt`.
     v, beta : array_like
-        Wind speed (m/s) and held pitch (deg) at the samples (or scalars).
+        Wind speed (m/s) and held pitch (deg) at the samples (or scalars);
+        `beta` is ignored with `optimal_pitch`.
     signals : dict
         Signal values at t = 0 as for :func:`windctl.sim.loops.initial_state`
         (``v``, ``omega``, ``Tg_cmd``, optionally ``omega_ref``).
-    dt, turbine, fault, reference_filter, substeps, name
-        As :func:`windctl.sim.loops.low_wind_loop`.
+    dt, turbine, fault, reference_filter, substeps, name, optimal_pitch
+        As :func:`windctl.sim.loops.low_wind_loop` (`optimal_pitch`:
+        β = argmax Cp(λ, β) over
+        :data:`~windctl.control.references.LOW_WIND_PITCH_RANGE` at the
+        measured λ, the kernel :func:`windctl.kernels.optimal_pitch`).
     jit : bool or None
         Compiled or plain kernels (:func:`kernels_module`).
     estimator_form : str
@@ -228,8 +237,9 @@ def low_wind_response(torque, T, v, beta, signals, dt=DEFAULT_DT,
     Returns
     -------
     resp : control.TimeResponseData
-        Outputs :data:`windctl.sim.loops.LOW_WIND_OUTPUTS` (and ``torque_F``
-        for an iP), inputs ``v`` and ``beta``, like
+        Outputs :data:`windctl.sim.loops.LOW_WIND_OUTPUTS` (then ``beta``
+        with `optimal_pitch`, and ``torque_F`` for an iP), inputs ``v`` and
+        ``beta`` (``v`` only with `optimal_pitch`), like
         :func:`control.input_output_response` on the loop (no states).
 
     Raises
@@ -268,11 +278,21 @@ def low_wind_response(torque, T, v, beta, signals, dt=DEFAULT_DT,
         np.zeros(2) for _ in range(5))
     refs = dict(omega0=w0, omega_ref=math.nan, power_ref=math.nan,
                 sensor0=0.0)
+    opt = _HELD_PITCH
+    if optimal_pitch:
+        lo, hi = (float(b) for b in LOW_WIND_PITCH_RANGE)
+        if not p.pitch_min <= lo < hi <= p.pitch_max:
+            raise ValueError(f"the low-wind pitch range "
+                             f"{LOW_WIND_PITCH_RANGE} must lie within the "
+                             f"pitch limits [{p.pitch_min:g}, "
+                             f"{p.pitch_max:g}] deg")
+        opt = np.concatenate([[lo, hi], p.cp.as_array()])
     out = _run(_plain.LOOP_LOW, T, v, beta, p, substeps, ref, refs,
-               _fault(fault), dummy, q, jit)
-    labels = list(LOW_WIND_OUTPUTS) + (["torque_F"]
-                                       if isinstance(torque, IPParams)
-                                       else [])
+               _fault(fault), dummy, q, jit, opt)
+    labels = list(LOW_WIND_OUTPUTS) + (["beta"] if optimal_pitch else []) \
+        + (["torque_F"] if isinstance(torque, IPParams) else [])
+    if optimal_pitch:
+        return _response(T, out, labels, v, ["v"], name)
     return _response(T, out, labels, np.vstack([v, beta]), ["v", "beta"],
                      name)
 

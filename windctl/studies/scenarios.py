@@ -786,10 +786,6 @@ def run_scenario(scenario, controller="ip", options=None, controllers=None,
     if kind == "low":
         op = operating_point(v[0], p)
         pitched = o.low_wind_pitch == "optimal"
-        if pitched and engine == "fast":
-            raise ValueError(
-                "low_wind_pitch='optimal' runs on engine='control' only: "
-                "the fast engine holds the low-wind pitch")
         kw = dict(dt=dt, turbine=p, reference_filter=o.reference_filter,
                   substeps=o.substeps)
         signals = dict(v=v[0], omega=op.omega, omega_ref=op.omega,
@@ -799,8 +795,8 @@ def run_scenario(scenario, controller="ip", options=None, controllers=None,
         omega_ref, power_ref = lam * v / p.radius, None
         fault = None
         if engine == "fast":
-            resp = low_wind_response(ctrl["torque"], T, v, U[1], signals,
-                                     **kw)
+            resp = low_wind_response(ctrl["torque"], T, v, p.pitch_min,
+                                     signals, optimal_pitch=pitched, **kw)
         else:
             loop = low_wind_loop(ctrl["torque"], optimal_pitch=pitched, **kw)
     else:
