@@ -219,6 +219,10 @@ def optimal_pitch_reference(turbine=None, beta_range=LOW_WIND_PITCH_RANGE,
                          f"pitch limits [{p.pitch_min:g}, {p.pitch_max:g}]"
                          " deg")
     coeffs = p.cp
+    # python-control evaluates a loop's static blocks many times per
+    # sample (until the static signals settle), mostly at the same λ:
+    # the last search is kept (a pure function of λ, so the same numbers)
+    last = [math.nan, lo]
 
     def outfcn(t, x, u, prm):
         lam = float(u[0])
@@ -227,7 +231,9 @@ def optimal_pitch_reference(turbine=None, beta_range=LOW_WIND_PITCH_RANGE,
             # signals (all zeros): the turbine that outputs λ refuses
             # ω <= 0 and V <= 0 itself, so a real λ is always > 0
             return np.array([lo])
-        return np.array([optimal_pitch(lam, coeffs, (lo, hi))])
+        if lam != last[0]:
+            last[:] = lam, optimal_pitch(lam, coeffs, (lo, hi))
+        return np.array([last[1]])
 
     return ct.nlsys(None, outfcn, inputs=["lambda"], outputs=["beta"],
                     dt=None, name=name)
