@@ -21,8 +21,9 @@ pytest.importorskip("ipykernel")
 ROOT = Path(__file__).resolve().parents[1]
 NOTEBOOKS = sorted((ROOT / "notebooks").glob("*.ipynb"))
 
-#: Largest time one cell may take (s); the slowest cell runs twelve
-#: 600 s scenarios (≈ 35 s on a 2-core machine).
+#: Largest time one cell may take (s); the slowest cells run a sweep of
+#: 169 runs of 600 s on the fast engine, or three 600 s runs of a
+#: home-made block on python-control (≈ 5–10 s each on a 2-core machine).
 CELL_TIMEOUT = 300
 
 
