@@ -141,11 +141,16 @@ def _cli(args, cwd, **kw):
                             stderr=subprocess.PIPE, text=True, **kw)
 
 
-def test_reproduce_writes_only_under_out_with_progress(tmp_path):
-    proc = _cli(["reproduce", "--no-extras", "--duration", "20", "--engine",
-                 "fast"], tmp_path)
-    out, err = proc.communicate(timeout=300)
-    assert proc.returncode == 0, err
+def test_reproduce_writes_only_under_out_with_progress(tmp_path,
+                                                      monkeypatch, capsys):
+    import io
+    from windctl.cli import main
+    monkeypatch.chdir(tmp_path)
+    stdout = io.StringIO()
+    status = main(["reproduce", "--no-extras", "--duration", "20",
+                   "--engine", "fast"], out=stdout)
+    out, err = stdout.getvalue(), capsys.readouterr().err
+    assert status == 0, err
     assert sorted(p.name for p in tmp_path.iterdir()) == ["windctl-out"]
     out_dir = tmp_path / "windctl-out"
     assert sorted(p.name for p in out_dir.iterdir()) == [
@@ -163,12 +168,21 @@ def test_reproduce_writes_only_under_out_with_progress(tmp_path):
     (["--json", "m.csv"], "--json 'm.csv': the extension must be .json"),
     (["--out", "afile"], "--out 'afile' is a file, not a folder"),
 ])
-def test_reproduce_checks_paths_before_running(tmp_path, args, match):
+def test_reproduce_checks_paths_before_running(tmp_path, args, match,
+                                               monkeypatch, capsys):
+    import windctl.cli
+    from windctl.cli import main
+
+    def no_run(*a, **k):
+        raise AssertionError("the runs started before the paths were checked")
+
+    monkeypatch.setattr(windctl.cli, "reproduce", no_run)
     (tmp_path / "afile").write_text("x")
-    proc = _cli(["reproduce", *args], tmp_path)
-    _, err = proc.communicate(timeout=60)
-    assert proc.returncode == 2
-    assert err.strip() == f"windctl reproduce: error: {match}"
+    monkeypatch.chdir(tmp_path)
+    assert main(["reproduce", *args]) == 2
+    captured = capsys.readouterr()
+    assert captured.err.strip() == f"windctl reproduce: error: {match}"
+    assert captured.out == ""
     assert sorted(p.name for p in tmp_path.iterdir()) == ["afile"]
 
 

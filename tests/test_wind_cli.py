@@ -2,8 +2,6 @@
 
 import io
 import os
-import subprocess
-import sys
 
 import numpy as np
 import pytest
@@ -100,10 +98,13 @@ def test_read_only_folder(tmp_path, capsys):
     assert "is not writable" in capsys.readouterr().err
 
 
-def test_no_traceback_from_a_process(tmp_path):
-    res = subprocess.run([sys.executable, "-m", "windctl.cli"] + BASE
-                         + ["--mean", "nan", "--csv", str(tmp_path / "w")],
-                         capture_output=True, text=True)
-    assert res.returncode == 2
-    assert "Traceback" not in res.stderr
-    assert "--mean: must be a finite number > 0, got 'nan'" in res.stderr
+def test_no_traceback_from_a_bad_value(tmp_path, capsys):
+    # in process: main() is what `python -m windctl.cli` and the `windctl`
+    # script call (test_cli.py runs the module as a process for --version)
+    with pytest.raises(SystemExit) as info:     # argparse's exit
+        run(BASE + ["--mean", "nan", "--csv", str(tmp_path / "w")])
+    assert info.value.code == 2
+    err = capsys.readouterr().err
+    assert "Traceback" not in err
+    assert "--mean: must be a finite number > 0, got 'nan'" in err
+    assert not (tmp_path / "w").exists()
