@@ -64,8 +64,12 @@ def test_low_wind_starts_at_operating_point_and_tracks():
 
 
 def test_high_wind_settles_near_paper_pitch():
-    """Paper: β ≈ 21° until 300 s, ≈ 29° after, T_g ≈ 130 kN·m."""
-    r = run_scenario("high-wind", "ip", window_reading="samples")
+    """Paper: β ≈ 21° until 300 s, ≈ 29° after, T_g ≈ 130 kN·m.
+
+    On the fast engine: the same loop as on python-control to 1e-9 rad/s
+    (tests/test_engine.py: this case over 60 s, and whole 600 s runs)."""
+    r = run_scenario("high-wind", "ip", window_reading="samples",
+                     engine="fast")
     t, beta = r.signal("time"), r.signal("beta")
     np.testing.assert_allclose(np.mean(beta[(t > 100) & (t < 300)]), 21.3,
                                atol=1.0)
@@ -75,8 +79,11 @@ def test_high_wind_settles_near_paper_pitch():
 
 
 def test_fault_bias_saturates_torque_after_fault():
-    """The bias needs ≈ 180 kN·m > 162 kN·m: saturation after 300 s."""
-    r = run_scenario("fault-bias", "ip", window_reading="samples")
+    """The bias needs ≈ 180 kN·m > 162 kN·m: saturation after 300 s.
+
+    On the fast engine, as the test above."""
+    r = run_scenario("fault-bias", "ip", window_reading="samples",
+                     engine="fast")
     assert r.metrics["before"]["tg_saturation"] == 0.0
     assert r.metrics["after"]["tg_saturation"] > 0.5
 
