@@ -12,3 +12,26 @@ import pytest  # noqa: E402
 def _doctest_namespace(doctest_namespace):
     import windctl
     doctest_namespace.update(windctl=windctl, np=np)
+
+
+#: Tests of many seconds each (a notebook, a README block, a reproduce
+#: run): collected first, so that under pytest-xdist they start first and
+#: the short tests fill the other workers; the workers then end together.
+_LONG_FIRST = (
+    "tests/test_readme.py::test_readme_example_runs",
+    "tests/test_notebooks.py::test_notebook_runs_without_error",
+    "tests/test_report.py::test_reproduce_writes_only_under_out",
+    "tests/test_cli.py::test_reproduce_quick",
+    "tests/test_cli.py::test_broken_pipe_is_silent",
+)
+
+
+def pytest_collection_modifyitems(config, items):
+    # a stable sort: the order within each part is the collected order;
+    # then the xdist groups (one worker each, their shared fixtures
+    # computed once), then the rest
+    def rank(item):
+        if item.nodeid.startswith(_LONG_FIRST):
+            return 0
+        return 1 if item.get_closest_marker("xdist_group") else 2
+    items.sort(key=rank)

@@ -16,6 +16,10 @@ from windctl.studies.compare import (compare, paper_comparison, write_paper_repo
                              PAPER_WINDS)
 from windctl.studies.scenarios import run_scenario
 
+# the module fixtures (tiny, nrel: compare runs) are computed once: one
+# worker for the module
+pytestmark = pytest.mark.xdist_group("compare")
+
 TINY = dict(controllers=("ip", "pi"), winds=(8.0, 16.0), seeds=2,
             duration=20.0, progress=False)
 

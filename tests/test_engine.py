@@ -13,6 +13,10 @@ from windctl.control.references import optimal_pitch
 from windctl.sim.fast import low_wind_response, high_wind_response
 from windctl.studies.scenarios import run_scenario, SCENARIOS
 
+# the python-control runs of the parity tests are cached (_control) and
+# shared by the compiled and the plain engine's test: one worker for all
+pytestmark = pytest.mark.xdist_group("engine")
+
 HAS_NUMBA = kernels.numba_available()
 JITS = [pytest.param(True, id="compiled", marks=pytest.mark.skipif(
     not HAS_NUMBA, reason="numba not installed")),

@@ -15,6 +15,10 @@ from windctl.studies.envelope import (run_envelope, envelope_control,
 from windctl.design.schedule import pitch_gain_schedule
 from windctl.model.turbine import TurbineParams, load_turbine
 
+# the module fixture (ramps: 600 s envelope runs) is computed once: one
+# worker for the module
+pytestmark = pytest.mark.xdist_group("full_envelope")
+
 NREL = load_turbine("nrel-5mw")
 
 

@@ -22,6 +22,10 @@ from windctl.studies.sweep import (parse_values, parse_vary, grid, resolve_run, 
                            preset_values, parameter_unit, sweep,
                            DEFAULT_ENGINE)
 
+# the module fixtures (small_grid, dask_cluster) are computed once: one
+# worker for the module
+pytestmark = pytest.mark.xdist_group("sweep")
+
 #: short runs keep the suite quick; the metrics are over the whole run.
 #: run_scenario by hand gets the sweep's engine.
 SHORT = dict(duration=10.0)
