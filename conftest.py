@@ -35,3 +35,25 @@ def pytest_collection_modifyitems(config, items):
             return 0
         return 1 if item.get_closest_marker("xdist_group") else 2
     items.sort(key=rank)
+
+
+def pytest_configure(config):
+    # with numba, compile the fast engine's kernels once in the controlling
+    # process (they go to numba's on-disk cache), before the xdist workers,
+    # process pools, Dask workers and notebook kernels start: otherwise each
+    # of those that starts before the cache exists compiles them again
+    # (≈ 10-20 s of CPU each in a fresh clone); with a warm cache this only
+    # loads it (≈ 1 s)
+    if hasattr(config, "workerinput") or config.getoption("collectonly"):
+        return
+    from windctl import kernels
+    if not kernels.numba_available():
+        return
+    from windctl.studies.envelope import run_envelope
+    from windctl.studies.scenarios import run_scenario
+    run_scenario("low-wind", "ip", engine="fast", duration=1.0)
+    run_scenario("low-wind", "pi", engine="fast", duration=1.0,
+                 low_wind_pitch="optimal")
+    run_scenario("high-wind", "ip", engine="fast", duration=1.0)
+    for turbine in ("paper-600kw", "nrel-5mw"):     # analytic, table Cp
+        run_envelope("envelope-ramp", "baseline", turbine)
