@@ -49,11 +49,14 @@ def pytest_configure(config):
     from windctl import kernels
     if not kernels.numba_available():
         return
-    from windctl.studies.envelope import run_envelope
-    from windctl.studies.scenarios import run_scenario
-    run_scenario("low-wind", "ip", engine="fast", duration=1.0)
-    run_scenario("low-wind", "pi", engine="fast", duration=1.0,
-                 low_wind_pitch="optimal")
-    run_scenario("high-wind", "ip", engine="fast", duration=1.0)
-    for turbine in ("paper-600kw", "nrel-5mw"):     # analytic, table Cp
-        run_envelope("envelope-ramp", "baseline", turbine)
+    try:
+        from windctl.studies.envelope import run_envelope
+        from windctl.studies.scenarios import run_scenario
+        run_scenario("low-wind", "ip", engine="fast", duration=1.0)
+        run_scenario("low-wind", "pi", engine="fast", duration=1.0,
+                     low_wind_pitch="optimal")
+        run_scenario("high-wind", "ip", engine="fast", duration=1.0)
+        for turbine in ("paper-600kw", "nrel-5mw"):     # analytic, table Cp
+            run_envelope("envelope-ramp", "baseline", turbine)
+    except Exception:       # a broken engine: its tests say what is wrong
+        pass
