@@ -12,3 +12,51 @@ import pytest  # noqa: E402
 def _doctest_namespace(doctest_namespace):
     import windctl
     doctest_namespace.update(windctl=windctl, np=np)
+
+
+#: Tests of many seconds each (a notebook, a README block, a reproduce
+#: run): collected first, so that under pytest-xdist they start first and
+#: the short tests fill the other workers; the workers then end together.
+_LONG_FIRST = (
+    "tests/test_readme.py::test_readme_example_runs",
+    "tests/test_notebooks.py::test_notebook_runs_without_error",
+    "tests/test_report.py::test_reproduce_writes_only_under_out",
+    "tests/test_cli.py::test_reproduce_quick",
+    "tests/test_cli.py::test_broken_pipe_is_silent",
+)
+
+
+def pytest_collection_modifyitems(config, items):
+    # a stable sort: the order within each part is the collected order;
+    # then the xdist groups (one worker each, their shared fixtures
+    # computed once), then the rest
+    def rank(item):
+        if item.nodeid.startswith(_LONG_FIRST):
+            return 0
+        return 1 if item.get_closest_marker("xdist_group") else 2
+    items.sort(key=rank)
+
+
+def pytest_configure(config):
+    # with numba, compile the fast engine's kernels once in the controlling
+    # process (they go to numba's on-disk cache), before the xdist workers,
+    # process pools, Dask workers and notebook kernels start: otherwise each
+    # of those that starts before the cache exists compiles them again
+    # (≈ 10-20 s of CPU each in a fresh clone); with a warm cache this only
+    # loads it (≈ 1 s)
+    if hasattr(config, "workerinput") or config.getoption("collectonly"):
+        return
+    from windctl import kernels
+    if not kernels.numba_available():
+        return
+    try:
+        from windctl.studies.envelope import run_envelope
+        from windctl.studies.scenarios import run_scenario
+        run_scenario("low-wind", "ip", engine="fast", duration=1.0)
+        run_scenario("low-wind", "pi", engine="fast", duration=1.0,
+                     low_wind_pitch="optimal")
+        run_scenario("high-wind", "ip", engine="fast", duration=1.0)
+        for turbine in ("paper-600kw", "nrel-5mw"):     # analytic, table Cp
+            run_envelope("envelope-ramp", "baseline", turbine)
+    except Exception:       # a broken engine: its tests say what is wrong
+        pass

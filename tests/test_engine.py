@@ -4,13 +4,17 @@ import functools
 
 import numpy as np
 import pytest
-import control as ct
 
 import windctl
 from windctl import kernels
 from windctl.control import IPParams, PIParams, ip_design
+from windctl.control.references import optimal_pitch
 from windctl.sim.fast import low_wind_response, high_wind_response
 from windctl.studies.scenarios import run_scenario, SCENARIOS
+
+# the python-control runs of the parity tests are cached (_control) and
+# shared by the compiled and the plain engine's test: one worker for all
+pytestmark = pytest.mark.xdist_group("engine")
 
 HAS_NUMBA = kernels.numba_available()
 JITS = [pytest.param(True, id="compiled", marks=pytest.mark.skipif(
@@ -25,9 +29,9 @@ CASES = ([(s, c, ()) for s in SCENARIOS for c in ("ip", "pi", "pi-zn")]
          + [(s, "ip", (("window_reading", "samples"),)) for s in SCENARIOS]
          + [("high-wind", "ip", (("estimator", "mean"),)),
             ("low-wind", "ip", (("reference_filter", 2.0),)),
-            ("low-wind", "pi", (("reference_filter", 2.0),)),
-            ("low-wind", "ip", (("low_wind_pitch", "optimal"),)),
-            ("low-wind", "pi", (("low_wind_pitch", "optimal"),))])
+            ("low-wind", "pi", (("reference_filter", 2.0),))]
+         + [("low-wind", c, (("low_wind_pitch", "optimal"),))
+            for c in ("ip", "pi")])
 
 
 @functools.lru_cache(maxsize=None)
@@ -44,10 +48,7 @@ def _fast(monkeypatch, jit, scenario, controller, options, short=True):
                         **dict(options))
 
 
-def _assert_parity(a, b, beta_atol=0.0):
-    """Same samples to round-off.  `beta_atol` (deg): the optimal pitch is
-    the argmax of a Cp that is flat at its maximum, so a one-ulp change of
-    λ moves it by up to ≈ 1e-7 deg with no change of Cp (checked below)."""
+def _assert_parity(a, b):
     ra, rb = a.response, b.response
     assert ra.output_labels == rb.output_labels
     assert ra.input_labels == rb.input_labels
@@ -57,11 +58,20 @@ def _assert_parity(a, b, beta_atol=0.0):
     for s in ("Pe", "Tg", "Tg_cmd"):
         np.testing.assert_allclose(b.signal(s), a.signal(s), rtol=1e-6,
                                    atol=0, err_msg=s)
-    np.testing.assert_allclose(b.signal("beta"), a.signal("beta"),
-                               rtol=1e-6, atol=beta_atol, err_msg="beta")
-    if beta_atol:
-        np.testing.assert_allclose(b.signal("Pt"), a.signal("Pt"),
-                                   rtol=1e-9, err_msg="Pt")
+    if a.options.low_wind_pitch == "optimal":
+        # β = argmax Cp(λ, β): Cp is flat to second order at an inner
+        # optimum, so a round-off difference in λ (ω agrees to 1e-9) moves
+        # the argmax by up to ~1e-7 deg; each engine's β is the exact
+        # argmax at its own λ, and the two agree to 1e-6 deg
+        lam, beta = b.signal("lambda"), b.signal("beta")
+        assert all(beta[k] == optimal_pitch(lam[k])
+                   for k in range(0, lam.size, 7))
+        np.testing.assert_allclose(b.signal("beta"), a.signal("beta"),
+                                   rtol=0, atol=1e-6)
+        assert b.signal("beta").max() > 0.5     # the pitch does move
+    else:
+        np.testing.assert_allclose(b.signal("beta"), a.signal("beta"),
+                                   rtol=1e-6, atol=0, err_msg="beta")
 
 
 @pytest.mark.parametrize("jit", JITS)
@@ -69,8 +79,7 @@ def _assert_parity(a, b, beta_atol=0.0):
 def test_parity(monkeypatch, jit, scenario, controller, options):
     a = _control(scenario, controller, options)
     b = _fast(monkeypatch, jit, scenario, controller, options)
-    optimal = ("low_wind_pitch", "optimal") in options
-    _assert_parity(a, b, beta_atol=1e-6 if optimal else 0.0)
+    _assert_parity(a, b)
     for key in ("omega_mae", "omega_std", "pt_mean_kw"):
         np.testing.assert_allclose(b.metrics[key], a.metrics[key],
                                    rtol=1e-9)
