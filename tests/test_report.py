@@ -170,13 +170,13 @@ def test_reproduce_writes_only_under_out_with_progress(tmp_path,
 ])
 def test_reproduce_checks_paths_before_running(tmp_path, args, match,
                                                monkeypatch, capsys):
-    import windctl.cli
+    import windctl.cli.runs
     from windctl.cli import main
 
     def no_run(*a, **k):
         raise AssertionError("the runs started before the paths were checked")
 
-    monkeypatch.setattr(windctl.cli, "reproduce", no_run)
+    monkeypatch.setattr(windctl.cli.runs, "reproduce", no_run)
     (tmp_path / "afile").write_text("x")
     monkeypatch.chdir(tmp_path)
     assert main(["reproduce", *args]) == 2
