@@ -83,11 +83,11 @@ def test_unstable_tuning_exits_non_zero(json_flag, capsys):
         assert "closed loop: UNSTABLE" in text
 
 
-def test_readme_lags_example_is_stable():
+def test_documented_lags_example_is_stable():
     import pathlib
-    readme = (pathlib.Path(__file__).parents[1] / "README.md").read_text()
+    page = (pathlib.Path(__file__).parents[1] / "docs" / "tuning.md").read_text()
     example = "--lags zoh=0.05,actuator=0.05"
-    assert "[--lags none|default|zoh=0.05,actuator=0.05,...]" in readme
+    assert f"windctl tune --loop torque-speed --wind 8 {example}" in page
     for loop, wind in (("torque-speed", "8"), ("pitch-speed", "16"),
                        ("torque-power", "16")):
         status, text = run(["tune", "--loop", loop, "--wind", wind,
