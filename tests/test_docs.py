@@ -23,9 +23,6 @@ BLOCK = re.compile(r"(?:<!-- needs: ([\w, .-]+) -->\n)?```python\n(.*?)```",
                    flags=re.S)
 # [text](target) and [text]: target; not images of remote pages
 LINK = re.compile(r"\[[^\]]*\]\(([^)\s]+)\)|^\[[^\]]+\]:\s*(\S+)", re.M)
-# Written by another branch (the command-line package generates it): the
-# link is kept, the file is not here yet.
-PENDING = {"docs/cli.md"}
 
 
 def _name(page):
@@ -86,10 +83,6 @@ def test_relative_links_exist(page):
     bad = []
     for target in links(page):
         path = (page.parent / target).resolve()
-        rel = path.relative_to(ROOT).as_posix() if path.is_relative_to(ROOT) \
-            else str(path)
-        if rel in PENDING:
-            continue
         if not path.exists():
             bad.append(target)
     assert not bad, f"{_name(page)}: links to missing files {bad}"
