@@ -17,6 +17,8 @@ import re
 
 import pytest
 
+from windctl.studies import scenarios
+
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 PAGES = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
 BLOCK = re.compile(r"(?:<!-- needs: ([\w, .-]+) -->\n)?```python\n(.*?)```",
@@ -52,8 +54,18 @@ def test_every_task_page_has_examples():
             assert blocks(page), f"{_name(page)} has no python example"
 
 
+@pytest.fixture
+def own_presets():
+    """The controller presets a page registers are removed after it, so
+    that no other test in this process meets them."""
+    before = set(scenarios.CONTROLLERS)
+    yield
+    for key in set(scenarios.CONTROLLERS) - before:
+        scenarios.unregister_controller(key)
+
+
 @pytest.mark.parametrize("page", PAGES_WITH_CODE, ids=_name)
-def test_page_examples_run(page, tmp_path, monkeypatch):
+def test_page_examples_run(page, tmp_path, monkeypatch, own_presets):
     monkeypatch.chdir(tmp_path)
     namespace = {"__name__": "__docs__"}
     skipped = []

@@ -219,3 +219,21 @@ def test_register_controller_checks(key, factory, match):
     with pytest.raises(TypeError, match=match):
         windctl.studies.scenarios.register_controller(key, factory)
     assert key not in CONTROLLERS
+
+
+def test_a_preset_without_a_loop_is_named(monkeypatch):
+    """A user's preset that gives only the low-wind torque controller: a
+    high-wind run names the missing loop; unregistering removes it."""
+    reg = windctl.studies.scenarios
+    reg.register_controller("torque-only", lambda scenario, options:
+                            reg.paper_pi_params("low-wind", options))
+    try:
+        with pytest.raises(ValueError, match="controller 'torque-only' gives "
+                                             "no 'pitch' controller for "
+                                             "'high-wind'"):
+            reg.run_scenario("high-wind", "torque-only", duration=1.0)
+    finally:
+        reg.unregister_controller("torque-only")
+    assert "torque-only" not in reg.CONTROLLERS
+    with pytest.raises(ValueError, match="one of windctl's own presets"):
+        reg.unregister_controller("ip")

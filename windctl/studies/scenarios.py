@@ -114,7 +114,7 @@ __all__ = ["SCENARIOS", "CONTROLLERS", "ScenarioOptions", "ScenarioResult",
            "FAULT_WIND_SPEED", "ENGINES", "LOAD_CASES", "ALL_SCENARIOS",
            "CUT_OUT", "RATED_BAND", "MIN_WIND", "load_case_loop",
            "load_case_wind", "eog_wind_speeds", "loop_kind", "ZN_LOOPS",
-           "LOOP_NAMES",
+           "LOOP_NAMES", "unregister_controller",
            "zn_loop_lags"]
 
 #: The paper's scenarios (:func:`windctl.report.reproduction.reproduce` runs them).
@@ -685,6 +685,7 @@ def zn_pi_params(scenario, options=None):
 _CONTROLLERS = {"ip": paper_ip_params, "pi": paper_pi_params,
                 "pi-zn": zn_pi_params}
 CONTROLLERS = tuple(_CONTROLLERS)
+_BUILT_IN = CONTROLLERS
 
 
 def register_controller(key, factory):
@@ -698,6 +699,22 @@ def register_controller(key, factory):
         raise InputTypeError(f"factory must be callable as factory(scenario, "
                              f"options), got {factory!r}")
     _CONTROLLERS[key] = factory
+    CONTROLLERS = tuple(_CONTROLLERS)
+
+
+def unregister_controller(key):
+    """Remove a controller preset added by :func:`register_controller`.
+
+    Raises
+    ------
+    ValueError
+        If `key` is not a registered preset, or is one of windctl's own.
+    """
+    global CONTROLLERS
+    if key in _BUILT_IN:
+        raise ValueError(f"{key!r} is one of windctl's own presets")
+    check_choice("controller", key, tuple(_CONTROLLERS))
+    del _CONTROLLERS[key]
     CONTROLLERS = tuple(_CONTROLLERS)
 
 
@@ -796,6 +813,11 @@ def run_scenario(scenario, controller="ip", options=None, controllers=None,
     if any(loop not in ctrl for loop in loops):
         # the preset only where a loop is not given (pi-zn tunes)
         ctrl = {**controller_params(scenario, controller, o), **ctrl}
+    missing = [loop for loop in loops if loop not in ctrl]
+    if missing:
+        raise ValueError(
+            f"controller {controller!r} gives no {missing[0]!r} controller "
+            f"for {scenario!r} (its loops: " + ", ".join(loops) + ")")
 
     T = dt * np.arange(int(round(o.duration / dt)) + 1)
     v = _wind(scenario, T, o)
