@@ -20,12 +20,16 @@ names, so the copy is compiled as a whole and cached on disk.  In the
 plain module :func:`kernel` is the identity (it sets ``py_func`` as numba
 does).
 
-Conventions: SI units (N·m, W, rad/s, m/s), pitch in degrees.  Parameters
-travel as float arrays whose layouts are the ``TP_*`` (turbine), ``IP_*``
-and ``PI_*`` (controllers) index constants.  Kernels never raise: a domain
-violation or a non-finite value is returned as an integer code that the
-Python caller turns into a :class:`windctl.ModelDomainError` naming the
-block, the signal and the time.
+Conventions: SI units (N·m, W, rad/s, m/s), pitch in degrees. Parameters
+travel as float arrays whose layouts are tuples of slot names
+(``TP_FIELDS``: turbine, ``IP_FIELDS``, ``PI_FIELDS``, ``EP_FIELDS``:
+controllers; ``IS_FIELDS``, ``ES_FIELDS``: controller states), filled by
+name by :func:`pack` / :func:`pack_params`; the kernels read them through
+the index constants (``TP_*``, ``IP_*``, …) derived from those tuples.
+Kernels never raise: a domain violation or a non-finite value is returned
+as an integer code that the Python caller turns into a
+:class:`windctl.ModelDomainError` naming the block, the signal and the
+time.
 
 Rotor surfaces
 --------------
@@ -40,6 +44,7 @@ never extrapolated.
 
 import importlib.util
 import math
+import numbers
 import os
 import sys
 
@@ -57,7 +62,7 @@ __all__ = ["kernel", "compiled", "numba_available", "cp_analytic",
            "speed_reference", "filtered_reference", "run_loop",
            "interp_clamped", "limit_rate_last", "pi_saturated",
            "env_output", "env_update",
-           "run_envelope"]
+           "run_envelope", "pack", "pack_params"]
 
 _JIT_NAME = "windctl._kernels_jit"
 
@@ -75,29 +80,80 @@ else:
 CP_ANALYTIC = 0
 CP_TABLE = 1                  # bicubic patches (pack_table)
 
-# --- turbine parameter array ------------------------------------------
-(TP_INERTIA, TP_DAMPING, TP_RHO, TP_RADIUS, TP_BETA_MIN, TP_OMEGA_MAX,
- TP_LAM_MIN, TP_LAM_MAX, TP_BETA_MAX, TP_EFFICIENCY) = range(10)
-TP_SIZE = 10
+# --- parameter-array layouts ------------------------------------------
+# Each float array a kernel takes is described by ONE tuple of slot names
+# (``*_FIELDS``); the index constants are looked up in it by name and the
+# size is its length, so a slot cannot drift from its name.  :func:`pack`
+# and :func:`pack_params` fill an array of a layout by name (from keyword
+# values or an object's attributes).  The constants stay plain int
+# globals: numba freezes them at compile time.
+
+# --- turbine parameter array (TurbineParams.kernel_params) -------------
+TP_FIELDS = ("inertia", "damping", "rho", "radius", "beta_min",
+             "omega_limit", "lambda_min", "lambda_max", "beta_max",
+             "generator_efficiency")
+TP_INERTIA = TP_FIELDS.index("inertia")
+TP_DAMPING = TP_FIELDS.index("damping")
+TP_RHO = TP_FIELDS.index("rho")
+TP_RADIUS = TP_FIELDS.index("radius")
+TP_BETA_MIN = TP_FIELDS.index("beta_min")        # the surface's β range
+TP_OMEGA_MAX = TP_FIELDS.index("omega_limit")    # the overspeed bound
+TP_LAM_MIN = TP_FIELDS.index("lambda_min")       # the surface's λ range
+TP_LAM_MAX = TP_FIELDS.index("lambda_max")
+TP_BETA_MAX = TP_FIELDS.index("beta_max")
+TP_EFFICIENCY = TP_FIELDS.index("generator_efficiency")
+TP_SIZE = len(TP_FIELDS)
 
 # --- domain codes (turbine_domain) ------------------------------------
 (DOM_OK, DOM_OMEGA, DOM_OVERSPEED, DOM_WIND, DOM_PITCH, DOM_TORQUE,
  DOM_LAMBDA, DOM_PITCH_MAX) = range(8)
 
-# --- iP parameter array -------------------------------------------------
-(IP_KP, IP_ALPHA, IP_DT, IP_UMIN, IP_UMAX, IP_MAXSTEP, IP_REFDERIV, IP_EST,
- IP_N, IP_SLIDING) = range(10)
-IP_SIZE = 10
+# --- iP parameter array (windctl.control.ip.ip_kernel_arrays) ----------
+# names of IPParams' fields where the slot is one; max_step = rate_limit dt,
+# estimator_code an EST_* code, n the window in samples, sliding 1.0 for
+# the O(1) estimator (0.0: the direct weighted sums)
+IP_FIELDS = ("K_P", "alpha", "dt", "u_min", "u_max", "max_step",
+             "reference_derivative", "estimator_code", "n", "sliding")
+IP_KP = IP_FIELDS.index("K_P")
+IP_ALPHA = IP_FIELDS.index("alpha")
+IP_DT = IP_FIELDS.index("dt")
+IP_UMIN = IP_FIELDS.index("u_min")
+IP_UMAX = IP_FIELDS.index("u_max")
+IP_MAXSTEP = IP_FIELDS.index("max_step")
+IP_REFDERIV = IP_FIELDS.index("reference_derivative")
+IP_EST = IP_FIELDS.index("estimator_code")
+IP_N = IP_FIELDS.index("n")
+IP_SLIDING = IP_FIELDS.index("sliding")
+IP_SIZE = len(IP_FIELDS)
 EST_ALGEBRAIC, EST_MEAN = 0, 1
-# iP sliding state: head, y*_{k-1}, Sy0, Sy1, Su0, Su1, Su2, pushes since
-# the last re-synchronisation
-(IS_HEAD, IS_YREF, IS_SY0, IS_SY1, IS_SU0, IS_SU1, IS_SU2, IS_COUNT) = \
-    range(8)
-IS_SIZE = 8
+# iP state: ring-buffer head, y*_{k-1}, the sliding sums Sy0, Sy1, Su0,
+# Su1, Su2 (contiguous: ip_sliding_sums fills st[IS_SY0:IS_SU2 + 1]),
+# pushes since the last re-synchronisation
+IS_FIELDS = ("head", "y_ref", "sy0", "sy1", "su0", "su1", "su2", "count")
+IS_HEAD = IS_FIELDS.index("head")
+IS_YREF = IS_FIELDS.index("y_ref")
+IS_SY0 = IS_FIELDS.index("sy0")
+IS_SY1 = IS_FIELDS.index("sy1")
+IS_SU0 = IS_FIELDS.index("su0")
+IS_SU1 = IS_FIELDS.index("su1")
+IS_SU2 = IS_FIELDS.index("su2")
+IS_COUNT = IS_FIELDS.index("count")
+IS_SIZE = len(IS_FIELDS)
 
-# --- PI parameter array ------------------------------------------------
-(PI_KP, PI_KI, PI_DT, PI_UMIN, PI_UMAX, PI_MAXSTEP, PI_AW, PI_TT) = range(8)
-PI_SIZE = 8
+# --- PI parameter array (windctl.control.pi.pi_kernel_arrays) ----------
+# names of PIParams' fields where the slot is one; max_step = rate_limit
+# dt, anti_windup_code an AW_* code, tracking_time NaN when not used
+PI_FIELDS = ("Kp", "Ki", "dt", "u_min", "u_max", "max_step",
+             "anti_windup_code", "tracking_time")
+PI_KP = PI_FIELDS.index("Kp")
+PI_KI = PI_FIELDS.index("Ki")
+PI_DT = PI_FIELDS.index("dt")
+PI_UMIN = PI_FIELDS.index("u_min")
+PI_UMAX = PI_FIELDS.index("u_max")
+PI_MAXSTEP = PI_FIELDS.index("max_step")
+PI_AW = PI_FIELDS.index("anti_windup_code")
+PI_TT = PI_FIELDS.index("tracking_time")
+PI_SIZE = len(PI_FIELDS)
 AW_CLAMPING, AW_BACK, AW_NONE = 0, 1, 2
 
 # --- controller kinds, fault kinds, loop kinds -----------------------
@@ -114,6 +170,124 @@ N_ROWS = 13
 # --- blocks and signals named by run_loop's error report ------------
 (BLK_NONE, BLK_REFERENCE, BLK_PITCH, BLK_TORQUE, BLK_ACTUATOR, BLK_SENSOR,
  BLK_TURBINE) = range(7)
+
+
+# =====================================================================
+# Packing parameter arrays by name (plain Python, not kernels)
+# =====================================================================
+
+def _slot_value(layout, name, value, source):
+    """One slot's float: a number, a bool (0.0/1.0) or None (NaN: not
+    given)."""
+    if value is None:
+        return math.nan
+    if isinstance(value, (bool, np.bool_, numbers.Real)):
+        return float(value)
+    raise TypeError(f"slot {name!r} of the layout {layout!r} must be a "
+                    f"number, a bool or None, got {type(value).__name__} "
+                    f"{value!r} from {source}")
+
+
+def _check_keywords(layout, values):
+    unknown = [k for k in values if k not in layout]
+    if unknown:
+        raise TypeError(f"{unknown[0]!r} is not a slot of the layout "
+                        f"{layout!r}")
+
+
+def pack(layout, **values):
+    """A float array of `layout` (a ``*_FIELDS`` tuple) from its slots by
+    name.
+
+    Parameters
+    ----------
+    layout : tuple of str
+        The slot names, in order (e.g. :data:`IP_FIELDS`).
+    **values : float, bool or None
+        One value per slot (bools as 0.0/1.0, None as NaN).
+
+    Returns
+    -------
+    array : ndarray
+        Fresh, writable, ``len(layout)`` floats.
+
+    Raises
+    ------
+    TypeError
+        If a slot is missing (the message names it), a keyword is not a
+        slot, or a value is not a number.
+
+    Examples
+    --------
+    >>> pack(ES_FIELDS, tg=1.0, beta=2.0, torque_integral=1.0,
+    ...      pitch_integral=2.0, min_speed_integral=1.0).tolist()
+    [1.0, 2.0, 1.0, 2.0, 1.0]
+    """
+    _check_keywords(layout, values)
+    missing = [k for k in layout if k not in values]
+    if missing:
+        raise TypeError(f"missing slot {missing[0]!r} of the layout "
+                        f"{layout!r}")
+    return np.array([_slot_value(layout, k, values[k], "the keywords")
+                     for k in layout], dtype=float)
+
+
+def pack_params(obj, layout, **extra):
+    """A float array of `layout` from the attributes of `obj` by name.
+
+    Each slot is the attribute of that name of `obj` (a dataclass field
+    or a property; attributes not in the layout are ignored), or the
+    keyword of that name for a slot that is not an attribute (a derived
+    value: a code, a per-sample step).  A keyword may not shadow an
+    attribute: each slot has one source.
+
+    Parameters
+    ----------
+    obj : object
+        E.g. an :class:`~windctl.control.IPParams`.
+    layout : tuple of str
+        The slot names (e.g. :data:`IP_FIELDS`).
+    **extra : float, bool or None
+        The slots that are not attributes of `obj`.
+
+    Returns
+    -------
+    array : ndarray
+        As :func:`pack`.
+
+    Raises
+    ------
+    TypeError
+        If a slot is neither an attribute of `obj` nor a keyword (the
+        message names it), a keyword is not a slot or shadows an
+        attribute, or a value is not a number (a string field needs its
+        code as a keyword slot of another name).
+
+    Examples
+    --------
+    >>> from windctl.control import PIParams
+    >>> pack_params(PIParams(Kp=2.0, Ki=0.5), PI_FIELDS, dt=0.1,
+    ...             max_step=math.inf, anti_windup_code=AW_CLAMPING).tolist()
+    [2.0, 0.5, 0.1, -inf, inf, inf, 0.0, nan]
+    """
+    _check_keywords(layout, extra)
+    kind = type(obj).__name__
+    shadowed = [k for k in extra if hasattr(obj, k)]
+    if shadowed:
+        raise TypeError(f"slot {shadowed[0]!r} is an attribute of {kind}: "
+                        f"give it by the object, not as a keyword")
+    values = []
+    for k in layout:
+        if k in extra:
+            values.append(_slot_value(layout, k, extra[k], "the keywords"))
+        elif hasattr(obj, k):
+            values.append(_slot_value(layout, k, getattr(obj, k),
+                                      f"{kind}.{k}"))
+        else:
+            raise TypeError(f"missing slot {k!r} of the layout {layout!r}: "
+                            f"not an attribute of {kind} and not given as "
+                            f"a keyword")
+    return np.array(values, dtype=float)
 
 
 # =====================================================================
@@ -753,16 +927,63 @@ def run_loop(loop_kind, t, v, beta_in, pitch_lo, pitch_hi, omega0, tp,
 # The full-envelope controller (torque and pitch with switching)
 # =====================================================================
 
-# --- envelope parameter array (EnvelopeControl.ep) ---------------------
-(EP_DT, EP_WRATED, EP_TRATED, EP_TMAX, EP_PRATED, EP_ETA, EP_BMIN,
- EP_BMAX, EP_TSTEP, EP_BSTEP, EP_K, EP_WMIN, EP_LAMR, EP_TLAW, EP_TMODE,
- EP_QKP, EP_QKI, EP_PKIND, EP_QKIND, EP_PALPHA) = range(20)
-EP_SIZE = 20
+# --- envelope parameter array (EnvelopeControl.parameter_array) --------
+# names of TurbineParams' attributes where the slot is one; torque_step,
+# pitch_step the rate limits per sample, K the region-2 gain, speed_gain
+# λ_opt/R of the tracking reference, *_code the TLAW_* / TQ_* codes,
+# torque_kp/ki the torque PI's gains, *_kind the laws' CTRL_* kinds,
+# alpha_scheduled 1.0 when the pitch iP's α is scheduled on (sb, skp)
+EP_FIELDS = ("dt", "omega_rated", "torque_rated", "torque_max",
+             "power_rated", "generator_efficiency", "pitch_min", "pitch_max",
+             "torque_step", "pitch_step", "K", "omega_min", "speed_gain",
+             "torque_law_code", "torque_mode_code", "torque_kp", "torque_ki",
+             "pitch_kind", "torque_kind", "alpha_scheduled")
+EP_DT = EP_FIELDS.index("dt")
+EP_WRATED = EP_FIELDS.index("omega_rated")
+EP_TRATED = EP_FIELDS.index("torque_rated")
+EP_TMAX = EP_FIELDS.index("torque_max")
+EP_PRATED = EP_FIELDS.index("power_rated")
+EP_ETA = EP_FIELDS.index("generator_efficiency")
+EP_BMIN = EP_FIELDS.index("pitch_min")
+EP_BMAX = EP_FIELDS.index("pitch_max")
+EP_TSTEP = EP_FIELDS.index("torque_step")
+EP_BSTEP = EP_FIELDS.index("pitch_step")
+EP_K = EP_FIELDS.index("K")
+EP_WMIN = EP_FIELDS.index("omega_min")
+EP_LAMR = EP_FIELDS.index("speed_gain")
+EP_TLAW = EP_FIELDS.index("torque_law_code")
+EP_TMODE = EP_FIELDS.index("torque_mode_code")
+EP_QKP = EP_FIELDS.index("torque_kp")
+EP_QKI = EP_FIELDS.index("torque_ki")
+EP_PKIND = EP_FIELDS.index("pitch_kind")
+EP_QKIND = EP_FIELDS.index("torque_kind")
+EP_PALPHA = EP_FIELDS.index("alpha_scheduled")
+EP_SIZE = len(EP_FIELDS)
 TLAW_POWER, TLAW_TORQUE = 0, 1          # region-3 torque law
 TQ_BASELINE, TQ_TRACK = 0, 1            # below-rated torque law
-# --- envelope controller state (previous T_g, β; PI integrals) ---------
-ES_TG, ES_BETA, ES_QI, ES_PI, ES_MI = range(5)
-ES_SIZE = 5
+# --- envelope controller state: previous T_g, β; the integrals of the
+# torque PI, the pitch PI and the region-1.5 minimum-speed PI -----------
+ES_FIELDS = ("tg", "beta", "torque_integral", "pitch_integral",
+             "min_speed_integral")
+ES_TG = ES_FIELDS.index("tg")
+ES_BETA = ES_FIELDS.index("beta")
+ES_QI = ES_FIELDS.index("torque_integral")
+ES_PI = ES_FIELDS.index("pitch_integral")
+ES_MI = ES_FIELDS.index("min_speed_integral")
+ES_SIZE = len(ES_FIELDS)
+#: The controller arguments of :func:`env_output`, :func:`env_update` and
+#: :func:`run_envelope`, in order (built by
+#: :func:`windctl.control.envelope.controller_arrays`): the parameter and
+#: state arrays above, the pitch schedule (sb, skp, ski), and for the
+#: pitch (``p_``) and torque (``q_``) iP its parameter array (IP_FIELDS),
+#: weights a and b, windows of y and u and state (IS_FIELDS).
+ENV_ARGS = ("ep", "sb", "skp", "ski", "es",
+            "p_prm", "p_a", "p_b", "p_ybuf", "p_ubuf", "p_st",
+            "q_prm", "q_a", "q_b", "q_ybuf", "q_ubuf", "q_st")
+#: The arguments among :data:`ENV_ARGS` that the controller's update
+#: changes: its state (the iPs' ``*_prm`` limits are rewritten at every
+#: output from `ep`, so they carry no memory).
+ENV_STATE = ("es", "p_ybuf", "p_ubuf", "p_st", "q_ybuf", "q_ubuf", "q_st")
 
 
 @kernel
