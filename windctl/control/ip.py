@@ -57,9 +57,25 @@ from .limits import freeze_limits, apply_limits
 from .. import kernels
 
 __all__ = ["IPParams", "IPDesign", "ip_design", "ip_output", "ip_update",
-           "ip_controller", "ip_initial_state", "ESTIMATORS"]
+           "ip_controller", "ip_initial_state", "ip_kernel_arrays",
+           "ESTIMATORS", "ESTIMATOR_FORMS", "SLIDING_MIN_N"]
 
 ESTIMATORS = ("algebraic", "mean", "crude")
+
+#: Forms of the estimate on the kernels: ``"direct"`` (the weighted sums
+#: of the window, O(N) per sample, the form of :func:`ip_controller`),
+#: ``"sliding"`` (O(1) running sums, re-synchronised once per window) and
+#: ``"auto"`` (sliding for windows longer than :data:`SLIDING_MIN_N`).
+ESTIMATOR_FORMS = ("auto", "direct", "sliding")
+
+#: Window length (samples) above which ``estimator_form="auto"`` uses the
+#: O(1) sliding sums.
+SLIDING_MIN_N = 64
+
+#: The kernels' estimator code (``windctl.kernels.EST_*``) of each
+#: estimator ("crude" is the mean over its one-sample window).
+EST_CODES = {"algebraic": kernels.EST_ALGEBRAIC, "mean": kernels.EST_MEAN,
+             "crude": kernels.EST_MEAN}
 
 
 @dataclass(frozen=True)
@@ -346,3 +362,60 @@ def ip_controller(params, dt, y="omega", y_ref="omega_ref", u="Tg",
     sys.windctl_initial_state = lambda s: ip_initial_state(
         d, s[y], s[u], s.get(y_ref))
     return sys
+
+
+def ip_kernel_arrays(params, dt, y0, u0, y_ref0=None, estimator_form="direct"):
+    """The kernel arrays of an iP that has seen y = y0 and u = u0 for a
+    whole window (the one packer of an :class:`IPParams` for the kernels).
+
+    Parameters
+    ----------
+    params : IPParams
+    dt : float
+        Sample period (s).
+    y0, u0 : float
+        Past output and applied control.
+    y_ref0 : float, optional
+        Past reference (default y0).
+    estimator_form : str
+        One of :data:`ESTIMATOR_FORMS` (default ``"direct"``, the form of
+        the python-control block).
+
+    Returns
+    -------
+    (prm, a, b, ybuf, ubuf, st) : tuple of ndarray
+        The :data:`windctl.kernels.IP_FIELDS` array (by name, with
+        :func:`windctl.kernels.pack_params`), the weights of
+        :func:`ip_design`, the windows as ring buffers of 2N values and
+        the :data:`windctl.kernels.IS_FIELDS` state (sliding sums of the
+        windows filled: they are read in the sliding form only).  Fresh,
+        writable arrays.
+
+    Raises
+    ------
+    ValueError
+        As :func:`ip_design`, or if the form is unknown.
+
+    Examples
+    --------
+    >>> prm, a, b, ybuf, ubuf, st = ip_kernel_arrays(
+    ...     IPParams(K_P=1, alpha=1, window=0.5), 0.1, 2.0, 3.0)
+    >>> int(prm[kernels.IP_N]), ybuf.size, float(st[kernels.IS_SY0])
+    (5, 10, 10.0)
+    """
+    check_choice("estimator_form", estimator_form, ESTIMATOR_FORMS)
+    d = ip_design(params, dt)
+    n = d.n
+    sliding = estimator_form == "sliding" or (estimator_form == "auto"
+                                              and n > SLIDING_MIN_N)
+    prm = kernels.pack_params(
+        params, kernels.IP_FIELDS, dt=d.dt,
+        max_step=np.inf if d.max_step is None else d.max_step,
+        estimator_code=EST_CODES[params.estimator], n=n, sliding=sliding)
+    ybuf, ubuf = np.full(2 * n, float(y0)), np.full(2 * n, float(u0))
+    st = np.zeros(kernels.IS_SIZE)
+    st[kernels.IS_YREF] = y0 if y_ref0 is None else y_ref0
+    kernels.ip_sliding_sums(ybuf[:n], ubuf[:n],
+                            st[kernels.IS_SY0:kernels.IS_SU2 + 1])
+    return (prm, np.ascontiguousarray(d.y_weights),
+            np.ascontiguousarray(d.u_weights), ybuf, ubuf, st)

@@ -38,7 +38,7 @@ from .limits import freeze_limits
 from .. import kernels
 
 __all__ = ["PIParams", "pi_output", "pi_update", "pi_controller",
-           "ANTI_WINDUP", "AW_CODES"]
+           "pi_kernel_arrays", "ANTI_WINDUP", "AW_CODES"]
 
 ANTI_WINDUP = ("clamping", "back-calculation", "none")
 
@@ -217,3 +217,30 @@ def pi_controller(params, dt, y="omega", y_ref="omega_ref", u="Tg",
     sys.windctl_initial_state = lambda s: np.array([float(s[u]),
                                                     float(s[u])])
     return sys
+
+
+def pi_kernel_arrays(params, dt, u0):
+    """The kernel arrays of a PI started without bump from the output u0
+    (the one packer of a :class:`PIParams` for the kernels).
+
+    Returns
+    -------
+    (prm, st) : (ndarray, ndarray)
+        The :data:`windctl.kernels.PI_FIELDS` array (by name, with
+        :func:`windctl.kernels.pack_params`) and the state ``[I, u_prev]``
+        = ``[u0, u0]``.
+
+    Examples
+    --------
+    >>> prm, st = pi_kernel_arrays(PIParams(Kp=5e5, Ki=1e4, rate_limit=2e4),
+    ...                            0.05, 6e4)
+    >>> float(prm[kernels.PI_MAXSTEP]), st.tolist()
+    (1000.0, [60000.0, 60000.0])
+    """
+    dt = check_positive("dt", dt)
+    prm = kernels.pack_params(
+        params, kernels.PI_FIELDS, dt=dt,
+        max_step=math.inf if params.rate_limit is None
+        else params.rate_limit * dt,
+        anti_windup_code=AW_CODES[params.anti_windup])
+    return prm, np.array([float(u0), float(u0)])
