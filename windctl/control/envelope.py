@@ -55,12 +55,13 @@ from dataclasses import dataclass, field
 import numpy as np
 import control as ct
 
-from .._checks import check_positive
-from .ip import IPParams, ip_design
+from .._checks import check_positive, check_choice
+from .ip import IPParams, ip_kernel_arrays, ESTIMATOR_FORMS
 from .. import kernels
 
 __all__ = ["EnvelopeControl", "envelope_controller", "controller_arrays",
-           "TORQUE_LAWS", "ENVELOPE_OUTPUTS", "LAW_INPUTS"]
+           "TORQUE_LAWS", "ENVELOPE_OUTPUTS", "LAW_INPUTS",
+           "STATE_POSITIONS"]
 
 TORQUE_LAWS = ("constant-power", "constant-torque")
 
@@ -149,37 +150,33 @@ class EnvelopeControl:
             raise ValueError("pitch_alpha_schedule needs a pitch iP")
 
     def parameter_array(self, dt):
-        """The ``EP_*`` float array of the kernels for sample period dt."""
+        """The :data:`windctl.kernels.EP_FIELDS` float array of the kernels
+        for sample period dt: the turbine's values by name
+        (:func:`windctl.kernels.pack_params`), the law's by keyword."""
         p = self.turbine
-        ep = np.zeros(kernels.EP_SIZE)
-        ep[kernels.EP_DT] = dt
-        ep[kernels.EP_WRATED] = p.omega_rated
-        ep[kernels.EP_TRATED] = p.torque_rated
-        ep[kernels.EP_TMAX] = p.torque_max
-        ep[kernels.EP_PRATED] = p.power_rated
-        ep[kernels.EP_ETA] = p.generator_efficiency
-        ep[kernels.EP_BMIN] = p.pitch_min
-        ep[kernels.EP_BMAX] = p.pitch_max
-        ep[kernels.EP_TSTEP] = p.torque_rate_max * dt
-        ep[kernels.EP_BSTEP] = p.pitch_rate_max * dt
-        ep[kernels.EP_K] = self.K
-        ep[kernels.EP_WMIN] = p.omega_min
-        ep[kernels.EP_LAMR] = self.lam_opt / p.radius
-        ep[kernels.EP_TLAW] = (kernels.TLAW_POWER if self.torque_law ==
-                          "constant-power" else kernels.TLAW_TORQUE)
-        ep[kernels.EP_TMODE] = (kernels.TQ_BASELINE
-                                if self.torque_mode == "baseline"
-                                else kernels.TQ_TRACK)
-        if self.torque_gains is not None:
-            ep[kernels.EP_QKP], ep[kernels.EP_QKI] = self.torque_gains
-        ep[kernels.EP_PKIND] = (kernels.CTRL_EXT if self.pitch_block
-                                is not None else kernels.CTRL_IP
-                                if self.pitch_ip else kernels.CTRL_PI)
-        ep[kernels.EP_QKIND] = (kernels.CTRL_EXT if self.torque_block
-                                is not None else kernels.CTRL_IP
-                                if self.torque_ip else kernels.CTRL_PI)
-        ep[kernels.EP_PALPHA] = float(self.pitch_alpha_schedule is not None)
-        return ep
+        kp, ki = (0.0, 0.0) if self.torque_gains is None \
+            else self.torque_gains
+        return kernels.pack_params(
+            p, kernels.EP_FIELDS, dt=dt,
+            torque_step=p.torque_rate_max * dt,
+            pitch_step=p.pitch_rate_max * dt,
+            K=self.K, speed_gain=self.lam_opt / p.radius,
+            torque_law_code=(kernels.TLAW_POWER if self.torque_law ==
+                             "constant-power" else kernels.TLAW_TORQUE),
+            torque_mode_code=(kernels.TQ_BASELINE
+                              if self.torque_mode == "baseline"
+                              else kernels.TQ_TRACK),
+            torque_kp=kp, torque_ki=ki,
+            pitch_kind=_law_kind(self.pitch_block, self.pitch_ip),
+            torque_kind=_law_kind(self.torque_block, self.torque_ip),
+            alpha_scheduled=self.pitch_alpha_schedule is not None)
+
+
+def _law_kind(block, ip):
+    """The ``CTRL_*`` kind of a law: a user's block, an iP or a PI."""
+    if block is not None:
+        return kernels.CTRL_EXT
+    return kernels.CTRL_IP if ip is not None else kernels.CTRL_PI
 
 
 #: The signals a user's law block may take as inputs.
@@ -199,39 +196,43 @@ def _check_law_block(name, block, output):
                          f"{extra[0]!r}")
 
 
-def _ip_arrays(spec, dt, y0, u0):
-    """(prm, a, b, ybuf, ubuf, st) of an iP started from (y0, u0) (the
-    layout of :func:`windctl.kernels.run_loop`; direct estimator)."""
+def _ip_args(prefix, spec, dt, y0, u0, estimator_form):
+    """The ``<prefix>prm, a, b, ybuf, ubuf, st`` arguments of an iP law
+    (:func:`windctl.control.ip.ip_kernel_arrays`), placeholders without
+    one."""
+    names = [prefix + n for n in ("prm", "a", "b", "ybuf", "ubuf", "st")]
     if spec is None:
-        z = np.zeros(2)
-        return (np.zeros(kernels.IP_SIZE), z, z.copy(), z.copy(), z.copy(),
-                np.zeros(kernels.IS_SIZE))
-    d = ip_design(spec, dt)
-    n = d.n
-    est = (kernels.EST_ALGEBRAIC if spec.estimator == "algebraic"
-           else kernels.EST_MEAN)
-    prm = np.array([spec.K_P, spec.alpha, dt, spec.u_min, spec.u_max,
-                    np.inf if d.max_step is None else d.max_step,
-                    float(spec.reference_derivative), est, n, 0.0])
-    st = np.zeros(kernels.IS_SIZE)
-    st[kernels.IS_YREF] = y0
-    return (prm, np.ascontiguousarray(d.y_weights),
-            np.ascontiguousarray(d.u_weights), np.full(2 * n, float(y0)),
-            np.full(2 * n, float(u0)), st)
+        arrays = (np.zeros(kernels.IP_SIZE),) + tuple(
+            np.zeros(2) for _ in range(4)) + (np.zeros(kernels.IS_SIZE),)
+    else:
+        arrays = ip_kernel_arrays(spec, dt, y0, u0, y0, estimator_form)
+    return dict(zip(names, arrays))
 
 
-def controller_arrays(control, dt, omega0, tg0, beta0):
+def controller_arrays(control, dt, omega0, tg0, beta0,
+                      estimator_form="direct"):
     """The kernel arguments of a controller started at a steady point.
+
+    Parameters
+    ----------
+    control : EnvelopeControl
+    dt : float
+        Sample period (s).
+    omega0, tg0, beta0 : float
+        The steady point (rad/s, N·m, deg).
+    estimator_form : str
+        The iPs' form (:data:`windctl.control.ip.ESTIMATOR_FORMS`),
+        default ``"direct"``.
 
     Returns
     -------
     args : tuple
-        ``(ep, sb, skp, ski, es, p_prm, p_a, p_b, p_ybuf, p_ubuf, p_st,
-        q_prm, q_a, q_b, q_ybuf, q_ubuf, q_st)`` for
-        :func:`windctl.kernels.env_output` (fresh, writable arrays).
+        The arrays named by :data:`windctl.kernels.ENV_ARGS`, in that
+        order, for :func:`windctl.kernels.env_output` (fresh, writable
+        arrays).
     """
     dt = check_positive("dt", dt)
-    ep = control.parameter_array(dt)
+    check_choice("estimator_form", estimator_form, ESTIMATOR_FORMS)
     if control.pitch_schedule is not None:
         sb, skp, ski = (np.array(a, dtype=float).ravel()
                         for a in control.pitch_schedule)
@@ -241,16 +242,25 @@ def controller_arrays(control, dt, omega0, tg0, beta0):
         ski = np.zeros_like(skp)
     else:
         sb = skp = ski = np.zeros(1)
-    es = np.array([tg0, beta0, tg0, beta0, tg0], dtype=float)
-    pitch = _ip_arrays(control.pitch_ip, dt, omega0, beta0)
-    torque = _ip_arrays(control.torque_ip, dt, omega0, tg0)
-    return (ep, sb, skp, ski, es) + pitch + torque
+    args = dict(ep=control.parameter_array(dt), sb=sb, skp=skp, ski=ski,
+                es=kernels.pack(kernels.ES_FIELDS, tg=tg0, beta=beta0,
+                                torque_integral=tg0, pitch_integral=beta0,
+                                min_speed_integral=tg0),
+                **_ip_args("p_", control.pitch_ip, dt, omega0, beta0,
+                           estimator_form),
+                **_ip_args("q_", control.torque_ip, dt, omega0, tg0,
+                           estimator_form))
+    return tuple(args[name] for name in kernels.ENV_ARGS)
 
 
-_STATE_PARTS = (4, 8, 9, 10, 14, 15, 16)     # mutable arrays among args
+#: Positions in :data:`windctl.kernels.ENV_ARGS` of the controller's state
+#: (:data:`windctl.kernels.ENV_STATE`), the block's state vector.
+STATE_POSITIONS = tuple(kernels.ENV_ARGS.index(name)
+                        for name in kernels.ENV_STATE)
 
 
-def envelope_controller(control, dt, omega0, tg0, beta0, name="controller"):
+def envelope_controller(control, dt, omega0, tg0, beta0, name="controller",
+                        estimator_form="direct"):
     """The full-envelope controller as a discrete-time python-control block.
 
     Parameters
@@ -262,6 +272,8 @@ def envelope_controller(control, dt, omega0, tg0, beta0, name="controller"):
         The steady point it starts from (rad/s, N·m, deg): previous
         commands, integrals and iP windows as if it had been there.
     name : str
+    estimator_form : str
+        As :func:`controller_arrays`.
 
     Returns
     -------
@@ -280,14 +292,16 @@ def envelope_controller(control, dt, omega0, tg0, beta0, name="controller"):
     >>> sys.input_labels, sys.output_labels
     (['omega', 'v'], ['Tg', 'beta', 'omega_ref', 'mode'])
     """
-    args = controller_arrays(control, dt, omega0, tg0, beta0)
-    sizes = [args[i].size for i in _STATE_PARTS]
-    cuts = np.cumsum(sizes)[:-1]
-    x0 = np.concatenate([args[i] for i in _STATE_PARTS])
+    args = controller_arrays(control, dt, omega0, tg0, beta0,
+                             estimator_form)
+    # the state vector: the ENV_STATE arrays end to end
+    cuts = np.cumsum([args[i].size for i in STATE_POSITIONS])[:-1]
+    x0 = np.concatenate([args[i] for i in STATE_POSITIONS])
 
     def unpack(x):
         a = list(args)
-        for i, part in zip(_STATE_PARTS, np.split(np.array(x, float), cuts)):
+        parts = np.split(np.array(x, float), cuts)
+        for i, part in zip(STATE_POSITIONS, parts):
             a[i] = part
         return a
 
@@ -310,7 +324,7 @@ def envelope_controller(control, dt, omega0, tg0, beta0, name="controller"):
     def updfcn(t, x, u, params):
         a = unpack(x)
         kernels.env_update(*a, float(u[0]), float(u[1]), *laws(u))
-        return np.concatenate([a[i] for i in _STATE_PARTS])
+        return np.concatenate([a[i] for i in STATE_POSITIONS])
 
     sys = ct.nlsys(updfcn, outfcn, inputs=inputs,
                    outputs=list(ENVELOPE_OUTPUTS), states=x0.size, dt=dt,
