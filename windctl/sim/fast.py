@@ -37,8 +37,8 @@ from .. import kernels
 from .._checks import check_positive, check_choice, ModelDomainError
 from ..control import IPParams, PIParams
 from ..control.faults import TorqueFault
-from ..control.ip import ip_design
-from ..control.pi import AW_CODES
+from ..control.ip import ip_kernel_arrays, ESTIMATOR_FORMS, SLIDING_MIN_N
+from ..control.pi import pi_kernel_arrays
 from ..control.envelope import controller_arrays
 from ..control.references import LOW_WIND_PITCH_RANGE
 from ..model.steady import optimal_tip_speed_ratio
@@ -49,12 +49,6 @@ from .loops import (LOW_WIND_OUTPUTS, HIGH_WIND_OUTPUTS, ENVELOPE_SIGNALS,
 __all__ = ["loop_response", "low_wind_response", "high_wind_response",
            "envelope_response", "kernels_module", "ESTIMATOR_FORMS",
            "SLIDING_MIN_N"]
-
-ESTIMATOR_FORMS = ("auto", "direct", "sliding")
-
-#: Window length (samples) above which ``estimator_form="auto"`` uses the
-#: O(1) sliding sums.
-SLIDING_MIN_N = 64
 
 _ROWS = {"omega": kernels.ROW_OMEGA, "omega_ref": kernels.ROW_OMEGA_REF,
          "Pe": kernels.ROW_PE, "Pe_meas": kernels.ROW_PE_MEAS,
@@ -93,33 +87,13 @@ def kernels_module(jit=None):
 def _controller(spec, dt, y0, u0, y_ref0, name, form):
     """(kind, prm, a, b, ybuf, ubuf, st) of a controller for run_loop."""
     if isinstance(spec, IPParams):
-        d = ip_design(spec, dt)
-        n = d.n
-        sliding = form == "sliding" or (form == "auto"
-                                        and n > SLIDING_MIN_N)
-        est = kernels.EST_ALGEBRAIC if spec.estimator == "algebraic" \
-            else kernels.EST_MEAN
-        prm = np.array([spec.K_P, spec.alpha, dt, spec.u_min, spec.u_max,
-                        math.inf if d.max_step is None else d.max_step,
-                        float(spec.reference_derivative), est, n,
-                        float(sliding)])
-        ybuf, ubuf = np.full(2 * n, float(y0)), np.full(2 * n, float(u0))
-        st = np.zeros(kernels.IS_SIZE)
-        st[kernels.IS_YREF] = y_ref0
-        kernels.ip_sliding_sums(ybuf[:n], ubuf[:n],
-                               st[kernels.IS_SY0:kernels.IS_SU2 + 1])
-        return (kernels.CTRL_IP, prm, np.ascontiguousarray(d.y_weights),
-                np.ascontiguousarray(d.u_weights), ybuf, ubuf, st)
+        return (kernels.CTRL_IP,) + ip_kernel_arrays(spec, dt, y0, u0,
+                                                     y_ref0, form)
     if isinstance(spec, PIParams):
-        prm = np.array([spec.Kp, spec.Ki, dt, spec.u_min, spec.u_max,
-                        math.inf if spec.rate_limit is None
-                        else spec.rate_limit * dt,
-                        AW_CODES[spec.anti_windup],
-                        math.nan if spec.tracking_time is None
-                        else spec.tracking_time])
+        prm, st = pi_kernel_arrays(spec, dt, u0)
         dummy = np.zeros(2)
         return (kernels.CTRL_PI, prm, dummy, dummy.copy(), dummy.copy(),
-                dummy.copy(), np.array([float(u0), float(u0)]))
+                dummy.copy(), st)
     if isinstance(spec, ct.InputOutputSystem):
         raise TypeError(
             f"the fast engine runs windctl's IPParams/PIParams controllers; "
@@ -358,10 +332,15 @@ _EROWS = {"omega": kernels.EROW_OMEGA, "omega_ref": kernels.EROW_OMEGA_REF,
           "lambda": kernels.EROW_LAMBDA, "mode": kernels.EROW_MODE}
 
 
-def envelope_response(control, T, v, substeps=1, jit=None, name="envelope"):
+def envelope_response(control, T, v, substeps=1, jit=None, name="envelope",
+                      estimator_form="direct"):
     """Response of :func:`windctl.sim.loops.envelope_loop` on the kernels
     (:func:`windctl.kernels.run_envelope`), started at the steady point of
     the first wind sample.
+
+    `estimator_form` is the iPs' (:data:`ESTIMATOR_FORMS`); its default
+    ``"direct"`` is the form of the python-control envelope block (the
+    same kernels), so both engines give the same samples.
 
     Returns
     -------
@@ -381,7 +360,8 @@ def envelope_response(control, T, v, substeps=1, jit=None, name="envelope"):
     p = control.turbine
     k = kernels_module(jit)
     w0, tg0, b0 = envelope_start(control, v[0])
-    args = controller_arrays(control, dt, w0, tg0, b0)
+    args = controller_arrays(control, dt, w0, tg0, b0,
+                             estimator_form)
     tp, kind, coeffs = p.kernel_params()
     out = np.full((kernels.N_EROWS, T.size), np.nan)
     code, i, value, offset = k.run_envelope(T, v, w0, tp, kind, coeffs,
@@ -394,7 +374,7 @@ def envelope_response(control, T, v, substeps=1, jit=None, name="envelope"):
                                input_labels=["v"], sysname=name)
 
 
-def loop_response(loop, T, v, beta=None, jit=None, estimator_form="auto"):
+def loop_response(loop, T, v, beta=None, jit=None, estimator_form=None):
     """Run a :class:`windctl.sim.loops.Loop` on the kernels.
 
     Parameters
@@ -408,8 +388,11 @@ def loop_response(loop, T, v, beta=None, jit=None, estimator_form="auto"):
         The held pitch (deg) of a low-wind loop without optimal pitch.
     jit : bool or None
         Compiled or plain kernels (:func:`kernels_module`).
-    estimator_form : str
-        As :func:`low_wind_response`.
+    estimator_form : str or None
+        The iPs' form (:data:`ESTIMATOR_FORMS`); None (default): each
+        loop's default, ``"auto"`` for the low- and high-wind loops
+        (:func:`low_wind_response`), ``"direct"`` for the envelope loop
+        (:func:`envelope_response`).
 
     Returns
     -------
@@ -422,11 +405,13 @@ def loop_response(loop, T, v, beta=None, jit=None, estimator_form="auto"):
         If a controller is a block (python-control only).
     """
     c = loop.controllers
+    form = {} if estimator_form is None else dict(
+        estimator_form=estimator_form)
     if loop.kind == "envelope":
         return envelope_response(c["envelope"], T, v,
-                                 substeps=loop.substeps, jit=jit)
+                                 substeps=loop.substeps, jit=jit, **form)
     kw = dict(dt=loop.dt, turbine=loop.turbine, fault=loop.fault,
-              substeps=loop.substeps, jit=jit, estimator_form=estimator_form)
+              substeps=loop.substeps, jit=jit, **form)
     if loop.kind == "low":
         return low_wind_response(c["torque"], T, v, beta, loop.start,
                                  reference_filter=loop.reference_filter,
