@@ -16,7 +16,8 @@ from windctl.design.baseline import baseline_control
 from windctl.design.envelope import ip_envelope_control
 from windctl.model.turbine import load_turbine
 from windctl.sim.fast import envelope_response
-from windctl.sim.loops import envelope_start
+from windctl.sim.loops import (envelope_start, LOW_WIND_OUTPUTS,
+                               HIGH_WIND_OUTPUTS, ENVELOPE_SIGNALS)
 from windctl.studies.envelope import envelope_wind
 
 LAYOUTS = {"TP": kernels.TP_FIELDS, "IP": kernels.IP_FIELDS,
@@ -65,6 +66,24 @@ def test_index_constants_are_the_slots_of_their_names():
     # the sliding sums stay contiguous (st[IS_SY0:IS_SU2 + 1])
     assert kernels.IS_FIELDS[kernels.IS_SY0:kernels.IS_SU2 + 1] == (
         "sy0", "sy1", "su0", "su1", "su2")
+
+
+@pytest.mark.parametrize("prefix, signals, size", [
+    ("ROW", kernels.ROW_SIGNALS, kernels.N_ROWS),
+    ("EROW", kernels.EROW_SIGNALS, kernels.N_EROWS)])
+def test_output_rows_are_signal_names(prefix, signals, size):
+    assert len(set(signals)) == len(signals) == size
+    idx = [v for n, v in vars(kernels).items()
+           if n.startswith(prefix + "_") and isinstance(v, int)]
+    assert sorted(idx) == list(range(size))
+    assert kernels.ROW_SIGNALS[kernels.ROW_PE_MEAS] == "Pe_meas"
+    assert kernels.EROW_SIGNALS[kernels.EROW_MODE] == "mode"
+
+
+def test_the_loops_signals_have_rows():
+    assert set(LOW_WIND_OUTPUTS) | set(HIGH_WIND_OUTPUTS) <= set(
+        kernels.ROW_SIGNALS)
+    assert set(ENVELOPE_SIGNALS) == set(kernels.EROW_SIGNALS)
 
 
 def test_env_args_are_the_kernels_arguments():

@@ -161,11 +161,24 @@ CTRL_IP, CTRL_PI, CTRL_EXT = 0, 1, 2     # CTRL_EXT: a law given as an input
 FAULT_NONE, FAULT_EFFICIENCY, FAULT_BIAS = 0, 1, 2
 LOOP_LOW, LOOP_HIGH = 0, 1
 
-# --- rows of run_loop's output array ---------------------------------
-(ROW_OMEGA, ROW_OMEGA_REF, ROW_PE, ROW_PE_MEAS, ROW_PE_REF, ROW_PT,
- ROW_TG_CMD, ROW_TG, ROW_BETA, ROW_TT, ROW_LAMBDA, ROW_PITCH_F,
- ROW_TORQUE_F) = range(13)
-N_ROWS = 13
+# --- rows of run_loop's output array: the loops' signal names ---------
+ROW_SIGNALS = ("omega", "omega_ref", "Pe", "Pe_meas", "Pe_ref", "Pt",
+               "Tg_cmd", "Tg", "beta", "Tt", "lambda", "pitch_F",
+               "torque_F")
+ROW_OMEGA = ROW_SIGNALS.index("omega")
+ROW_OMEGA_REF = ROW_SIGNALS.index("omega_ref")
+ROW_PE = ROW_SIGNALS.index("Pe")
+ROW_PE_MEAS = ROW_SIGNALS.index("Pe_meas")
+ROW_PE_REF = ROW_SIGNALS.index("Pe_ref")
+ROW_PT = ROW_SIGNALS.index("Pt")
+ROW_TG_CMD = ROW_SIGNALS.index("Tg_cmd")
+ROW_TG = ROW_SIGNALS.index("Tg")
+ROW_BETA = ROW_SIGNALS.index("beta")
+ROW_TT = ROW_SIGNALS.index("Tt")
+ROW_LAMBDA = ROW_SIGNALS.index("lambda")
+ROW_PITCH_F = ROW_SIGNALS.index("pitch_F")
+ROW_TORQUE_F = ROW_SIGNALS.index("torque_F")
+N_ROWS = len(ROW_SIGNALS)
 
 # --- blocks and signals named by run_loop's error report ------------
 (BLK_NONE, BLK_REFERENCE, BLK_PITCH, BLK_TORQUE, BLK_ACTUATOR, BLK_SENSOR,
@@ -1135,10 +1148,19 @@ def env_update(ep, sb, skp, ski, es, p_prm, p_a, p_b, p_ybuf, p_ubuf, p_st,
     es[ES_MI] = m_int
 
 
-# rows of run_envelope's output
-(EROW_OMEGA, EROW_OMEGA_REF, EROW_PE, EROW_PT, EROW_TG, EROW_BETA,
- EROW_TT, EROW_LAMBDA, EROW_MODE) = range(9)
-N_EROWS = 9
+# rows of run_envelope's output: the envelope loop's signal names
+EROW_SIGNALS = ("omega", "omega_ref", "Pe", "Pt", "Tg", "beta", "Tt",
+                "lambda", "mode")
+EROW_OMEGA = EROW_SIGNALS.index("omega")
+EROW_OMEGA_REF = EROW_SIGNALS.index("omega_ref")
+EROW_PE = EROW_SIGNALS.index("Pe")
+EROW_PT = EROW_SIGNALS.index("Pt")
+EROW_TG = EROW_SIGNALS.index("Tg")
+EROW_BETA = EROW_SIGNALS.index("beta")
+EROW_TT = EROW_SIGNALS.index("Tt")
+EROW_LAMBDA = EROW_SIGNALS.index("lambda")
+EROW_MODE = EROW_SIGNALS.index("mode")
+N_EROWS = len(EROW_SIGNALS)
 
 
 @kernel

@@ -50,13 +50,7 @@ __all__ = ["loop_response", "low_wind_response", "high_wind_response",
            "envelope_response", "kernels_module", "ESTIMATOR_FORMS",
            "SLIDING_MIN_N"]
 
-_ROWS = {"omega": kernels.ROW_OMEGA, "omega_ref": kernels.ROW_OMEGA_REF,
-         "Pe": kernels.ROW_PE, "Pe_meas": kernels.ROW_PE_MEAS,
-         "Pe_ref": kernels.ROW_PE_REF, "Pt": kernels.ROW_PT,
-         "Tg_cmd": kernels.ROW_TG_CMD, "Tg": kernels.ROW_TG,
-         "beta": kernels.ROW_BETA, "Tt": kernels.ROW_TT,
-         "lambda": kernels.ROW_LAMBDA, "pitch_F": kernels.ROW_PITCH_F,
-         "torque_F": kernels.ROW_TORQUE_F}
+_ROWS = {name: row for row, name in enumerate(kernels.ROW_SIGNALS)}
 _ROW_NAMES = {row: name for name, row in _ROWS.items()}
 _BLOCKS = {kernels.BLK_REFERENCE: "reference", kernels.BLK_PITCH: "pitch",
            kernels.BLK_TORQUE: "torque", kernels.BLK_ACTUATOR: "actuator",
@@ -326,10 +320,7 @@ def high_wind_response(pitch, torque, T, v, signals, dt=DEFAULT_DT,
     return _response(T, out, labels, v, ["v"], name)
 
 
-_EROWS = {"omega": kernels.EROW_OMEGA, "omega_ref": kernels.EROW_OMEGA_REF,
-          "Pe": kernels.EROW_PE, "Pt": kernels.EROW_PT, "Tg": kernels.EROW_TG,
-          "beta": kernels.EROW_BETA, "Tt": kernels.EROW_TT,
-          "lambda": kernels.EROW_LAMBDA, "mode": kernels.EROW_MODE}
+_EROWS = {name: row for row, name in enumerate(kernels.EROW_SIGNALS)}
 
 
 def envelope_response(control, T, v, substeps=1, jit=None, name="envelope",
