@@ -85,16 +85,20 @@ import sys
 import tempfile
 import warnings
 import weakref
+from dataclasses import dataclass, field
 
 import numpy as np
 import control as ct
 
 from .._checks import check_positive, check_int, check_real
+from ..model.turbine import load_turbine
 
 __all__ = ["RECORD_LENGTH", "MESSAGE_LENGTH", "DISCON_OUTPUTS",
-           "ControllerLibraryError", "ControllerLibraryWarning",
-           "ControllerLibrary", "discon_controller", "read_discon_in",
-           "rosco_library_path", "rosco_test_case", "rosco_discon_in"]
+           "MODE_PITCH_MARGIN", "ControllerLibraryError",
+           "ControllerLibraryWarning", "ControllerLibrary",
+           "discon_controller", "read_discon_in", "rosco_library_path",
+           "rosco_test_case", "rosco_discon_in", "check_discon_turbine",
+           "DisconControl", "rosco_control", "rosco_example_for"]
 
 #: Entries of the ``avrSWAP`` record (float32).
 RECORD_LENGTH = 3000
@@ -126,7 +130,7 @@ _ROSCO_FILES = {"PerfFileName": ("WE_Mode", 1, True),
 _DT_TOLERANCE = 1e-9
 
 #: Pitch demand above the fine pitch (deg) from which ``mode`` is 1.
-_MODE_PITCH_MARGIN = 0.01
+MODE_PITCH_MARGIN = 0.01
 
 
 class ControllerLibraryError(RuntimeError):
@@ -701,6 +705,19 @@ class ControllerLibrary:
             self._finalizer()
 
     @property
+    def fine_pitch(self):
+        """The file's fine pitch ``PC_FinePit`` (deg), else 0."""
+        return _file_default(self.values, "PC_FinePit", 180 / math.pi, 0.0)
+
+    @property
+    def speed_reference(self):
+        """The file's rated generator speed ``PC_RefSpd`` on the rotor
+        shaft (rad/s), else 0: the library does not return its speed
+        reference."""
+        return _file_default(self.values, "PC_RefSpd",
+                             1 / self.gearbox_ratio, 0.0)
+
+    @property
     def closed(self):
         """True once the copy is unloaded."""
         return "fn" not in self._state
@@ -812,11 +829,10 @@ def discon_controller(controller, omega0, tg0, beta0, fine_pitch=None,
                          f"times: give one that has not started")
     check_real("omega0", omega0)
     x0 = np.array([check_real("tg0", tg0), check_real("beta0", beta0)])
-    v = controller.values
-    fine = (_file_default(v, "PC_FinePit", 180 / math.pi, 0.0)
-            if fine_pitch is None else check_real("fine_pitch", fine_pitch))
-    w_ref = (_file_default(v, "PC_RefSpd", 1 / controller.gearbox_ratio, 0.0)
-             if omega_ref is None else check_real("omega_ref", omega_ref))
+    fine = (controller.fine_pitch if fine_pitch is None
+            else check_real("fine_pitch", fine_pitch))
+    w_ref = (controller.speed_reference if omega_ref is None
+             else check_real("omega_ref", omega_ref))
     dt = controller.dt
 
     def updfcn(t, x, u, params):
@@ -833,7 +849,7 @@ def discon_controller(controller, omega0, tg0, beta0, fine_pitch=None,
 
     def outfcn(t, x, u, params):
         return np.array([x[0], x[1], w_ref,
-                         float(x[1] > fine + _MODE_PITCH_MARGIN)])
+                         float(x[1] > fine + MODE_PITCH_MARGIN)])
 
     sys = ct.nlsys(updfcn, outfcn, inputs=["omega", "v"],
                    outputs=list(DISCON_OUTPUTS), states=["Tg", "beta"],
@@ -998,3 +1014,254 @@ def _apply_changes(lines, changes, infile):
     if todo:
         raise ValueError(f"no entry {sorted(todo)[0]!r} in {infile!r}")
     return out
+
+
+# ---------------------------------------------------------------- a turbine
+
+#: Relative difference accepted between a DISCON.IN's value and the
+#: turbine's (rated speed, radius, gearbox ratio).
+TURBINE_RTOL = 1e-3
+
+#: DISCON.IN entries compared with the turbine: (name, what, the
+#: turbine's value, the file's value on windctl's scale).
+_TURBINE_KEYS = (
+    ("PC_RefSpd", "rated rotor speed", "rad/s",
+     lambda p: p.omega_rated,
+     lambda v: v["PC_RefSpd"] / v["WE_GearboxRatio"]),
+    ("WE_BladeRadius", "rotor radius", "m", lambda p: p.radius,
+     lambda v: v["WE_BladeRadius"]),
+    ("WE_GearboxRatio", "gearbox ratio", "", lambda p: p.gearbox_ratio,
+     lambda v: v["WE_GearboxRatio"]),
+)
+
+
+def _turbine_mismatch(values, turbine):
+    """The first mismatch of a DISCON.IN's values with the turbine, as a
+    phrase, or None if they fit."""
+    for key, what, unit, ours, theirs in _TURBINE_KEYS:
+        needed = {key, "WE_GearboxRatio"}
+        missing = [k for k in sorted(needed) if not isinstance(
+            values.get(k), (int, float))]
+        if missing:
+            return f"it has no {missing[0]} (the {what})"
+        mine, file_value = ours(turbine), theirs(values)
+        if mine is None:
+            return f"the turbine has no {what}"
+        if abs(file_value - mine) > TURBINE_RTOL * abs(mine):
+            return (f"its {what} is {file_value:.6g} {unit} ({key}), the "
+                    f"turbine's {mine:.6g} {unit}").replace("  ", " ")
+    return None
+
+
+def check_discon_turbine(values, turbine, infile="DISCON.IN"):
+    """Refuse a DISCON.IN made for another turbine.
+
+    Compares the file's rated speed (``PC_RefSpd`` / ``WE_GearboxRatio``),
+    rotor radius (``WE_BladeRadius``) and gearbox ratio
+    (``WE_GearboxRatio``) with the turbine's, within a relative
+    :data:`TURBINE_RTOL`.
+
+    Parameters
+    ----------
+    values : dict
+        :func:`read_discon_in` of the file.
+    turbine : TurbineParams
+    infile : str
+        The file's name, for the message.
+
+    Raises
+    ------
+    ValueError
+        Naming the first value that does not match (or is missing).
+    """
+    why = _turbine_mismatch(values, turbine)
+    if why is not None:
+        raise ValueError(f"DISCON.IN {infile!r} is not for turbine "
+                         f"{turbine.name!r}: {why}")
+
+
+def _rosco_examples_with_discon():
+    root = _rosco_examples()
+    names = os.listdir(root) if os.path.isdir(root) else []
+    return [n for n in sorted(names)
+            if os.path.isfile(os.path.join(root, n, "DISCON.IN"))]
+
+
+def rosco_example_for(turbine):
+    """The name of ROSCO's example turbine whose ``DISCON.IN`` fits
+    `turbine` (:func:`check_discon_turbine`), e.g. ``"NREL-5MW"`` for
+    ``nrel-5mw``.
+
+    Raises
+    ------
+    ModuleNotFoundError
+        If ``rosco`` is not installed.
+    ValueError
+        If none fits (the message names the turbine and the examples).
+    """
+    names = _rosco_examples_with_discon()
+    for name in names:
+        values = _try_read(os.path.join(rosco_test_case(name), "DISCON.IN"))
+        if _turbine_mismatch(values, turbine) is None:
+            return name
+    raise ValueError(
+        f"controller 'rosco': no DISCON.IN fits turbine {turbine.name!r} "
+        f"(rated speed {turbine.omega_rated:g} rad/s, radius "
+        f"{turbine.radius:g} m, gearbox {turbine.gearbox_ratio}); ROSCO "
+        f"ships them for " + ", ".join(names) + " only, and windctl cannot "
+        "write one yet: give one with rosco_control(turbine, infile=...)")
+
+
+@dataclass(frozen=True, eq=False)
+class DisconControl:
+    """A controller library and its DISCON.IN for one turbine: the
+    whole-envelope controller of the envelope loop
+    (:class:`windctl.sim.loops.Loop`) when the controller is a compiled
+    library.
+
+    Each run opens its own :class:`ControllerLibrary` (:meth:`open`), so
+    runs share no state.  With `example` the parameter file is a scratch
+    copy of ROSCO's example (:func:`rosco_discon_in`: its Cp table's path
+    set, `changes` applied) written into a temporary directory for the
+    run; otherwise `infile` is used as it is.
+
+    Attributes
+    ----------
+    turbine : TurbineParams
+        The plant; the file must fit it (:func:`check_discon_turbine`).
+    library : str
+        The shared library.
+    infile : str, optional
+        A DISCON.IN (absolute path); None with `example`.
+    example : str, optional
+        ROSCO's example turbine (:func:`rosco_test_case`).
+    changes : dict
+        Entries replaced in the scratch copy of `example`.
+    name : str
+        The controller's name in results (``"rosco"``).
+
+    Raises
+    ------
+    FileNotFoundError
+        If the library or `infile` does not exist.
+    ValueError
+        If neither or both of `infile` and `example` are given, or the
+        file does not fit the turbine.
+    """
+
+    turbine: object
+    library: str
+    infile: str = None
+    example: str = None
+    changes: dict = field(default_factory=dict)
+    name: str = "rosco"
+
+    # envelope-loop fields of EnvelopeControl that a library has not
+    torque_block = None
+    pitch_block = None
+
+    def __post_init__(self):
+        object.__setattr__(self, "turbine", load_turbine(self.turbine))
+        object.__setattr__(self, "library",
+                           _check_library_file(self.library))
+        if (self.infile is None) == (self.example is None):
+            raise ValueError("DisconControl needs either infile (a "
+                             "DISCON.IN) or example (ROSCO's), not both")
+        if self.infile is not None:
+            infile = os.path.abspath(os.fspath(self.infile))
+            if not os.path.isfile(infile):
+                raise FileNotFoundError(f"DISCON.IN {infile!r} does not "
+                                        f"exist")
+            object.__setattr__(self, "infile", infile)
+            source = infile
+        else:
+            source = os.path.join(rosco_test_case(self.example), "DISCON.IN")
+        object.__setattr__(self, "changes", dict(self.changes))
+        object.__setattr__(self, "_probed", {"done": False})
+        values = _try_read(source)
+        if not values:
+            raise ValueError(f"DISCON.IN {source!r} is not in DISCON.IN "
+                             f"format ('value ! Name' lines)")
+        check_discon_turbine(values, self.turbine, source)
+
+    def open(self, dt):
+        """A :class:`ControllerLibrary` for one run at the sample period
+        `dt` (s), with the turbine's gearbox ratio and generator
+        efficiency; its scratch DISCON.IN (with `example`) is removed with
+        it.  The first call is probed in a child process on the first
+        open only."""
+        scratch = None
+        if self.example is not None:
+            scratch = tempfile.mkdtemp(prefix="windctl-discon-in-")
+            try:
+                infile = rosco_discon_in(scratch, self.example,
+                                         **self.changes)
+            except BaseException:
+                shutil.rmtree(scratch, ignore_errors=True)
+                raise
+        else:
+            infile = self.infile
+        p = self.turbine
+        try:
+            c = ControllerLibrary(
+                self.library, infile, dt, gearbox_ratio=p.gearbox_ratio,
+                generator_efficiency=p.generator_efficiency,
+                probe=not self._probed["done"])
+        except BaseException:
+            if scratch:
+                shutil.rmtree(scratch, ignore_errors=True)
+            raise
+        self._probed["done"] = True
+        if scratch:
+            weakref.finalize(c, shutil.rmtree, scratch, True)
+        return c
+
+    def __repr__(self):
+        what = (f"example={self.example!r}" if self.example
+                else f"infile={self.infile!r}")
+        return (f"DisconControl({self.name!r}, {self.turbine.name!r}, "
+                f"{os.path.basename(self.library)!r}, {what})")
+
+
+def rosco_control(turbine, infile=None, **changes):
+    """ROSCO's compiled controller with the DISCON.IN that fits `turbine`:
+    the controller ``"rosco"`` of the envelope runs.
+
+    Parameters
+    ----------
+    turbine : str or TurbineParams
+    infile : str or path-like, optional
+        A DISCON.IN for the turbine; default ROSCO's own example that fits
+        it (:func:`rosco_example_for`; ``nrel-5mw``: ``NREL-5MW``), as a
+        scratch copy per run with ``LoggingLevel`` 0 and `changes`.
+    **changes
+        Entries replaced in that scratch copy (only without `infile`).
+
+    Returns
+    -------
+    control : DisconControl
+
+    Raises
+    ------
+    ModuleNotFoundError
+        If ``rosco`` is not installed (the message says what to install).
+    ValueError
+        If no DISCON.IN of ROSCO's fits the turbine, `infile` does not fit
+        it, or `changes` come with `infile`.
+
+    Examples
+    --------
+    >>> c = rosco_control("nrel-5mw")              # doctest: +SKIP
+    >>> c.example, c.name                          # doctest: +SKIP
+    ('NREL-5MW', 'rosco')
+    """
+    p = load_turbine(turbine)
+    library = rosco_library_path()
+    if infile is not None:
+        if changes:
+            raise ValueError(f"changes {sorted(changes)} apply to ROSCO's "
+                             f"own DISCON.IN only: edit {infile!r} instead")
+        return DisconControl(p, library, infile=infile)
+    changes.setdefault("LoggingLevel", 0)
+    return DisconControl(p, library, example=rosco_example_for(p),
+                         changes=changes)

@@ -39,6 +39,7 @@ from ..control import IPParams, PIParams
 from ..control.faults import TorqueFault
 from ..control.ip import ip_design
 from ..control.pi import AW_CODES
+from ..control.discon import DisconControl, MODE_PITCH_MARGIN
 from ..control.envelope import controller_arrays
 from ..control.references import LOW_WIND_PITCH_RANGE
 from ..model.steady import optimal_tip_speed_ratio
@@ -47,7 +48,8 @@ from .loops import (LOW_WIND_OUTPUTS, HIGH_WIND_OUTPUTS, ENVELOPE_SIGNALS,
                     DEFAULT_DT, envelope_start)
 
 __all__ = ["loop_response", "low_wind_response", "high_wind_response",
-           "envelope_response", "kernels_module", "ESTIMATOR_FORMS",
+           "envelope_response", "library_response", "kernels_module",
+           "ESTIMATOR_FORMS",
            "SLIDING_MIN_N"]
 
 ESTIMATOR_FORMS = ("auto", "direct", "sliding")
@@ -394,6 +396,69 @@ def envelope_response(control, T, v, substeps=1, jit=None, name="envelope"):
                                input_labels=["v"], sysname=name)
 
 
+def library_response(control, T, v, substeps=1, jit=None,
+                     name="envelope"):
+    """Response of the envelope loop with a controller library
+    (:class:`windctl.control.discon.DisconControl`) on the fast engine: a
+    plain Python loop that calls the library once per sample
+    (:meth:`~windctl.control.discon.ControllerLibrary.step`) and steps the
+    turbine on the kernels (:func:`windctl.kernels.turbine_step`).
+
+    The same samples as python-control's run of
+    :func:`windctl.sim.loops.envelope_loop` (the turbine block and
+    :func:`~windctl.control.discon.discon_controller`): at t_k the outputs
+    come from ω_k and the held demands; the library sees ω_k, v_k and the
+    demands applied at t_k, and its new demands apply from t_{k+1}.
+
+    Returns
+    -------
+    resp : control.TimeResponseData
+        Outputs :data:`windctl.sim.loops.ENVELOPE_SIGNALS`, input ``v``.
+
+    Raises
+    ------
+    ModelDomainError
+        If the turbine leaves the model's domain (names signal and time).
+    ControllerLibraryError
+        If the library fails (its message and the time).
+    """
+    T, v = _grid(T, float(T[1] - T[0]), v)
+    dt = float(T[1] - T[0])
+    p = control.turbine
+    k = kernels_module(jit)
+    tp, kind, coeffs = p.kernel_params()
+    eta, substeps = p.generator_efficiency, int(substeps)
+    w, tg, beta = envelope_start(control, v[0])
+    out = np.empty((len(ENVELOPE_SIGNALS), T.size))
+    lib = control.open(dt)
+    try:
+        fine, w_ref = lib.fine_pitch + MODE_PITCH_MARGIN, lib.speed_reference
+        step, aero, domain = lib.step, k.turbine_aero, k.turbine_domain
+        last = T.size - 1
+        for i in range(T.size):
+            t, vi = float(T[i]), float(v[i])
+            code = domain(w, vi, tg, beta, tp)
+            if code != kernels.DOM_OK:
+                raise domain_error(code, t, kernels.domain_value(
+                    code, w, vi, tg, beta), p)
+            lam, tt, pt = aero(w, vi, beta, tp, kind, coeffs)
+            out[:, i] = (w, w_ref, eta * tg * w, pt, tg, beta, tt, lam,
+                         float(beta > fine))
+            if i == last:
+                break
+            demands = step(t, w, vi, tg, beta)
+            w, code, value, offset = k.turbine_step(
+                w, vi, tg, beta, dt, substeps, tp, kind, coeffs)
+            if code != kernels.DOM_OK:
+                raise domain_error(code, t + offset, value, p)
+            tg, beta = demands
+    finally:
+        lib.close()
+    return ct.TimeResponseData(T, out, None, np.atleast_2d(v),
+                               output_labels=list(ENVELOPE_SIGNALS),
+                               input_labels=["v"], sysname=name)
+
+
 def loop_response(loop, T, v, beta=None, jit=None, estimator_form="auto"):
     """Run a :class:`windctl.sim.loops.Loop` on the kernels.
 
@@ -422,6 +487,9 @@ def loop_response(loop, T, v, beta=None, jit=None, estimator_form="auto"):
         If a controller is a block (python-control only).
     """
     c = loop.controllers
+    if loop.kind == "envelope" and isinstance(c["envelope"], DisconControl):
+        return library_response(c["envelope"], T, v,
+                                substeps=loop.substeps, jit=jit)
     if loop.kind == "envelope":
         return envelope_response(c["envelope"], T, v,
                                  substeps=loop.substeps, jit=jit)

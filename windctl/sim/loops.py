@@ -38,6 +38,7 @@ import control as ct
 
 from .._checks import check_choice, check_positive
 from ..control import IPParams, PIParams, ip_controller, pi_controller
+from ..control.discon import DisconControl, discon_controller
 from ..control.envelope import EnvelopeControl, envelope_controller
 from ..control.faults import torque_actuator
 from ..control.sensors import power_sensor
@@ -205,8 +206,12 @@ def envelope_loop(control, dt, v0, substeps=1, name="envelope"):
 
     Parameters
     ----------
-    control : EnvelopeControl
-        The whole-envelope controller (:mod:`windctl.control.envelope`).
+    control : EnvelopeControl or DisconControl
+        The whole-envelope controller (:mod:`windctl.control.envelope`), or
+        a controller library with its DISCON.IN
+        (:class:`windctl.control.discon.DisconControl`: the block of
+        :func:`~windctl.control.discon.discon_controller` on a fresh copy
+        of the library, ``loop.windctl_library``).
     dt : float
         Sample period (s).
     v0 : float
@@ -228,9 +233,12 @@ def envelope_loop(control, dt, v0, substeps=1, name="envelope"):
     >>> loop.input_labels, loop.output_labels[-1]
     (['v'], 'mode')
     """
+    if isinstance(control, DisconControl):
+        return _library_loop(control, check_positive("dt", dt), v0,
+                             substeps, name)
     if not isinstance(control, EnvelopeControl):
-        raise TypeError(f"control must be an EnvelopeControl, got "
-                        f"{type(control).__name__}")
+        raise TypeError(f"control must be an EnvelopeControl or a "
+                        f"DisconControl, got {type(control).__name__}")
     dt = check_positive("dt", dt)
     w0, tg0, b0 = envelope_start(control, v0)
     ctrl = envelope_controller(control, dt, w0, tg0, b0)
@@ -243,6 +251,22 @@ def envelope_loop(control, dt, v0, substeps=1, name="envelope"):
         [[w0], ctrl.windctl_x0]
         + [np.asarray(getattr(b, "windctl_x0", np.zeros(b.nstates)), float)
            for b in laws])
+    return loop
+
+
+def _library_loop(control, dt, v0, substeps, name):
+    """The envelope loop with a controller library
+    (:func:`windctl.control.discon.discon_controller` on a fresh
+    :meth:`DisconControl.open`); ``loop.windctl_library`` is the library,
+    closed by :func:`windctl.sim.run.simulate` after the run."""
+    w0, tg0, b0 = envelope_start(control, v0)
+    lib = control.open(dt)
+    ctrl = discon_controller(lib, w0, tg0, b0)
+    turb = turbine_system(control.turbine, dt=dt, substeps=substeps)
+    loop = ct.interconnect([turb, ctrl], inputs=["v"],
+                           outputs=list(ENVELOPE_SIGNALS), name=name)
+    loop.windctl_x0 = np.concatenate([[w0], ctrl.windctl_x0])
+    loop.windctl_library = lib
     return loop
 
 
@@ -265,7 +289,9 @@ class Loop:
         ``{"torque": c}`` (low), ``{"pitch": c, "torque": c}`` (high) with
         c an :class:`~windctl.control.IPParams`,
         :class:`~windctl.control.PIParams` or (python-control only) a
-        block; ``{"envelope": EnvelopeControl}``.
+        block; ``{"envelope": EnvelopeControl}`` or ``{"envelope":
+        DisconControl}`` (a compiled controller library, e.g. ROSCO's:
+        :mod:`windctl.control.discon`).
     turbine : TurbineParams
     dt : float
         Sample period (s).

@@ -81,8 +81,13 @@ def simulate(loop, T, v, beta=None, engine=None, jit=None):
     else:
         system = loop.system_at(v[0])
         U = [v, beta] if "beta" in loop.inputs else [v]
-        resp = ct.input_output_response(system, T, U,
-                                        X0=loop.initial_state(system))
+        try:
+            resp = ct.input_output_response(system, T, U,
+                                            X0=loop.initial_state(system))
+        finally:                # a controller library's copy and files
+            library = getattr(system, "windctl_library", None)
+            if library is not None:
+                library.close()
     bad = ~np.isfinite(resp.outputs)
     if bad.any():       # defensive: the blocks raise before a NaN appears
         i, k = np.argwhere(bad)[0]

@@ -35,6 +35,7 @@ import numpy as np
 
 from .._checks import check_choice, check_positive
 from ..analysis.metrics import error_stats, travel
+from ..control.discon import rosco_control
 from ..design.baseline import baseline_control
 from ..design.envelope import ip_envelope_control, pi_envelope_control
 from ..model.steady import optimal_tip_speed_ratio, rated_wind_speed, REGIONS
@@ -51,7 +52,7 @@ __all__ = ["ENVELOPE_SCENARIOS", "ENVELOPE_CONTROLLERS", "DEFAULT_DURATIONS",
            "operating_region"]
 
 ENVELOPE_SCENARIOS = ("envelope-ramp", "rated-crossing", "gust-step")
-ENVELOPE_CONTROLLERS = ("baseline", "ip", "pi")
+ENVELOPE_CONTROLLERS = ("baseline", "ip", "pi", "rosco")
 DEFAULT_DURATIONS = {"envelope-ramp": 1200.0, "rated-crossing": 600.0,
                      "gust-step": 500.0}
 
@@ -99,11 +100,15 @@ def envelope_control(controller, turbine=None, **options):
     (`options`: ``params=BaselineParams(...)``); ``"ip"``:
     :func:`~windctl.design.envelope.ip_envelope_control`; ``"pi"``:
     :func:`~windctl.design.envelope.pi_envelope_control` (e.g.
-    ``scheduled=True``).
+    ``scheduled=True``); ``"rosco"``: ROSCO's compiled controller with the
+    DISCON.IN that fits the turbine,
+    :func:`windctl.control.discon.rosco_control` (a
+    :class:`~windctl.control.discon.DisconControl`; `options`:
+    ``infile=...`` or entries of the DISCON.IN).
     """
     check_choice("controller", controller, ENVELOPE_CONTROLLERS)
     factory = {"baseline": baseline_control, "ip": ip_envelope_control,
-               "pi": pi_envelope_control}[controller]
+               "pi": pi_envelope_control, "rosco": rosco_control}[controller]
     return factory(turbine, **options)
 
 
@@ -216,7 +221,8 @@ def run_envelope(scenario, controller="baseline", turbine="paper-600kw",
         One of :data:`ENVELOPE_SCENARIOS`, or with `wind` any label (e.g.
         ``"turbulent"``).
     controller : str
-        ``"baseline"``, ``"ip"`` or ``"pi"`` (:func:`envelope_control`).
+        ``"baseline"``, ``"ip"``, ``"pi"`` or ``"rosco"``
+        (:func:`envelope_control`).
     turbine : str, TurbineParams
         Default ``"paper-600kw"``.
     engine : {"control", "fast"}, optional
@@ -227,7 +233,7 @@ def run_envelope(scenario, controller="baseline", turbine="paper-600kw",
     duration : float, optional
         Default :data:`DEFAULT_DURATIONS`.
     substeps : int
-    control : EnvelopeControl, optional
+    control : EnvelopeControl or DisconControl, optional
         A ready controller (overrides `controller` and `options`).
     jit : bool or None
     wind : array_like, optional
