@@ -16,16 +16,18 @@ a :class:`ValueError` naming it, never a ``UnicodeDecodeError``.
 """
 
 import csv
+import math
+import os
 from dataclasses import dataclass
 
 import numpy as np
 
-from .._checks import check_time_grid
+from .._checks import check_time_grid, check_positive
 from ._common import check_wind
 from .paper import series_wind
 
 __all__ = ["read_wind_csv", "csv_wind", "HH_COLUMNS", "HubHeightWind",
-           "read_hh", "hh_wind"]
+           "read_hh", "hh_wind", "read_wind_file", "wind_file_series"]
 
 #: Columns of a TurbSim/OpenFAST hub-height (``.hh``) file, in order.
 HH_COLUMNS = ("Time", "HorSpd", "WndDir", "VerSpd", "HorShr", "VerShr",
@@ -284,3 +286,74 @@ def hh_wind(t, path):
     t = check_time_grid(t)
     wind = read_hh(path)
     return series_wind(t, wind.time, wind.hub_speed)
+
+
+def read_wind_file(path):
+    """(times, speeds) of a wind file: a TurbSim/OpenFAST ``.hh`` file
+    (:func:`read_hh`, hub speed HorSpd + GstSpd) by its extension, else a
+    CSV file with columns ``time, v`` (:func:`read_wind_csv`, as ``windctl
+    wind`` writes it).
+
+    Raises
+    ------
+    FileNotFoundError
+        If there is no such file.
+    ValueError
+        As :func:`read_hh` / :func:`read_wind_csv`, or a speed <= 0.
+    """
+    path = os.fspath(path)
+    if not os.path.isfile(path):
+        raise FileNotFoundError(2, "no such wind file (a CSV with columns "
+                                "time, v, or a TurbSim .hh file)", path)
+    if path.lower().endswith(".hh"):
+        wind = read_hh(path)
+        return wind.time, wind.hub_speed
+    times, speeds = read_wind_csv(path)
+    check_wind(times, speeds, f"{path}: column 'v'")
+    return times, speeds
+
+
+def wind_file_series(path, dt, duration=None):
+    """A wind file (:func:`read_wind_file`) on a run's grid.
+
+    Parameters
+    ----------
+    path : str or path-like
+    dt : float
+        Sample period of the run (s).
+    duration : float, optional
+        Length of the run (s), at most the file's span; default the
+        file's span (whole samples of `dt`).
+
+    Returns
+    -------
+    T, v : ndarray
+        The grid ``dt * arange(n)`` (time from the file's first time) and
+        the wind interpolated on it (linearly, :func:`series_wind`).
+
+    Raises
+    ------
+    ValueError
+        As :func:`read_wind_file`; if `duration` exceeds the file's span
+        or the span is shorter than 10 samples.
+
+    Examples
+    --------
+    >>> T, v = wind_file_series("wind.csv", 0.05)  # doctest: +SKIP
+    """
+    dt = check_positive("dt", dt)
+    times, speeds = read_wind_file(path)
+    span = float(times[-1] - times[0])
+    if duration is None:
+        duration = span
+    elif check_positive("duration", duration) > span * (1 + 1e-12):
+        raise ValueError(f"duration = {duration:g} s exceeds the span "
+                         f"{span:g} s of the wind file {os.fspath(path)!r}")
+    n = int(math.floor(duration / dt + 1e-9)) + 1
+    if n < 11:
+        raise ValueError(f"the wind file {os.fspath(path)!r} spans "
+                         f"{span:g} s: a run needs at least 10 samples of "
+                         f"dt = {dt:g} s")
+    T = dt * np.arange(n)
+    v = series_wind(T, times - times[0], speeds)
+    return T, v
