@@ -27,13 +27,12 @@ def test_wind_is_not_taken_as_wind_mean(capsys, monkeypatch):
     ran = []
     monkeypatch.setattr("windctl.cli.runs.run_scenario",
                         lambda *a, **k: ran.append(a))
-    with pytest.raises(SystemExit) as info:
-        main(["run", "turbulent", "--wind", "8"])
+    # --wind is its own option (a wind file), never --wind-mean
+    status = main(["run", "turbulent", "--wind", "8"])
     err = capsys.readouterr().err
-    assert info.value.code == 2 and ran == []
-    assert err.startswith("usage: windctl run ")
-    assert err.splitlines()[-1] == ("windctl run: error: unrecognized "
-                                    "arguments: --wind 8")
+    assert status == 2 and ran == []
+    assert err == ("windctl run: error: give a scenario ('turbulent') or "
+                   "--wind FILE, not both\n")
 
 
 @pytest.mark.parametrize("argv", [

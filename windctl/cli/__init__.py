@@ -54,6 +54,7 @@ import os
 import sys
 
 from .._version import __version__
+from ..control.discon import ControllerLibraryError
 from . import runs, steady, studies, wind
 from .options import check_output_dir, check_output_file
 
@@ -111,6 +112,8 @@ def run_guarded(command, func, *args):
     ====================  ====  ==========================================
     ValueError/TypeError  2     the check's message (bad input, model
     of windctl's checks         domain)
+    ImportError           1     what to install (an optional package)
+    ControllerLibraryErr  1     the library, the call and its message
     OSError               1     the file and the system's reason
     BrokenPipeError       141   none (the reader closed the pipe, as
                                 ``| head``; 128 + SIGPIPE)
@@ -141,6 +144,9 @@ def run_guarded(command, func, *args):
     except ValueError as err:
         _error(command, err)
         return 2
+    except (ImportError, ControllerLibraryError) as err:
+        _error(command, err)    # an optional package missing (it says
+        return 1                # what to install), a library that failed
     except Exception as err:        # a bug: still one line, by default
         if os.environ.get("WINDCTL_TRACEBACK"):
             raise

@@ -14,8 +14,10 @@ from ..report.envelope import plot_envelope
 from ..report.plots import FIGURE_FORMATS, plot_result, save_figure
 from ..report.reproduction import reproduce, format_tables, write_report
 from ..sim.result import METRIC_UNITS
-from ..studies.envelope import run_envelope, ENVELOPE_SCENARIOS
+from ..studies.envelope import (run_envelope, ENVELOPE_SCENARIOS,
+                                ENVELOPE_CONTROLLERS)
 from ..studies.scenarios import run_scenario
+from ..wind.files import wind_file_series
 from .options import (add_dt, add_duration, add_engine, add_seed,
                       add_turbine, add_turbulence_class, add_workers,
                       check_output_dir, check_output_file, new_parser,
@@ -25,15 +27,27 @@ __all__ = ["add_parsers", "cmd_run", "cmd_reproduce"]
 
 
 def _run_envelope_scenario(args, out):
-    """``windctl run`` of an envelope scenario (the full-envelope loop)."""
+    """``windctl run`` of an envelope scenario or of a wind file
+    (``--wind``): the full-envelope loop."""
     if args.plot is not None:
         check_output_file(args.plot, "--plot", (".png", ".pdf"))
     ctrl = args.controller or "baseline"
-    res = run_envelope(args.scenario, ctrl, args.turbine or "paper-600kw",
-                       engine=args.engine, dt=args.dt or 0.05,
-                       duration=args.duration)
+    if ctrl not in ENVELOPE_CONTROLLERS:
+        raise ValueError(f"--controller {ctrl!r}: the full-envelope loop "
+                         f"runs " + ", ".join(ENVELOPE_CONTROLLERS))
+    dt = args.dt or 0.05
+    turbine = args.turbine or "paper-600kw"
+    if args.wind is not None:
+        T, v = wind_file_series(args.wind, dt, args.duration)
+        scenario = os.path.basename(args.wind)
+        res = run_envelope(scenario, ctrl, turbine, engine=args.engine,
+                           dt=dt, duration=float(T[-1]), wind=v)
+    else:
+        scenario = args.scenario
+        res = run_envelope(scenario, ctrl, turbine, engine=args.engine,
+                           dt=dt, duration=args.duration)
     m = res.metrics
-    out.write(f"{args.scenario} with {ctrl} on {args.turbine or 'paper-600kw'}"
+    out.write(f"{scenario} with {ctrl} on {turbine}"
               f" (dt = {res.T[1] - res.T[0]:g} s, whole run)\n")
     for key, value in m.items():
         unit = METRIC_UNITS.get(key, "")
@@ -63,7 +77,13 @@ def cmd_run(args, out):
     series (``--csv``) and figure (``--plot``)."""
     if args.csv is not None:
         check_output_file(args.csv, "--csv", (".csv",))
-    if args.scenario in ENVELOPE_SCENARIOS:
+    if args.wind is not None and args.scenario is not None:
+        raise ValueError(f"give a scenario ({args.scenario!r}) or --wind "
+                         f"FILE, not both")
+    if args.wind is None and args.scenario is None:
+        raise ValueError("give a scenario or --wind FILE (a CSV with "
+                         "columns time, v, or a TurbSim .hh file)")
+    if args.wind is not None or args.scenario in ENVELOPE_SCENARIOS:
         return _run_envelope_scenario(args, out)
     if args.plot is not None:
         check_output_file(args.plot, "--plot", FIGURE_FORMATS)
@@ -156,15 +176,23 @@ def add_parsers(subparsers):
         description="Run one of the paper's scenarios (600 s) and print "
                     "its metrics over t in [60, 600] s (or over the run's "
                     "window, for a shorter --duration).")
-    p.add_argument("scenario", help="low-wind, high-wind, fault-efficiency, "
-                                    "fault-bias, turbulent or eog; or the "
-                                    "whole envelope: "
-                                    "envelope-ramp, rated-crossing, "
-                                    "gust-step")
+    p.add_argument("scenario", nargs="?", default=None,
+                   help="low-wind, high-wind, fault-efficiency, "
+                        "fault-bias, turbulent or eog; or the "
+                        "whole envelope: "
+                        "envelope-ramp, rated-crossing, "
+                        "gust-step (none with --wind)")
+    p.add_argument("--wind", default=None, metavar="FILE",
+                   help="run the whole-envelope loop on this wind instead "
+                        "of a scenario, from the steady state of its first "
+                        "sample: a CSV with columns time, v (as windctl "
+                        "wind writes it) or a TurbSim .hh file")
     p.add_argument("--controller", default=None,
                    help="ip (default), pi (the paper's gains) or pi-zn "
-                        "(Ziegler-Nichols gains); envelope scenarios: "
-                        "baseline (default), ip or pi")
+                        "(Ziegler-Nichols gains); envelope scenarios and "
+                        "--wind: baseline (default), ip, pi or rosco "
+                        "(ROSCO's compiled controller: pip install "
+                        "--no-deps rosco)")
     add_turbine(p, default_text="paper-600kw")
     add_engine(p, "run.engine")
     add_dt(p)
@@ -174,7 +202,8 @@ def add_parsers(subparsers):
                         "(default 300; inside the metric window)")
     p.add_argument("--csv", metavar="FILE.csv",
                    help="write the time series (time, v, omega, omega_ref, "
-                        "Pe, Pt, Tg, beta, Tg_cmd; SI units)")
+                        "Pe, Pt, Tg, beta, Tg_cmd; SI units, named in the "
+                        "header)")
     p.add_argument("--plot", metavar="FILE.png",
                    help="write a paper-style figure (.png or .pdf)")
     p.add_argument("--wind-mean", type=positive_float, default=None,
