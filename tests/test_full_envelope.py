@@ -158,7 +158,7 @@ def test_bad_names():
     with pytest.raises(ValueError, match="scenario"):
         run_envelope("envelope", "baseline", engine="fast")
     with pytest.raises(ValueError, match="controller"):
-        envelope_control("rosco", "nrel-5mw")
+        envelope_control("bladed", "nrel-5mw")
     with pytest.raises(ValueError, match="torque_law"):
         BaselineParams(torque_law="constant-speed")
 
