@@ -13,6 +13,10 @@ In one process, NREL 5MW with ROSCO's own DISCON.IN (scratch copy), dt =
    sample);
 3. a plain Python loop: ``step`` and one RK4 sample of windctl's turbine
    (:func:`windctl.model.turbine.turbine_step`);
+3b. the fast engine's envelope loop with ROSCO (``simulate`` of the
+   envelope ``Loop`` with ``rosco_control``, engine "fast":
+   :func:`windctl.sim.fast.library_response`, the library stepped around
+   ``kernels.turbine_step``), and the same ``Loop`` on python-control;
 4. the same loop as python-control blocks (the turbine block and
    :func:`windctl.control.discon.discon_controller`) through
    :func:`control.input_output_response`;
@@ -33,7 +37,10 @@ import numpy as np
 import control as ct
 
 from windctl.control.discon import (ControllerLibrary, discon_controller,
-                            rosco_discon_in, rosco_library_path)
+                                    rosco_control, rosco_discon_in,
+                                    rosco_library_path)
+from windctl.sim.loops import Loop
+from windctl.sim.run import simulate
 from windctl.studies.envelope import (ENVELOPE_SIGNALS, envelope_control,
                                    envelope_response)
 from windctl.model.turbine import (TurbineParams, load_turbine, turbine_step,
@@ -106,6 +113,11 @@ def block_loop(lib, infile, p, T):
     return run
 
 
+def seam_loop(p, T, engine):
+    loop = Loop("envelope", {"envelope": rosco_control(p)}, p, DT)
+    return lambda: simulate(loop, T, np.full(T.size, V), engine=engine)
+
+
 def baseline_loop(p, T):
     control = envelope_control("baseline", p)
     return lambda: envelope_response(control, T, np.full(T.size, V),
@@ -135,8 +147,12 @@ def main(argv=None):
             ("ControllerLibrary.step (LoggingLevel 1)",
              steps(lib, shipped, n)),
             ("plain loop: step + RK4 turbine", plain_loop(lib, quiet, p, n)),
+            ("fast engine: envelope Loop with rosco",
+             seam_loop(p, T, "fast")),
             ("python-control: turbine + discon block",
              block_loop(lib, quiet, p, T)),
+            ("python-control: envelope Loop with rosco",
+             seam_loop(p, T, "control")),
             ("python-control: windctl baseline envelope loop",
              baseline_loop(p, T)),
         ]
