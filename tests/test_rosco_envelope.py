@@ -324,3 +324,12 @@ def test_run_reproduces_roscos_one_mass_simulation(tmp_path):
     assert a["omega_mean"] < 5e-3                 # rad/s
     assert a["beta_mean"] < 0.2                   # deg
     assert abs(a["travel"]) < 0.1
+
+
+@needs_rosco
+def test_compare_runs_rosco_beside_the_baseline():
+    status, text = run(["compare", "--turbine", "nrel-5mw", "--controllers",
+                        "rosco,baseline", "--winds", "16", "--seeds", "1",
+                        "--duration", "20", "--jobs", "1"])
+    assert status == 0, text
+    assert re.search(r"16 rosco +1 +0", text)

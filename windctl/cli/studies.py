@@ -246,8 +246,10 @@ def add_parsers(subparsers):
                 note="(another turbine than the paper's, or baseline, runs "
                      "every controller in the full-envelope loop)")
     p.add_argument("--controllers", default="ip,pi",
-                   help="comma list of ip, pi, pi-zn, baseline (default "
-                        "ip,pi); the full-envelope loop: baseline, ip, pi")
+                   help="comma list of ip, pi, pi-zn, baseline, rosco "
+                        "(default ip,pi); the full-envelope loop: baseline, "
+                        "ip, pi, rosco (ROSCO's compiled controller, on a "
+                        "turbine with a DISCON.IN)")
     p.add_argument("--winds", default="4:24:2",
                    help="mean winds, m/s: START:STOP:STEP (STOP included) "
                         "or a comma list (default 4:24:2); means within "

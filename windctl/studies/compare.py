@@ -165,7 +165,7 @@ def _arms(controllers):
     for label, spec in items:
         preset, params = (spec, {}) if isinstance(spec, str) else spec
         check_choice("controller", preset,
-                     tuple(scenarios.CONTROLLERS) + ("baseline",))
+                     tuple(scenarios.CONTROLLERS) + ("baseline", "rosco"))
         if label in arms:
             raise ValueError(f"controller {label!r} is given twice")
         bad = {"scenario", "controller", "wind_mean", "seed"} & set(params)
@@ -731,7 +731,7 @@ def compare(controllers=("ip", "pi"), winds=(8.0, 16.0), seeds=6,
     p = _turbine(turbine)
     arms = _arms(controllers)
     envelope = (p != TurbineParams()
-                or any(a[0] == "baseline" for a in arms.values()))
+                or any(a[0] in ("baseline", "rosco") for a in arms.values()))
     if envelope:
         _envelope_arms(arms)
     winds = _winds(winds, p, envelope)
