@@ -41,7 +41,8 @@ from .turbine import aero_state, load_turbine
 __all__ = ["REGIONS", "REGION_NAMES", "MAX_WIND_SPEED",
            "optimal_tip_speed_ratio", "surface_maximum", "surface_optimum",
            "grid_optimum", "max_power_coefficient", "region2_gain",
-           "rated_wind_speed", "OperatingPoint", "operating_point",
+           "rated_wind_speed", "region2_speed", "OperatingPoint",
+           "operating_point",
            "operating_points"]
 
 #: Region labels of :class:`OperatingPoint`, from cut-in to cut-out.
@@ -263,9 +264,33 @@ def _pe(t, omega, v, beta):
     return t.generator_efficiency * (tt - t.damping * omega) * omega
 
 
-def _speed(t, lam_opt, v):
-    """Region-2 speed λ_opt V / R clipped to [ω_min, ω_rated]."""
-    return min(max(lam_opt * v / t.radius, t.omega_min), t.omega_rated)
+def region2_speed(v, turbine=None, clip=True, lam_opt=None):
+    """The region-2 speed λ_opt V / R (rad/s), by default clipped to
+    [ω_min, ω_rated]: the steady speed of regions 1.5 to 2.5.
+
+    Parameters
+    ----------
+    v : float or array_like
+        Wind speed (m/s).
+    turbine : TurbineParams or str, optional
+    clip : bool
+        Clip to [ω_min, ω_rated] (default True); False: the paper's
+        reference λ_opt V / R itself.
+    lam_opt : float, optional
+        λ_opt if known (default :func:`optimal_tip_speed_ratio` at the
+        fine pitch).
+
+    Examples
+    --------
+    >>> round(region2_speed(8.0), 4), round(region2_speed(14.0), 4)
+    (3.1496, 4.6)
+    """
+    t = load_turbine(turbine)
+    lam = optimal_tip_speed_ratio(None, t)[0] if lam_opt is None else lam_opt
+    w = lam * np.asarray(v, dtype=float) / t.radius
+    if clip:
+        w = np.clip(w, t.omega_min, t.omega_rated)
+    return float(w) if np.ndim(w) == 0 else w
 
 
 def rated_wind_speed(turbine=None):
@@ -295,7 +320,7 @@ def rated_wind_speed(turbine=None):
     lam, _ = optimal_tip_speed_ratio(None, t)
 
     def f(v):
-        return _pe(t, _speed(t, lam, v), v, t.pitch_min) - t.power_rated
+        return _pe(t, region2_speed(v, t, lam_opt=lam), v, t.pitch_min) - t.power_rated
     # below the wind at which λ_opt V / R = ω_min the power is lower still
     lo = max(t.v_cut_in, t.omega_min * t.radius / lam)
     hi = t.v_cut_out
@@ -431,7 +456,7 @@ def operating_point(v, turbine=None, omega_ref=None):
             t = replace(t, omega_rated=w_ref)
     lam_opt, _ = optimal_tip_speed_ratio(None, t)
     w_free = lam_opt * v / t.radius
-    w_s = _speed(t, lam_opt, v)
+    w_s = region2_speed(v, t, lam_opt=lam_opt)
     if _pe(t, w_s, v, t.pitch_min) < t.power_rated:
         region = ("1.5" if w_free < t.omega_min else
                   "2" if w_free <= t.omega_rated else "2.5")

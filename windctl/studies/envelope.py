@@ -38,7 +38,7 @@ from ..analysis.metrics import error_stats, travel
 from ..control.discon import rosco_control
 from ..design.baseline import baseline_control
 from ..design.envelope import ip_envelope_control, pi_envelope_control
-from ..model.steady import optimal_tip_speed_ratio, rated_wind_speed, REGIONS
+from ..model.steady import rated_wind_speed, region2_speed, REGIONS
 from ..model.turbine import load_turbine
 from ..sim.loops import Loop, ENVELOPE_SIGNALS
 from ..sim.result import ScenarioResult
@@ -152,10 +152,6 @@ def envelope_response(control, T, v, engine=None, substeps=1, jit=None):
     return {name: resp.outputs[name] for name in ENVELOPE_SIGNALS}
 
 
-def _steady_speed(p, v, lam_opt):
-    return np.clip(lam_opt * v / p.radius, p.omega_min, p.omega_rated)
-
-
 def operating_region(p, signals):
     """Region label per sample from the simulated state.
 
@@ -190,8 +186,7 @@ def envelope_metrics(T, v, signals, turbine):
     """
     p = load_turbine(turbine)
     dt = float(T[1] - T[0])
-    lam = optimal_tip_speed_ratio(p.pitch_min, p)[0]
-    e = signals["omega"] - _steady_speed(p, v, lam)
+    e = signals["omega"] - region2_speed(v, p)
     mae, std, rms = error_stats(e)
     r3 = v > rated_wind_speed(p)
     regions = operating_region(p, signals)
@@ -288,11 +283,10 @@ def run_envelope(scenario, controller="baseline", turbine="paper-600kw",
     sig = {name: resp.outputs[name] for name in ENVELOPE_SIGNALS}
     metrics = envelope_metrics(T, v, sig, p)
     metrics["window"] = [0.0, float(T[-1])]
-    lam = optimal_tip_speed_ratio(p.pitch_min, p)[0]
     options = ScenarioOptions(turbine=p, dt=dt, duration=float(T[-1]),
                               substeps=substeps,
                               metric_window=(0.0, float(T[-1])))
     return ScenarioResult(scenario=scenario, controller=controller,
                           options=options, controllers={"envelope": control},
-                          response=resp, omega_ref=_steady_speed(p, v, lam),
+                          response=resp, omega_ref=region2_speed(v, p),
                           metrics=metrics)

@@ -95,8 +95,7 @@ from ..control import IPParams, PIParams
 from ..control.faults import efficiency_fault, bias_fault
 from ..design.lags import parse_lags
 from ..design.tuning import tune_loop
-from ..model.steady import (operating_point, optimal_tip_speed_ratio,
-                            rated_wind_speed)
+from ..model.steady import operating_point, rated_wind_speed, region2_speed
 from ..model.turbine import TurbineParams
 from ..sim.loops import Loop
 from ..sim.result import ScenarioResult, TIMESERIES_COLUMNS
@@ -831,8 +830,7 @@ def run_scenario(scenario, controller="ip", options=None, controllers=None,
                     start=signals, reference_filter=o.reference_filter,
                     optimal_pitch=o.low_wind_pitch == "optimal",
                     substeps=o.substeps)
-        lam = optimal_tip_speed_ratio(p.pitch_min, p)[0]
-        omega_ref, power_ref = lam * v / p.radius, None
+        omega_ref, power_ref = region2_speed(v, p, clip=False), None
     else:
         fault = {"fault-efficiency": efficiency_fault,
                  "fault-bias": bias_fault}.get(scenario)
