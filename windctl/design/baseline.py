@@ -27,7 +27,7 @@ import numpy as np
 
 from .._checks import check_positive, check_choice
 from ..control.envelope import EnvelopeControl, TORQUE_LAWS
-from ..model.linear import torque_sensitivities
+from ..model.linear import plant_damping
 from ..model.steady import (operating_point, optimal_tip_speed_ratio,
                             rated_wind_speed, region2_gain)
 from ..model.turbine import load_turbine
@@ -87,8 +87,7 @@ def torque_pi_gains(p, zeta, omega_n):
     lam = optimal_tip_speed_ratio(p.pitch_min, p)[0]
     v = p.omega_rated * p.radius / lam              # ω_rated on the curve
     op = operating_point(min(v, 0.999 * _v_rated(p)), p)
-    s = torque_sensitivities(op, p)
-    a = (s.dTt_domega - p.damping) / p.inertia
+    a = -plant_damping(op, p) / p.inertia
     g = pole_placement_pi(a, -1.0 / p.inertia, zeta, omega_n)   # e = r − y
     return -g.Kp, -g.Ki                                          # e = y − r
 

@@ -36,7 +36,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .._checks import check_finite, check_positive, check_choice
-from ..model.linear import torque_sensitivities
+from ..model.linear import plant_damping, torque_sensitivities
 from ..model.steady import operating_point, rated_wind_speed
 from ..model.turbine import load_turbine
 from .tuning import pole_placement_pi
@@ -200,7 +200,7 @@ def pitch_gain_schedule(turbine="nrel-5mw", v=None, zeta=0.7, omega_n=0.6,
         s = torque_sensitivities(op, t)
         extra = (t.power_rated / (t.generator_efficiency * op.omega ** 2)
                  if torque_law == "constant-power" else 0.0)
-        A[i] = (s.dTt_domega - t.damping + extra) / j
+        A[i] = (extra - plant_damping(op, t, s)) / j
         B[i] = s.dTt_dbeta / j
     if fit == "linear":
         if v.size < 2:

@@ -28,7 +28,7 @@ from .turbine import turbine_system
 
 __all__ = ["TorqueSensitivities", "torque_sensitivities",
            "linearize_turbine", "plant_transfer_function", "LinearPoint",
-           "linear_schedule", "system_name", "LOOPS"]
+           "linear_schedule", "system_name", "plant_damping", "LOOPS"]
 
 #: The single-loop plants: (input, output) of each loop.
 LOOPS = {"torque-speed": ("Tg", "omega"),
@@ -142,8 +142,17 @@ def linearize_turbine(op, turbine=None):
                         copy_names=True)
 
 
-def _damping(op, p, sens):
-    """B = K_t − ∂T_t/∂ω (N·m·s/rad)."""
+def plant_damping(op, turbine=None, sens=None):
+    """B = K_t − ∂T_t/∂ω (N·m·s/rad): the speed loop's plant is
+    1/(J s + B), its pole A = −B/J.
+
+    Examples
+    --------
+    >>> round(plant_damping(windctl.operating_point(8.0)))
+    24591
+    """
+    p = load_turbine(turbine)
+    sens = torque_sensitivities(op, p) if sens is None else sens
     return p.damping - sens.dTt_domega
 
 
@@ -195,7 +204,7 @@ def plant_transfer_function(loop, op, turbine=None):
     p = load_turbine(turbine)
     op = _check_point(op)
     sens = torque_sensitivities(op, p)
-    J, B = p.inertia, _damping(op, p, sens)
+    J, B = p.inertia, plant_damping(op, p, sens)
     if loop == "torque-speed":
         num, den = [-1.0], [J, B]
     elif loop == "pitch-speed":
@@ -303,7 +312,7 @@ def linear_schedule(speeds, turbine=None, omega_ref=None):
     for v in np.atleast_1d(check_finite("speeds", speeds)):
         op = operating_point(float(v), p, omega_ref)
         sens = torque_sensitivities(op, p)
-        B, J = _damping(op, p, sens), p.inertia
+        B, J = plant_damping(op, p, sens), p.inertia
         rows.append(LinearPoint(
             v=float(v), op=op, sens=sens, damping=B, A=-B / J,
             b_torque=-1.0 / J, b_pitch=sens.dTt_dbeta / J,
