@@ -159,7 +159,7 @@ def damage_equivalent_load(t, y, m=WOHLER_EXPONENTS["steel"], n_eq=None):
     t : array_like
         Time grid (s).
     y : array_like
-        Load signal on `t` (e.g. shaft torque in N·m, pitch in deg).
+        Load signal on `t` (e.g. a torque in N·m, pitch in deg).
     m : float, optional
         Wöhler exponent, > 0.  Default 4 (steel shafts); use 10 for
         composite (blade-related) signals, see :data:`WOHLER_EXPONENTS`.
@@ -310,8 +310,8 @@ RUN_COST_NAMES = {
     "beta_travel_rate_deg_s": "β travel rate (duty cycle)",
     "tg_direction_changes": "T_g reversals",
     "beta_direction_changes": "β reversals",
-    "tg_del_knm": "LSS torque DEL (m = 4, 1 Hz)",
-    "beta_del_deg": "β DEL (m = 10, 1 Hz)",
+    "tg_del_knm": "T_g DEL, generator-torque command (m = 4, 1 Hz)",
+    "beta_del_deg": "β actuator-travel DEL (m = 10, 1 Hz; not a blade load)",
     "tg_time_at_limits_s": "T_g at a limit",
     "beta_time_at_limits_s": "β at a limit",
     "energy_kwh": "energy captured (P_e)",
@@ -346,8 +346,11 @@ def run_cost_metrics(t, Tg, beta, Pe, torque_limits, pitch_limits,
     """The cost metrics of a scenario run, in the units of
     :data:`RUN_COST_UNITS`, over the metric window.
 
-    :func:`cost_metrics` (default Wöhler exponents: 4 for the low-speed
-    shaft torque, 10 for the pitch; 1-Hz equivalent cycles over the
+    :func:`cost_metrics` (default Wöhler exponents: 4 for the
+    generator-torque command, as for a steel shaft, 10 for the pitch, as for
+    composite blades; the one-mass turbine has no shaft and no blade, so the
+    DELs measure how the commands vary, not loads; 1-Hz equivalent cycles
+    over the
     window) on the samples of `window`, renamed and converted to kN·m and
     kWh.  Without the optional package ``rainflow`` the two DELs are left
     out, with one RuntimeWarning that names the extra to install.
