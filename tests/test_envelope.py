@@ -168,3 +168,24 @@ def test_torque_sensitivities_are_the_derivatives(turbine, v):
             (s.dTt_dv, (torque(op.omega, v + h, op.beta)
                         - torque(op.omega, v - h, op.beta)) / (2 * h))):
         np.testing.assert_allclose(got, fd, rtol=1e-6)
+
+
+def test_a_fine_pitch_within_the_tolerance_of_a_grid_pitch_gives_the_grid_optimum():
+    # BAR_10's fine pitch -0.01745 rad is -0.99981 deg; the grid has -1 deg
+    from windctl.model.steady import GRID_PITCH_TOLERANCE
+    t = NREL.rotor.table
+    col = t.cp[:, list(t.pitch).index(-1.0)]
+    grid = (float(t.tsr[np.argmax(col)]), float(col.max()))
+    for fine in (-0.99981, -1.0, -1.0 + 0.999 * GRID_PITCH_TOLERANCE,
+                 -1.0 - 0.999 * GRID_PITCH_TOLERANCE):
+        p = dataclasses.replace(NREL, pitch_min=fine)
+        assert optimal_tip_speed_ratio(None, p) == grid, fine
+        assert grid_optimum(t, fine) == grid
+    k = region2_gain(dataclasses.replace(NREL, pitch_min=-0.99981))
+    assert k == region2_gain(dataclasses.replace(NREL, pitch_min=-1.0))
+    # beyond the tolerance: the continuous maximum, not a grid node
+    off = dataclasses.replace(NREL, pitch_min=-1.0 + 2 * GRID_PITCH_TOLERANCE)
+    lam, _ = optimal_tip_speed_ratio(None, off)
+    assert lam not in t.tsr
+    with pytest.raises(ValueError, match="not a pitch of the table grid"):
+        grid_optimum(t, -1.0 + 2 * GRID_PITCH_TOLERANCE)

@@ -38,7 +38,7 @@ from scipy.optimize import brentq, minimize, minimize_scalar
 from .._checks import check_finite, check_positive, check_real, InputTypeError
 from .turbine import aero_state, load_turbine
 
-__all__ = ["REGIONS", "REGION_NAMES", "MAX_WIND_SPEED",
+__all__ = ["REGIONS", "REGION_NAMES", "MAX_WIND_SPEED", "GRID_PITCH_TOLERANCE",
            "optimal_tip_speed_ratio", "surface_maximum", "surface_optimum",
            "grid_optimum", "max_power_coefficient", "region2_gain",
            "rated_wind_speed", "OperatingPoint", "operating_point",
@@ -55,6 +55,11 @@ REGION_NAMES = {"1.5": "minimum speed", "2": "below rated",
 #: pitch near 40 m/s already, and a wind of 1e200 would overflow P_t ∝ V³.
 MAX_WIND_SPEED = 100.0
 _XTOL = 1e-12
+#: A pitch (deg) within this of a pitch of a rotor table's grid is that
+#: grid pitch for :func:`grid_optimum` and :func:`surface_optimum`: a fine
+#: pitch given in radians in another file (BAR_10's −0.01745 rad is
+#: −0.99981°) must not move λ_opt off the grid's optimum.
+GRID_PITCH_TOLERANCE = 1e-3
 _LAMBDA_SEARCH = (0.1, 30.0)     # for surfaces with an open λ range
 
 
@@ -119,7 +124,8 @@ def grid_optimum(table, beta=0.0):
     ----------
     table : RotorTable
     beta : float
-        A pitch of the table's grid (deg).
+        A pitch of the table's grid (deg), to within
+        :data:`GRID_PITCH_TOLERANCE`.
 
     Returns
     -------
@@ -130,19 +136,38 @@ def grid_optimum(table, beta=0.0):
     ------
     ValueError
         If `beta` is not one of the table's pitch angles.
+
+    Examples
+    --------
+    >>> from windctl.model.rotor import read_rotor_table
+    >>> from windctl.model.turbines import data_file
+    >>> table = read_rotor_table(data_file("Cp_Ct_Cq.NREL5MW.txt"))
+    >>> grid_optimum(table, 0.0)
+    (7.5, 0.465861)
+    >>> grid_optimum(table, -0.99981)     # BAR_10's -0.01745 rad: -1 deg
+    (7.0, 0.464498)
     """
-    j = np.flatnonzero(table.pitch == beta)
-    if j.size == 0:
+    j = _grid_column(table, beta)
+    if j is None:
         raise ValueError(f"beta = {beta!r} deg is not a pitch of the table "
-                         f"grid ({table.pitch[0]:g} ... {table.pitch[-1]:g})")
-    col = table.cp[:, j[0]]
+                         f"grid ({table.pitch[0]:g} ... {table.pitch[-1]:g}) "
+                         f"to within {GRID_PITCH_TOLERANCE:g} deg")
+    col = table.cp[:, j]
     i = int(np.argmax(col))
     return float(table.tsr[i]), float(col[i])
 
 
+def _grid_column(table, beta):
+    """Index of the grid pitch nearest `beta` if it is within
+    :data:`GRID_PITCH_TOLERANCE`, else None."""
+    j = int(np.argmin(np.abs(table.pitch - beta)))
+    return j if abs(table.pitch[j] - beta) <= GRID_PITCH_TOLERANCE else None
+
+
 def surface_optimum(surface, beta):
     """(λ_opt, Cp_max) of a surface at pitch `beta`: the table's grid
-    optimum (:func:`grid_optimum`) if `beta` is a pitch of its grid, as
+    optimum (:func:`grid_optimum`) if `beta` is a pitch of its grid (to
+    within :data:`GRID_PITCH_TOLERANCE`), as
     ROSCO's tuning does (``Cp.TSR_opt``, ``Cp.max``), else the continuous
     maximum (:func:`surface_maximum`).
 
@@ -159,7 +184,7 @@ def surface_optimum(surface, beta):
     (7.5, 0.465861)
     """
     table = getattr(surface, "table", None)
-    if table is not None and np.any(table.pitch == beta):
+    if table is not None and _grid_column(table, beta) is not None:
         return grid_optimum(table, beta)
     return surface_maximum(surface, beta)
 
@@ -186,7 +211,10 @@ def optimal_tip_speed_ratio(beta=None, turbine=None):
     Raises
     ------
     ValueError
-        If beta ≤ −1° or is not finite.
+        If beta is not finite, or ≤ −1° on the analytic surface (singular
+        there).
+    ModelDomainError
+        If beta is outside a rotor table's pitch range.
 
     Examples
     --------
@@ -198,8 +226,9 @@ def optimal_tip_speed_ratio(beta=None, turbine=None):
     """
     p = load_turbine(turbine)
     beta = p.pitch_min if beta is None else check_real("beta", beta)
-    if beta <= -1:
-        raise ValueError(f"beta must be > -1 deg, got {beta}")
+    if beta <= -1 and p.rotor is None:
+        raise ValueError(f"beta must be > -1 deg on the analytic Cp "
+                         f"surface (singular at -1 deg), got {beta}")
     return surface_optimum(p.surface, beta)
 
 
