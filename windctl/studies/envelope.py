@@ -17,7 +17,10 @@ Scenarios (:data:`ENVELOPE_SCENARIOS`), for any turbine; `duration`
 defaults in :data:`DEFAULT_DURATIONS`:
 
 ``envelope-ramp``   wind held at cut-in, ramped to cut-out, held, ramped
-                    back to cut-in (each ramp 40 % of the run).
+                    back to cut-in (each ramp 40 % of the run); on a
+                    rotor table whose λ range ends below the minimum-speed
+                    point at cut-in (ω_min R / V_cut-in > λ_max), from
+                    :func:`lowest_wind` instead of cut-in.
 ``rated-crossing``  harmonic wind around the rated wind speed with the
                     paper's absolute amplitudes (0.2, 2, 1, 0.2 m/s at
                     0.1047, 0.2674, 1.309, 3.696 rad/s, Table III):
@@ -49,7 +52,7 @@ from .scenarios import ScenarioOptions
 __all__ = ["ENVELOPE_SCENARIOS", "ENVELOPE_CONTROLLERS", "DEFAULT_DURATIONS",
            "ENVELOPE_SIGNALS", "envelope_wind", "envelope_control",
            "envelope_response", "envelope_metrics", "run_envelope",
-           "operating_region"]
+           "operating_region", "LOW_WIND_MARGIN", "lowest_wind"]
 
 ENVELOPE_SCENARIOS = ("envelope-ramp", "rated-crossing", "gust-step")
 ENVELOPE_CONTROLLERS = ("baseline", "ip", "pi", "rosco")
@@ -58,6 +61,32 @@ DEFAULT_DURATIONS = {"envelope-ramp": 1200.0, "rated-crossing": 600.0,
 
 #: The paper's absolute harmonic amplitudes (m/s): Table III's A_k V_moy.
 PAPER_ABSOLUTE_AMPLITUDES = (0.2, 2.0, 1.0, 0.2)
+
+#: Relative margin on the lowest wind of a rotor table's λ range
+#: (:func:`lowest_wind`): room for the dips of the rotor speed below
+#: ω_min in a run.
+LOW_WIND_MARGIN = 0.02
+
+
+def lowest_wind(turbine=None):
+    """The lowest wind speed (m/s) of the envelope runs: cut-in, or the
+    wind at which the minimum-speed point enters the rotor table,
+    (1 + :data:`LOW_WIND_MARGIN`) ω_min R / λ_max, if that is higher (a
+    turbine file with its own cut-in below the table's λ range: its
+    steady state at cut-in is outside the model's domain).
+
+    Examples
+    --------
+    >>> lowest_wind("nrel-5mw"), lowest_wind("paper-600kw")
+    (3.0, 4.0)
+    """
+    p = load_turbine(turbine)
+    lam_hi = p.surface.lambda_range[1]
+    if p.omega_min <= 0 or not np.isfinite(lam_hi):
+        return p.v_cut_in
+    return max(p.v_cut_in, (1 + LOW_WIND_MARGIN) * p.omega_min * p.radius
+               / lam_hi)
+
 
 
 def envelope_wind(scenario, t, turbine=None):
@@ -79,7 +108,7 @@ def envelope_wind(scenario, t, turbine=None):
     p = load_turbine(turbine)
     t = np.asarray(t, dtype=float)
     d = t[-1] - t[0]
-    v_in, v_out = p.v_cut_in, p.v_cut_out
+    v_in, v_out = lowest_wind(p), p.v_cut_out
     if scenario == "envelope-ramp":
         f = np.array([0.0, 0.05, 0.45, 0.55, 0.95, 1.0])
         return series_wind(t, t[0] + d * f,
