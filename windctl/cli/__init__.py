@@ -16,6 +16,8 @@
     windctl run SCENARIO [--controller ip|pi|pi-zn] [--dt 0.05]
                 [--duration 600] [--fault-time 300] [--csv FILE]
                 [--plot FILE.png] [--wind-mean V] [--seed S] [--class B]
+                [--zeta 0.7 --omega-n 0.6 --torque-law constant-power
+                 --torque-zeta 0.7 --torque-omega-n 0.15] (baseline)
     windctl reproduce [--out DIR] [--report FILE.md] [--json FILE.json]
                       [--jobs 2] [--no-extras] [--duration S]
                       [--engine control|fast]

@@ -18,6 +18,8 @@ option                    commands
 ``--seed``                run, wind turbulent
 ``--omega-ref``           operating-points, tune
 ``--zeta``/``--omega-n``  schedule, tune
+baseline tuning           run (``--zeta``, ``--omega-n``, ``--torque-law``,
+                          ``--torque-zeta``, ``--torque-omega-n``)
 ``--csv``/``--json``      operating-points, schedule (a table on standard
                           output)
 ========================  ====================================================
@@ -33,6 +35,8 @@ import tempfile
 
 from .. import config
 from ..config import ENGINES
+from ..design.baseline import BaselineParams
+from ..design.schedule import TORQUE_LAWS
 from ..model.steady import MAX_WIND_SPEED
 from ..model.turbines import PRESETS
 
@@ -40,7 +44,8 @@ __all__ = ["positive_float", "positive_int", "wind_speed",
            "check_output_file", "check_output_dir", "new_parser",
            "add_turbine", "add_engine", "add_dt", "add_duration",
            "add_workers", "add_turbulence_class", "add_seed",
-           "add_omega_ref", "add_pole_placement", "add_table_format"]
+           "add_omega_ref", "add_pole_placement", "add_table_format",
+           "BASELINE_TUNING", "add_baseline_tuning", "baseline_params"]
 
 
 # ---- argument types --------------------------------------------------------
@@ -330,3 +335,67 @@ def add_table_format(parser, csv_help, json_help):
     group = parser.add_mutually_exclusive_group()
     group.add_argument("--csv", action="store_true", help=csv_help)
     group.add_argument("--json", action="store_true", help=json_help)
+
+
+#: The baseline's tuning options: (option, BaselineParams field).
+BASELINE_TUNING = (("--zeta", "zeta"), ("--omega-n", "omega_n"),
+                   ("--torque-law", "torque_law"),
+                   ("--torque-zeta", "torque_zeta"),
+                   ("--torque-omega-n", "torque_omega_n"))
+
+
+def add_baseline_tuning(parser):
+    """The baseline's tuning (:class:`windctl.design.baseline.BaselineParams`):
+    ``--zeta`` and ``--omega-n`` of the pitch PI, ``--torque-law``, and
+    ``--torque-zeta`` and ``--torque-omega-n`` of the region-2.5 torque
+    PI; None when not given (the defaults of :class:`BaselineParams`,
+    stated in the help).  Numbers must be finite and > 0 (NaN, inf, 0 and
+    negative values are refused by the parser, one line and exit status
+    2), the law one of ``constant-power``, ``constant-torque``.
+    :func:`baseline_params` makes the :class:`BaselineParams`."""
+    d = BaselineParams()
+    group = parser.add_argument_group(
+        "baseline tuning (--controller baseline only)")
+    group.add_argument("--zeta", type=positive_float, default=None,
+                       help=f"pitch PI: closed-loop damping ratio (default "
+                            f"{d.zeta:g})")
+    group.add_argument("--omega-n", type=positive_float, default=None,
+                       help=f"pitch PI: closed-loop natural frequency, "
+                            f"rad/s (default {d.omega_n:g})")
+    group.add_argument("--torque-law", choices=TORQUE_LAWS, default=None,
+                       help=f"region-3 torque law (default {d.torque_law})")
+    group.add_argument("--torque-zeta", type=positive_float, default=None,
+                       help=f"region-2.5 torque PI: closed-loop damping "
+                            f"ratio (default {d.torque_zeta:g})")
+    group.add_argument("--torque-omega-n", type=positive_float,
+                       default=None,
+                       help=f"region-2.5 torque PI: closed-loop natural "
+                            f"frequency, rad/s (default "
+                            f"{d.torque_omega_n:g})")
+
+
+def baseline_params(args, controller):
+    """The :class:`BaselineParams` of the options of
+    :func:`add_baseline_tuning`, or None if none is given.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+    controller : str
+        The run's controller.
+
+    Raises
+    ------
+    ValueError
+        If an option is given with another controller than ``baseline``.
+    """
+    given = {field: getattr(args, field.replace("-", "_"))
+             for _, field in BASELINE_TUNING}
+    given = {k: v for k, v in given.items() if v is not None}
+    if not given:
+        return None
+    if controller != "baseline":
+        option = next(o for o, f in BASELINE_TUNING if f in given)
+        raise ValueError(f"{option} tunes the baseline: it needs "
+                         f"--controller baseline, not {controller!r}")
+    return BaselineParams(**given)

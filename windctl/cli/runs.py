@@ -18,8 +18,9 @@ from ..studies.envelope import (run_envelope, ENVELOPE_SCENARIOS,
                                 ENVELOPE_CONTROLLERS)
 from ..studies.scenarios import run_scenario
 from ..wind.files import wind_file_series
-from .options import (add_dt, add_duration, add_engine, add_seed,
-                      add_turbine, add_turbulence_class, add_workers,
+from .options import (add_baseline_tuning, add_dt, add_duration,
+                      add_engine, add_seed, add_turbine,
+                      add_turbulence_class, add_workers, baseline_params,
                       check_output_dir, check_output_file, new_parser,
                       positive_float)
 
@@ -35,17 +36,19 @@ def _run_envelope_scenario(args, out):
     if ctrl not in ENVELOPE_CONTROLLERS:
         raise ValueError(f"--controller {ctrl!r}: the full-envelope loop "
                          f"runs " + ", ".join(ENVELOPE_CONTROLLERS))
+    params = baseline_params(args, ctrl)
+    options = {} if params is None else {"params": params}
     dt = args.dt or 0.05
     turbine = args.turbine or "paper-600kw"
     if args.wind is not None:
         T, v = wind_file_series(args.wind, dt, args.duration)
         scenario = os.path.basename(args.wind)
         res = run_envelope(scenario, ctrl, turbine, engine=args.engine,
-                           dt=dt, duration=float(T[-1]), wind=v)
+                           dt=dt, duration=float(T[-1]), wind=v, **options)
     else:
         scenario = args.scenario
         res = run_envelope(scenario, ctrl, turbine, engine=args.engine,
-                           dt=dt, duration=args.duration)
+                           dt=dt, duration=args.duration, **options)
     m = res.metrics
     out.write(f"{scenario} with {ctrl} on {turbine}"
               f" (dt = {res.T[1] - res.T[0]:g} s, whole run)\n")
@@ -74,7 +77,9 @@ def _run_envelope_scenario(args, out):
 
 def cmd_run(args, out):
     """``windctl run``: one scenario, its metrics on `out`, its time
-    series (``--csv``) and figure (``--plot``)."""
+    series (``--csv``) and figure (``--plot``); the baseline's tuning
+    from ``--zeta``, ``--omega-n``, ``--torque-law``, ``--torque-zeta``,
+    ``--torque-omega-n`` (:func:`~windctl.cli.options.baseline_params`)."""
     if args.csv is not None:
         check_output_file(args.csv, "--csv", (".csv",))
     if args.wind is not None and args.scenario is not None:
@@ -87,6 +92,7 @@ def cmd_run(args, out):
         return _run_envelope_scenario(args, out)
     if args.plot is not None:
         check_output_file(args.plot, "--plot", FIGURE_FORMATS)
+    baseline_params(args, args.controller or "ip")   # refused here
     options = {name: value for name, value in (
         ("dt", args.dt), ("duration", args.duration),
         ("fault_time", args.fault_time)) if value is not None}
@@ -211,6 +217,7 @@ def add_parsers(subparsers):
     add_seed(p, "turbulent: wind seed (default 0)")
     add_turbulence_class(p, "turbulent, eog: IEC turbulence class A+, A, B "
                             "(default), C")
+    add_baseline_tuning(p)
     p.set_defaults(func=cmd_run)
 
     p = new_parser(

@@ -1,0 +1,82 @@
+"""Defect 4 of issue 16: the baseline's tuning on the command line
+(``windctl run --zeta --omega-n --torque-law --torque-zeta
+--torque-omega-n``), through BaselineParams."""
+
+import io
+
+import pytest
+
+from windctl.cli import main
+from windctl.design.baseline import BaselineParams
+from windctl.studies.envelope import run_envelope
+
+TUNING = ["--zeta", "1.0", "--omega-n", "0.2", "--torque-law",
+          "constant-torque", "--torque-zeta", "0.8", "--torque-omega-n",
+          "0.12"]
+
+
+def cli(argv):
+    out = io.StringIO()
+    return main(argv, out=out), out.getvalue()
+
+
+def _metric(text, key):
+    line = next(x for x in text.splitlines() if x.strip().startswith(key))
+    return float(line.split(":")[1].split()[0])
+
+
+def test_the_tuning_reaches_the_baseline():
+    argv = ["run", "gust-step", "--turbine", "nrel-5mw", "--engine", "fast",
+            "--duration", "100", "--controller", "baseline"]
+    status, default = cli(argv)
+    assert status == 0
+    status, tuned = cli(argv + TUNING)
+    assert status == 0
+    api = run_envelope("gust-step", "baseline", "nrel-5mw", engine="fast",
+                       duration=100, params=BaselineParams(
+                           zeta=1.0, omega_n=0.2,
+                           torque_law="constant-torque", torque_zeta=0.8,
+                           torque_omega_n=0.12))
+    key = "pitch_travel_deg"
+    assert _metric(tuned, key) == pytest.approx(api.metrics[key], rel=1e-5)
+    assert _metric(tuned, key) != pytest.approx(_metric(default, key),
+                                                rel=1e-3)
+
+
+@pytest.mark.parametrize("option", ["--zeta", "--omega-n", "--torque-zeta",
+                                    "--torque-omega-n"])
+@pytest.mark.parametrize("value", ["nan", "0", "-0.5", "inf", "x"])
+def test_bad_numbers_are_refused(option, value, capsys):
+    with pytest.raises(SystemExit) as exc:
+        main(["run", "gust-step", "--controller", "baseline", option,
+              value])
+    assert exc.value.code == 2
+    err = capsys.readouterr().err.strip().splitlines()[-1]
+    assert err.startswith(f"windctl run: error: argument {option}: ")
+
+
+def test_an_unknown_law_is_refused(capsys):
+    with pytest.raises(SystemExit) as exc:
+        main(["run", "gust-step", "--torque-law", "constant-speed"])
+    assert exc.value.code == 2
+    assert "invalid choice: 'constant-speed'" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("argv", [
+    ["run", "gust-step", "--controller", "ip", "--zeta", "1"],
+    ["run", "low-wind", "--torque-law", "constant-torque"],
+])
+def test_the_tuning_needs_the_baseline(argv, capsys):
+    status = main(argv, out=io.StringIO())
+    assert status == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "needs --controller baseline" in err[0]
+
+
+def test_baseline_params_refuse_bad_values():
+    for field in ("zeta", "omega_n", "torque_zeta", "torque_omega_n"):
+        for bad in (float("nan"), 0.0, -1.0):
+            with pytest.raises(ValueError, match=field):
+                BaselineParams(**{field: bad})
+    with pytest.raises(ValueError, match="torque_law"):
+        BaselineParams(torque_law="constant-speed")
