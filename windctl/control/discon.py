@@ -96,7 +96,8 @@ from ..model.turbine import load_turbine
 __all__ = ["RECORD_LENGTH", "MESSAGE_LENGTH", "DISCON_OUTPUTS",
            "MODE_PITCH_MARGIN", "ControllerLibraryError",
            "ControllerLibraryWarning", "ControllerLibrary",
-           "discon_controller", "read_discon_in", "rosco_library_path",
+           "discon_controller", "read_discon_in", "edit_discon_in",
+           "format_discon_value", "rosco_library_path",
            "rosco_test_case", "rosco_discon_in", "check_discon_turbine",
            "DisconControl", "rosco_control", "rosco_example_for"]
 
@@ -933,12 +934,85 @@ def rosco_test_case(turbine="NREL-5MW"):
     return path
 
 
-def _format_value(value):
+def format_discon_value(value):
+    """The text of one DISCON.IN value: a string quoted, a number by its
+    shortest round-trip repr (so :func:`read_discon_in` gives it back
+    exactly), an array as its numbers separated by blanks.
+
+    Raises
+    ------
+    ValueError
+        If a number is not finite, or a string holds a double quote.
+
+    Examples
+    --------
+    >>> format_discon_value(0.1), format_discon_value([1, 2])
+    ('0.1', '1   2')
+    >>> format_discon_value("Cp.txt")
+    '"Cp.txt"'
+    """
     if isinstance(value, str):
+        if '"' in value:
+            raise ValueError(f"a DISCON.IN string cannot hold '\"': "
+                             f"{value!r}")
         return f'"{value}"'
     if np.ndim(value):
-        return "   ".join(_format_value(x) for x in np.ravel(value))
-    return repr(value.item() if isinstance(value, np.generic) else value)
+        return "   ".join(format_discon_value(x) for x in np.ravel(value))
+    value = value.item() if isinstance(value, np.generic) else value
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ValueError(f"a DISCON.IN value must be a number, an array of "
+                         f"numbers or a string, got {value!r}")
+    if not math.isfinite(value):
+        raise ValueError(f"a DISCON.IN number must be finite, got "
+                         f"{value!r}")
+    return repr(value)
+
+
+def edit_discon_in(template, path, changes=None, new=None):
+    """Write `path`: a copy of the DISCON.IN `template` with entries
+    replaced and entries added, every other line as it is.
+
+    Parameters
+    ----------
+    template : str or path-like
+        An existing DISCON.IN (not `path` itself).
+    path : str or path-like
+        The file to write.
+    changes : dict, optional
+        {name: value} of entries of the template (numbers, arrays,
+        strings: :func:`format_discon_value`).
+    new : dict, optional
+        {name: (value, description, after)}: entries that the template
+        lacks, each written as ``value ! name - description`` after the
+        line of the entry `after`.
+
+    Returns
+    -------
+    path : str
+
+    Raises
+    ------
+    FileNotFoundError
+        If `template` does not exist.
+    ValueError
+        If `path` is the template, an entry of `changes` (or the `after`
+        of an entry of `new`) is not in the template, an entry of `new` is
+        in it, or a value cannot be written.
+    """
+    template = os.path.abspath(os.fspath(template))
+    path = os.path.abspath(os.fspath(path))
+    if not os.path.isfile(template):
+        raise FileNotFoundError(f"DISCON.IN {template!r} does not exist")
+    if os.path.exists(path) and os.path.samefile(path, template):
+        raise ValueError(f"{path!r} is the template itself: write "
+                         f"elsewhere")
+    with open(template, encoding="utf-8") as fh:
+        lines = fh.read().splitlines(keepends=True)
+    lines = _apply_changes(lines, dict(changes or {}), template,
+                           dict(new or {}))
+    with open(path, "w", encoding="utf-8") as fh:
+        fh.writelines(lines)
+    return path
 
 
 def rosco_discon_in(directory, turbine="NREL-5MW", **changes):
@@ -991,28 +1065,40 @@ def rosco_discon_in(directory, turbine="NREL-5MW", **changes):
     table = read_discon_in(infile).get("PerfFileName")
     if isinstance(table, str):
         changes.setdefault("PerfFileName", os.path.join(source, table))
-    with open(infile, encoding="utf-8") as fh:
-        lines = fh.read().splitlines(keepends=True)
-    lines = _apply_changes(lines, changes, infile)
-    path = os.path.join(directory, "DISCON.IN")
-    with open(path, "w", encoding="utf-8") as fh:
-        fh.writelines(lines)
-    return path
+    return edit_discon_in(infile, os.path.join(directory, "DISCON.IN"),
+                          changes)
 
 
-def _apply_changes(lines, changes, infile):
-    """The lines with the value of each named entry replaced."""
-    todo = dict(changes)
-    out = []
+def _apply_changes(lines, changes, infile, new=None):
+    """The lines with the value of each named entry replaced and the
+    entries of `new` inserted after theirs."""
+    todo, new = dict(changes), dict(new or {})
+    after = {}
+    for name, (value, description, anchor) in new.items():
+        after.setdefault(anchor, []).append(
+            f"{format_discon_value(value):<19} ! {name} - {description}\n")
+    out, seen = [], set()
     for line in lines:
         head, bang, comment = _split_comment(line.strip())
         words = comment.split()
         key = words[0] if bang and words and head.strip() else None
+        if key is not None:
+            seen.add(key)
         if key in todo:
-            line = f"{_format_value(todo.pop(key)):<20}!{comment}\n"
+            # a blank before "!": ROSCO reads the value up to it
+            line = f"{format_discon_value(todo.pop(key)):<19} !{comment}\n"
         out.append(line)
+        if key in after:
+            out += after.pop(key)
     if todo:
         raise ValueError(f"no entry {sorted(todo)[0]!r} in {infile!r}")
+    if after:
+        raise ValueError(f"no entry {sorted(after)[0]!r} in {infile!r} to "
+                         f"write a new entry after")
+    there = sorted(set(new) & seen)
+    if there:
+        raise ValueError(f"entry {there[0]!r} is in {infile!r} already: "
+                         f"change it instead")
     return out
 
 
@@ -1108,8 +1194,10 @@ def rosco_example_for(turbine):
         f"controller 'rosco': no DISCON.IN fits turbine {turbine.name!r} "
         f"(rated speed {turbine.omega_rated:g} rad/s, radius "
         f"{turbine.radius:g} m, gearbox {turbine.gearbox_ratio}); ROSCO "
-        f"ships them for " + ", ".join(names) + " only, and windctl cannot "
-        "write one yet: give one with rosco_control(turbine, infile=...)")
+        f"ships them for " + ", ".join(names) + " only: give one with "
+        "rosco_control(turbine, infile=...), or let windctl write one from "
+        "its baseline design (windctl.design.discon_in.write_discon_in; "
+        "the controller 'rosco' of the envelope runs does)")
 
 
 @dataclass(frozen=True, eq=False)
@@ -1123,7 +1211,10 @@ class DisconControl:
     runs share no state.  With `example` the parameter file is a scratch
     copy of ROSCO's example (:func:`rosco_discon_in`: its Cp table's path
     set, `changes` applied) written into a temporary directory for the
-    run; otherwise `infile` is used as it is.
+    run; with `writer` it is the file that `writer` writes into such a
+    directory (e.g. windctl's own, from its baseline design:
+    :class:`windctl.design.discon_in.DisconInWriter`); otherwise `infile`
+    is used as it is.
 
     Attributes
     ----------
@@ -1139,14 +1230,20 @@ class DisconControl:
         Entries replaced in the scratch copy of `example`.
     name : str
         The controller's name in results (``"rosco"``).
+    writer : callable, optional
+        ``writer(directory, dt)`` writes a DISCON.IN (and the files it
+        names) into the existing `directory` for the sample period `dt`
+        (s; None for a file for any sample period) and returns its path;
+        called once at construction (the file is checked against the
+        turbine, then removed) and once per run.
 
     Raises
     ------
     FileNotFoundError
         If the library or `infile` does not exist.
     ValueError
-        If neither or both of `infile` and `example` are given, or the
-        file does not fit the turbine.
+        If not exactly one of `infile`, `example` and `writer` is given,
+        `writer` is not callable, or the file does not fit the turbine.
     """
 
     turbine: object
@@ -1155,6 +1252,7 @@ class DisconControl:
     example: str = None
     changes: dict = field(default_factory=dict)
     name: str = "rosco"
+    writer: object = None
 
     # envelope-loop fields of EnvelopeControl that a library has not
     torque_block = None
@@ -1164,9 +1262,30 @@ class DisconControl:
         object.__setattr__(self, "turbine", load_turbine(self.turbine))
         object.__setattr__(self, "library",
                            _check_library_file(self.library))
-        if (self.infile is None) == (self.example is None):
-            raise ValueError("DisconControl needs either infile (a "
-                             "DISCON.IN) or example (ROSCO's), not both")
+        given = [k for k in ("infile", "example", "writer")
+                 if getattr(self, k) is not None]
+        if len(given) != 1:
+            raise ValueError("DisconControl needs one of infile (a "
+                             "DISCON.IN), example (ROSCO's) or writer, got "
+                             + (" and ".join(given) or "none"))
+        object.__setattr__(self, "changes", dict(self.changes))
+        object.__setattr__(self, "_probed", {"done": False})
+        if self.writer is not None:
+            if not callable(self.writer):
+                raise ValueError(f"writer must be callable, got "
+                                 f"{type(self.writer).__name__}")
+            scratch = tempfile.mkdtemp(prefix="windctl-discon-in-")
+            try:
+                source = os.fspath(self.writer(scratch, None))
+                values = _try_read(source)
+            finally:
+                shutil.rmtree(scratch, ignore_errors=True)
+            if not values:
+                raise ValueError(f"the DISCON.IN of {self.writer!r} is not "
+                                 f"in DISCON.IN format")
+            check_discon_turbine(values, self.turbine, "written by "
+                                 + repr(self.writer))
+            return
         if self.infile is not None:
             infile = os.path.abspath(os.fspath(self.infile))
             if not os.path.isfile(infile):
@@ -1176,8 +1295,6 @@ class DisconControl:
             source = infile
         else:
             source = os.path.join(rosco_test_case(self.example), "DISCON.IN")
-        object.__setattr__(self, "changes", dict(self.changes))
-        object.__setattr__(self, "_probed", {"done": False})
         values = _try_read(source)
         if not values:
             raise ValueError(f"DISCON.IN {source!r} is not in DISCON.IN "
@@ -1187,15 +1304,18 @@ class DisconControl:
     def open(self, dt):
         """A :class:`ControllerLibrary` for one run at the sample period
         `dt` (s), with the turbine's gearbox ratio and generator
-        efficiency; its scratch DISCON.IN (with `example`) is removed with
-        it.  The first call is probed in a child process on the first
+        efficiency; its scratch DISCON.IN (with `example` or `writer`) is
+        removed with it.  The first call is probed in a child process on the first
         open only."""
         scratch = None
-        if self.example is not None:
+        if self.example is not None or self.writer is not None:
             scratch = tempfile.mkdtemp(prefix="windctl-discon-in-")
             try:
-                infile = rosco_discon_in(scratch, self.example,
-                                         **self.changes)
+                if self.writer is not None:
+                    infile = os.fspath(self.writer(scratch, dt))
+                else:
+                    infile = rosco_discon_in(scratch, self.example,
+                                             **self.changes)
             except BaseException:
                 shutil.rmtree(scratch, ignore_errors=True)
                 raise
@@ -1218,6 +1338,7 @@ class DisconControl:
 
     def __repr__(self):
         what = (f"example={self.example!r}" if self.example
+                else f"writer={self.writer!r}" if self.writer is not None
                 else f"infile={self.infile!r}")
         return (f"DisconControl({self.name!r}, {self.turbine.name!r}, "
                 f"{os.path.basename(self.library)!r}, {what})")
