@@ -87,14 +87,14 @@ def test_without_rosco_says_what_to_install(monkeypatch, capsys):
 
 
 @needs_rosco
-def test_no_discon_in_fits_the_turbine(capsys):
+def test_no_discon_in_of_roscos_fits_the_turbine(capsys):
+    # rosco_control takes ROSCO's files only; the envelope's "rosco" then
+    # writes windctl's own (tests/test_discon_in.py)
     with pytest.raises(ValueError, match="no DISCON.IN fits turbine "
-                       "'paper-600kw'.*cannot write one yet"):
-        envelope_control("rosco", "paper-600kw")
-    status, _ = run(["run", "gust-step", "--controller", "rosco",
-                     "--duration", "10"])
-    err = capsys.readouterr().err
-    assert status == 2 and "no DISCON.IN fits turbine" in err
+                       "'paper-600kw'.*write_discon_in"):
+        rosco_control("paper-600kw")
+    c = envelope_control("rosco", "paper-600kw")
+    assert c.writer is not None and c.example is None
 
 
 @needs_rosco

@@ -38,8 +38,8 @@ import numpy as np
 
 from .._checks import check_choice, check_positive
 from ..analysis.metrics import error_stats, travel
-from ..control.discon import rosco_control
 from ..design.baseline import baseline_control
+from ..design.discon_in import rosco_envelope_control
 from ..design.envelope import ip_envelope_control, pi_envelope_control
 from ..model.steady import optimal_tip_speed_ratio, rated_wind_speed, REGIONS
 from ..model.turbine import load_turbine
@@ -129,15 +129,18 @@ def envelope_control(controller, turbine=None, **options):
     (`options`: ``params=BaselineParams(...)``); ``"ip"``:
     :func:`~windctl.design.envelope.ip_envelope_control`; ``"pi"``:
     :func:`~windctl.design.envelope.pi_envelope_control` (e.g.
-    ``scheduled=True``); ``"rosco"``: ROSCO's compiled controller with the
-    DISCON.IN that fits the turbine,
-    :func:`windctl.control.discon.rosco_control` (a
+    ``scheduled=True``); ``"rosco"``: ROSCO's compiled controller with
+    ROSCO's DISCON.IN that fits the turbine, else the one windctl writes
+    from its baseline design,
+    :func:`windctl.design.discon_in.rosco_envelope_control` (a
     :class:`~windctl.control.discon.DisconControl`; `options`:
-    ``infile=...`` or entries of the DISCON.IN).
+    ``infile=...``, ``params=BaselineParams(...)``, ``write=True`` or
+    entries of the DISCON.IN).
     """
     check_choice("controller", controller, ENVELOPE_CONTROLLERS)
     factory = {"baseline": baseline_control, "ip": ip_envelope_control,
-               "pi": pi_envelope_control, "rosco": rosco_control}[controller]
+               "pi": pi_envelope_control,
+               "rosco": rosco_envelope_control}[controller]
     return factory(turbine, **options)
 
 
