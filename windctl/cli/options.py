@@ -352,10 +352,13 @@ def add_baseline_tuning(parser):
     stated in the help).  Numbers must be finite and > 0 (NaN, inf, 0 and
     negative values are refused by the parser, one line and exit status
     2), the law one of ``constant-power``, ``constant-torque``.
-    :func:`baseline_params` makes the :class:`BaselineParams`."""
+    :func:`baseline_params` makes the :class:`BaselineParams` (for
+    ``baseline``, and for ``rosco``: the DISCON.IN that windctl writes,
+    :func:`windctl.design.discon_in.rosco_envelope_control`)."""
     d = BaselineParams()
     group = parser.add_argument_group(
-        "baseline tuning (--controller baseline only)")
+        "baseline tuning (--controller baseline; with --controller rosco "
+        "the DISCON.IN that windctl writes from the baseline so tuned)")
     group.add_argument("--zeta", type=positive_float, default=None,
                        help=f"pitch PI: closed-loop damping ratio (default "
                             f"{d.zeta:g})")
@@ -387,15 +390,17 @@ def baseline_params(args, controller):
     Raises
     ------
     ValueError
-        If an option is given with another controller than ``baseline``.
+        If an option is given with another controller than ``baseline``
+        or ``rosco``.
     """
     given = {field: getattr(args, field.replace("-", "_"))
              for _, field in BASELINE_TUNING}
     given = {k: v for k, v in given.items() if v is not None}
     if not given:
         return None
-    if controller != "baseline":
+    if controller not in ("baseline", "rosco"):
         option = next(o for o, f in BASELINE_TUNING if f in given)
         raise ValueError(f"{option} tunes the baseline: it needs "
-                         f"--controller baseline, not {controller!r}")
+                         f"--controller baseline (or rosco, with windctl's "
+                         f"DISCON.IN), not {controller!r}")
     return BaselineParams(**given)
