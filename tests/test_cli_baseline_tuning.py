@@ -3,10 +3,14 @@
 --torque-omega-n``), through BaselineParams."""
 
 import io
+import math
+import os
+from importlib import metadata
 
 import pytest
 
 from windctl.cli import main
+from windctl.control.discon import read_discon_in
 from windctl.design.baseline import BaselineParams
 from windctl.studies.envelope import run_envelope
 
@@ -80,3 +84,48 @@ def test_baseline_params_refuse_bad_values():
                 BaselineParams(**{field: bad})
     with pytest.raises(ValueError, match="torque_law"):
         BaselineParams(torque_law="constant-speed")
+
+
+def _iea15_file(folder):
+    """A turbine file from ROSCO's IEA-15-240-RWT data (its DISCON.IN and
+    Cp table; cut-in 3 m/s, below the table's λ range at ω_min), or None
+    without the rosco package."""
+    try:
+        root = metadata.distribution("rosco").locate_file(
+            "Examples/Test_Cases/IEA-15-240-RWT")
+    except metadata.PackageNotFoundError:
+        return None
+    case = os.path.join(os.fspath(root), "IEA-15-240-RWT-Monopile")
+    v = read_discon_in(os.path.join(case, "IEA-15-240-RWT-Monopile_DISCON.IN"))
+    n = float(v["WE_GearboxRatio"])
+    text = "\n".join([
+        f'cp_table = "{os.path.normpath(os.path.join(case, v["PerfFileName"]))}"',
+        f"radius = {v['WE_BladeRadius']}", f"rotor_inertia = {v['WE_Jtot']}",
+        f"gearbox_ratio = {n}", f"power_rated = {v['VS_RtPwr']}",
+        f"omega_rated = {v['PC_RefSpd'] / n}",
+        f"omega_min = {v['VS_MinOMSpd'] / n}",
+        f"torque_max = {v['VS_MaxTq'] * n}",
+        f"torque_rate_max = {v['VS_MaxRat'] * n}",
+        f"pitch_rate_max = {math.degrees(v['PC_MaxRat'])}",
+        "pitch_min = 0.0", "pitch_max = 30.0", "v_cut_in = 3.0",
+        "v_cut_out = 25.0", f"rho = {v['WE_RhoAir']}",
+        f"generator_efficiency = {v['VS_GenEff'] / 100}", ""])
+    path = folder / "iea-15mw.toml"
+    path.write_text(text)
+    return str(path)
+
+
+def test_the_iea15mw_gust_step_runs_with_roscos_tuning(tmp_path, capsys):
+    # issue 16, defect 4: NREL 5MW's tuning stalls it (lambda 1.99 at
+    # t = 214.85 s); ROSCO's (zeta 1, omega_n 0.2, constant torque) runs
+    path = _iea15_file(tmp_path)
+    if path is None:
+        pytest.skip("the rosco package is not installed")
+    argv = ["run", "gust-step", "--turbine", path, "--controller",
+            "baseline", "--engine", "fast"]
+    status, _ = cli(argv)
+    err = capsys.readouterr().err
+    assert status == 2 and "lambda = 1.99" in err and "214.85 s" in err
+    status, text = cli(argv + ["--zeta", "1.0", "--omega-n", "0.2",
+                               "--torque-law", "constant-torque"])
+    assert status == 0 and "energy_mwh" in text
