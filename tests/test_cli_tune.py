@@ -145,12 +145,19 @@ def test_tune_omega_ref():
     (["--loop", "torque-power", "--wind", "16", "--method",
       "pole-placement"], "speed loops"),
     (["--loop", "torque-speed", "--wind", "16.5"],
-     "the torque-speed loop acts below rated wind, cut-in 3 <= V < 10.9 "
-     "m/s; V = 16.5 m/s is in region 3 (above rated)"),
+     "the torque-speed loop acts below rated wind, cut-in 4 <= V < "
+     "10.9023 m/s; V = 16.5 m/s is in region 3 (above rated)"),
     (["--loop", "pitch-speed", "--wind", "5"],
      "the pitch-speed loop acts at or above rated wind"),
     (["--loop", "torque-speed", "--wind", "1.5"],
-     "V = 1.5 m/s is below the cut-in wind speed 3 m/s"),
+     "V = 1.5 m/s is below the turbine's cut-in 4 m/s (operating envelope "
+     "[4, 24] m/s)"),
+    (["--loop", "pitch-speed", "--wind", "30"],
+     "V = 30 m/s is above the turbine's cut-out 24 m/s (operating envelope "
+     "[4, 24] m/s)"),
+    (["--loop", "pitch-speed", "--wind", "10.9"],
+     "the pitch-speed loop acts at or above rated wind, V >= 10.9023 m/s; "
+     "V = 10.9 m/s is in region 2 (below rated)"),
     (["--loop", "torque-power", "--wind", "16", "--analysis",
       "continuous"], "only at or above the Nyquist frequency"),
     (["--loop", "torque-power", "--wind", "16", "--analysis", "z"],

@@ -146,7 +146,14 @@ def test_summary_text_and_figure(tiny, tmp_path):
                        "x": ("ip", {"window_reading": "samples"})}),
      ValueError, "parameter variants run on the paper turbine"),
     (dict(controllers=["baseline", "ip"], winds=[2.0]), ValueError,
-     r"within the turbine's cut-in and cut-out \[4, 24\]"),
+     r"wind = 2 m/s is below the turbine's cut-in 4 m/s \(operating "
+     r"envelope \[4, 24\] m/s\)"),
+    (dict(winds=[30.0, 40.0]), ValueError,
+     r"wind_mean = 30 m/s is above the turbine's cut-out 24 m/s "
+     r"\(operating envelope \[4, 24\] m/s\)"),
+    (dict(winds="abc"), ValueError,
+     r"winds 'abc': 'abc' is not a number \(START:STOP:STEP, STOP "
+     r"included, or a comma list\)"),
     (dict(controllers=["ip", "lqr"]), ValueError, "controller"),
     (dict(controllers=[]), ValueError, "at least one controller"),
     (dict(winds=[8.0, 11.0]), ValueError, "within 0.5 m/s of the rated"),

@@ -12,7 +12,7 @@ from scipy.integrate import trapezoid
 from windctl.analysis import loads
 from windctl.studies.scenarios import (run_scenario, ScenarioOptions, eog_wind_speeds,
                                load_case_loop, load_case_wind, controller_params,
-                               RATED_BAND, CUT_OUT, MIN_WIND)
+                               RATED_BAND, MIN_WIND)
 from windctl.model.steady import operating_point, rated_wind_speed
 from windctl.model.turbine import TurbineParams
 from windctl.wind import TurbulenceParams, turbulent_wind
@@ -33,7 +33,7 @@ def _parity(a, b):
 
 @pytest.mark.parametrize("scenario, wind, controller", [
     ("turbulent", 7.0, "ip"), ("turbulent", 16.0, "ip"),
-    ("turbulent", 20.0, "pi"), ("eog", 12.9, "ip"), ("eog", 25.0, "pi"),
+    ("turbulent", 20.0, "pi"), ("eog", 12.9, "ip"), ("eog", 24.0, "pi"),
     ("eog", 8.9, "pi-zn")])
 def test_both_engines_agree(scenario, wind, controller):
     kw = dict(SHORT, wind_mean=wind, seed=3)
@@ -108,7 +108,21 @@ def test_eog_wind_speeds():
     w = eog_wind_speeds()
     assert w["rated-2"] == pytest.approx(V_RATED - 2)
     assert w["rated+2"] == pytest.approx(V_RATED + 2)
-    assert w["cut-out"] == CUT_OUT == 25.0
+    # the turbine's own cut-out (the paper turbine's 24 m/s), not 25
+    assert w["cut-out"] == TurbineParams().v_cut_out == 24.0
+    assert eog_wind_speeds("nrel-5mw")["cut-out"] == 25.0
+
+
+@pytest.mark.parametrize("wind, match", [
+    (30.0, r"wind_mean = 30 m/s is above the turbine's cut-out 24 m/s "
+           r"\(operating envelope \[4, 24\] m/s\)"),
+    (2.0, r"wind_mean = 2 m/s is below the turbine's cut-in 4 m/s "
+          r"\(operating envelope \[4, 24\] m/s\)")])
+def test_a_load_case_outside_the_envelope_is_refused(wind, match):
+    with pytest.raises(ValueError, match=match):
+        run_scenario("turbulent", "ip", wind_mean=wind, duration=10)
+    with pytest.raises(ValueError, match=match):
+        load_case_loop(wind)
 
 
 @pytest.mark.parametrize("wind, loops", [(4.0, {"torque"}),

@@ -183,7 +183,8 @@ def test_write_read_identity_of_unround_numbers(tmp_path):
     rng = np.random.default_rng(5)
     t = RotorTable(pitch=np.cumsum(rng.uniform(0.1, 1, 5)) - 1.0 / 3,
                    tsr=np.cumsum(rng.uniform(0.1, 1, 6)),
-                   cp=rng.normal(size=(6, 5)), ct=rng.normal(size=(6, 5)),
+                   cp=rng.uniform(-0.5, 0.59, size=(6, 5)),
+                   ct=rng.normal(size=(6, 5)),
                    cq=rng.normal(size=(6, 5)), wind_speed=np.pi, name="x")
     write_rotor_table(t, tmp_path / "t.txt")
     assert read_rotor_table(tmp_path / "t.txt") == t
@@ -234,6 +235,13 @@ def _malformed_cases():
             del lines[i]
         return f
 
+    def scale_cp(first, factor):
+        def f(lines):
+            for i in range(first, first + 26):
+                lines[i] = " ".join(repr(float(c) * factor)
+                                    for c in lines[i].split()) + "\n"
+        return f
+
     return [
         ("pitch length", drop_last_value(pitch),
          rf"line {pitch + 1}: expected 36 entries in the pitch angle "
@@ -260,6 +268,13 @@ def _malformed_cases():
         ("missing rows", delete(cp0 + 25),
          r"expected 26 rows \(one per TSR\) in the power coefficient "
          r"matrix \(from line \d+\), got 25"),
+        ("cut at 13 of 26 rows", cut_from(cp0 + 13),
+         rf"line {cp0 + 13}: expected 26 rows \(one per TSR\) in the power "
+         r"coefficient matrix \(from line \d+\), got 13"),
+        ("above Betz", scale_cp(cp0, 3.0),
+         r"line \d+: the power coefficient reaches Cp = 1\.398 \(TSR "
+         r"[\d.]+, pitch [-\d.]+ deg\), above the Betz limit 16/27 = "
+         r"0\.5926"),
         ("no values", cut_from(torque + 1),
          rf"line {torque + 1}: expected the values of the torque "
          "coefficient matrix after this comment, got none"),

@@ -667,7 +667,7 @@ def test_result_as_dict_is_json():
      "unknown option.* zeta for method 'zn-ultimate'; allowed: none"),
     (("torque-speed", 8.0, "simc"), {"model": "exact"},
      "unknown model 'exact'"),
-    (("torque-speed", 0.0), {}, "v must be positive"),
+    (("torque-speed", 0.0), {}, "V must be positive"),
     (("torque-speed", 8.0, "zn-step"), {"lags": "none"},
      "zn-step needs a delay.*--lags default"),
     (("torque-power", 16.0, "simc"), {"lags": "none"}, "or give tau_c"),
@@ -678,15 +678,17 @@ def test_result_as_dict_is_json():
     (("torque-power", 16.0), {"lags": "zoh=0.05,delay=0.03"},
      "delay must be a whole number of sample periods: delay = 0.03 s"),
     (("torque-speed", 16.0), {}, "the torque-speed loop acts below rated "
-     r"wind, cut-in 3 <= V < 10.9 m/s; V = 16 m/s is in region 3 .above rated."),
+     r"wind, cut-in 4 <= V < 10.9\d\d\d m/s; V = 16 m/s is in region 3 .above rated."),
     (("torque-speed", 11.5), {}, "V = 11.5 m/s is in region 3 .above rated."),
     (("pitch-speed", 5.0), {}, "the pitch-speed loop acts at or above "
-     "rated wind, V >= 10.9 m/s; V = 5 m/s is in region 2 .below rated."),
+     r"rated wind, V >= 10.9\d\d\d m/s; V = 5 m/s is in region 2 .below rated."),
     (("pitch-speed", 10.7), {}, "V = 10.7 m/s is in region 2 .below rated."),
     (("torque-power", 8.5), {}, "V = 8.5 m/s is in region 2 .below rated."),
-    (("torque-speed", 2.5), {}, "V = 2.5 m/s is below the cut-in wind "
-     "speed 3 m/s"),
-    (("pitch-speed", -16.0), {}, "v must be positive"),
+    (("torque-speed", 2.5), {}, r"V = 2.5 m/s is below the turbine's "
+     r"cut-in 4 m/s \(operating envelope \[4, 24\] m/s\)"),
+    (("pitch-speed", 30.0), {}, r"V = 30 m/s is above the turbine's "
+     r"cut-out 24 m/s \(operating envelope \[4, 24\] m/s\)"),
+    (("pitch-speed", -16.0), {}, "V must be positive"),
 ])
 def test_tune_loop_errors(args, kwargs, match):
     with pytest.raises(ValueError, match=match):

@@ -26,7 +26,7 @@ def test_writes_time_v(tmp_path):
     assert status == 0
     assert text.startswith(f"{path}: 1201 samples, t = 0 .. 120 s, point "
                            "turbulence, NTM class B: mean 10.0000 m/s")
-    assert path.read_text().splitlines()[0] == "time,v"
+    assert path.read_text().splitlines()[0] == "time (s),v (m/s)"
     t, v = read_wind_csv(path)
     t0, v0 = turbulent_wind(TurbulenceParams(10.0, "B"), 120.0, 0.1, 4)
     np.testing.assert_array_equal(t, t0)

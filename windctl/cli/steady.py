@@ -56,6 +56,8 @@ def cmd_operating_points(args, out):
         raise ValueError("--omega-ref is not available with --turbine "
                          "(the turbine's omega_rated is held)")
     turbine = load_turbine(args.turbine)
+    turbine.check_wind(args.v_min, "--v-min")
+    turbine.check_wind(args.v_max, "--v-max")
     ops = operating_points(speeds, turbine, omega_ref=args.omega_ref)
     rated = rated_wind_speed(turbine)
     if args.omega_ref is not None:
@@ -95,7 +97,8 @@ def _check_omega_ref_held(ops, args, v_rated):
 
     def held(v):
         try:
-            return operating_point(v, omega_ref=args.omega_ref).region \
+            return operating_point(v, omega_ref=args.omega_ref,
+                                   envelope=False).region \
                 == "3"
         except ValueError:          # more pitch or torque than allowed
             return None

@@ -6,6 +6,7 @@
 import argparse
 
 from ..wind import TurbulenceParams, turbulent_wind
+from ..wind.turbulence import MAX_MEAN
 from .options import (add_dt, add_duration, add_seed, add_turbulence_class,
                       check_output_file, new_parser, positive_float)
 
@@ -15,6 +16,11 @@ __all__ = ["add_parsers", "cmd_wind"]
 def cmd_wind(args, out):
     """``windctl wind turbulent``: an IEC turbulent hub-height wind
     series, written as CSV."""
+    if args.mean > MAX_MEAN:
+        raise ValueError(f"--mean {args.mean:g} m/s is above {MAX_MEAN:g} "
+                         "m/s, the extreme 10-min mean of IEC 61400-1 (V_ref "
+                         "of wind class I): no turbine faces such a mean")
+    check_output_file(args.csv, "--csv")
     params = TurbulenceParams(args.mean, args.turbulence_class,
                               args.wind_class, args.model, args.hub_height)
     if args.rotor_filter and args.radius is None:
@@ -25,13 +31,12 @@ def cmd_wind(args, out):
     if args.seed < 0:
         raise ValueError(f"--seed must be an integer >= 0, got {args.seed}")
     rotor_filter = args.rotor_filter or "coherence"
-    check_output_file(args.csv, "--csv")
     t, v = turbulent_wind(params, args.duration, args.dt, args.seed,
                           rotor_radius=radius, exact_sigma=args.exact_sigma,
                           rotor_filter=rotor_filter, stream=args.stream)
     try:
         with open(args.csv, "w", encoding="utf-8", newline="") as f:
-            f.write("time,v\n")
+            f.write("time (s),v (m/s)\n")
             f.writelines(f"{a!r},{b!r}\n"
                          for a, b in zip(t.tolist(), v.tolist()))
     except OSError as err:
@@ -94,5 +99,5 @@ def add_parsers(subparsers):
                         "wind and seed) or shared (one per seed, the same "
                         "phases at every mean wind)")
     p.add_argument("--csv", metavar="FILE", required=True,
-                   help="output CSV file (columns time, v)")
+                   help="output CSV file (columns time (s), v (m/s))")
     p.set_defaults(func=cmd_wind)

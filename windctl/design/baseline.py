@@ -86,7 +86,7 @@ def torque_pi_gains(p, zeta, omega_n):
     """
     lam = optimal_tip_speed_ratio(p.pitch_min, p)[0]
     v = p.omega_rated * p.radius / lam              # ω_rated on the curve
-    op = operating_point(min(v, 0.999 * _v_rated(p)), p)
+    op = operating_point(min(v, 0.999 * _v_rated(p)), p, envelope=False)
     s = torque_sensitivities(op, p)
     a = (s.dTt_domega - p.damping) / p.inertia
     g = pole_placement_pi(a, -1.0 / p.inertia, zeta, omega_n)   # e = r − y

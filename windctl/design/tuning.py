@@ -68,7 +68,7 @@ from ..model.turbine import load_turbine
 from ..model.turbine import TURBINE_OUTPUTS, turbine_system
 
 __all__ = ["NoPhaseCrossoverError", "PIDGains", "ultimate_gain",
-           "loop_margins", "CUT_IN_WIND_SPEED",
+           "loop_margins",
            "ziegler_nichols_ultimate", "ziegler_nichols_step", "fopdt_fit",
            "pole_placement_pi", "simc_pi", "TuningResult", "tune_loop",
            "METHODS", "KINDS", "DERIVATIVE_FILTER"]
@@ -78,11 +78,6 @@ KINDS = ("P", "PI", "PID")
 
 #: N of the derivative filter Kd s/(1 + s Td/N) in the linear loop figures.
 DERIVATIVE_FILTER = 10.0
-
-#: Lowest wind speed (m/s) at which a loop is tuned.  The paper's low-speed
-#: region is V_cut-in <= V < V_rated without a value for V_cut-in; 3 m/s is
-#: the usual cut-in of turbines of this size (600 kW class).
-CUT_IN_WIND_SPEED = 3.0
 
 #: The regions (of :func:`windctl.operating_point`) where each loop acts.
 _LOOP_REGIONS = {"torque-speed": ("1.5", "2"),
@@ -925,7 +920,7 @@ def tune_loop(loop, v, method="zn-ultimate", kind="PI", lags="default",
             "sampling/ZOH delay, an actuator lag or a pure delay (--lags "
             "default)" + (", or give tau_c" if method == "simc" else ""))
     analysis = lags.check_analysis(analysis)
-    row = linear_schedule([check_positive("v", v)], p, omega_ref)[0]
+    row = linear_schedule([p.check_wind(v, "V")], p, omega_ref)[0]
     op = row.op
     _check_region(loop, op, p)
     G = plant_transfer_function(loop, op, p)
@@ -960,17 +955,16 @@ def tune_loop(loop, v, method="zn-ultimate", kind="PI", lags="default",
 
 
 def _check_region(loop, op, p):
-    """Refuse a wind speed outside the region where the loop acts."""
-    if op.v < CUT_IN_WIND_SPEED:
-        raise ValueError(
-            f"V = {op.v:g} m/s is below the cut-in wind speed "
-            f"{CUT_IN_WIND_SPEED:g} m/s: no loop is tuned there")
+    """Refuse a wind speed outside the region where the loop acts (the
+    operating envelope is checked before, :meth:`TurbineParams.check_wind`;
+    the rated wind speed to 4 decimals, so that a wind just below it does
+    not read as equal)."""
     if op.region not in _LOOP_REGIONS[loop]:
         v_rated = rated_wind_speed(p)
         where = ("below rated wind, cut-in "
-                 f"{CUT_IN_WIND_SPEED:g} <= V < {v_rated:.4g} m/s"
+                 f"{p.v_cut_in:g} <= V < {v_rated:.4f} m/s"
                  if loop == "torque-speed" else
-                 f"at or above rated wind, V >= {v_rated:.4g} m/s")
+                 f"at or above rated wind, V >= {v_rated:.4f} m/s")
         raise ValueError(
             f"the {loop} loop acts {where}; V = {op.v:g} m/s is in region "
             f"{op.region} ({REGION_NAMES[op.region]})")

@@ -382,7 +382,7 @@ def _feathering_pitch(t, omega, v):
     return float(brentq(f, grid[j - 1], grid[j], xtol=_XTOL))
 
 
-def operating_point(v, turbine=None, omega_ref=None):
+def operating_point(v, turbine=None, omega_ref=None, envelope=True):
     """The steady operating point at wind speed `v` (regions 1.5 to 3).
 
     Parameters
@@ -395,6 +395,10 @@ def operating_point(v, turbine=None, omega_ref=None):
     omega_ref : float, optional
         Speed held above rated wind (rad/s); default
         ``turbine.omega_rated`` (4.6 rad/s for the paper's turbine).
+    envelope : bool, optional
+        Refuse a `v` outside the turbine's operating envelope [cut-in,
+        cut-out] (:meth:`TurbineParams.check_wind`; default True); False
+        for a sample of a simulated wind (a run's initial point).
 
     Returns
     -------
@@ -404,7 +408,8 @@ def operating_point(v, turbine=None, omega_ref=None):
     Raises
     ------
     ValueError
-        If v ≤ 0 or v > :data:`MAX_WIND_SPEED`, if holding P_rated needs
+        If v ≤ 0 or v > :data:`MAX_WIND_SPEED`, if `v` is outside the
+        operating envelope (with `envelope`), if holding P_rated needs
         more pitch than ``turbine.pitch_max`` or more torque than
         ``turbine.torque_max``.
     ModelDomainError
@@ -425,6 +430,8 @@ def operating_point(v, turbine=None, omega_ref=None):
         raise ValueError(f"v = {v:g} m/s is above MAX_WIND_SPEED = "
                          f"{MAX_WIND_SPEED:g} m/s (beyond any turbine's "
                          "operating range)")
+    if envelope:
+        t.check_wind(v, "v")
     if omega_ref is not None:
         w_ref = check_positive("omega_ref", omega_ref)
         if w_ref != t.omega_rated:

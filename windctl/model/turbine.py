@@ -277,6 +277,45 @@ class TurbineParams:
         object.__setattr__(self, "_cp_kind", kind)
         object.__setattr__(self, "_cp_coeffs", coeffs)
 
+    def check_wind(self, v, what="V"):
+        """Return the wind speed `v` (m/s, a float) after checking it lies
+        in the turbine's operating envelope [v_cut_in, v_cut_out].
+
+        Check the *mean* winds a user asks for (a run's, a load case's, a
+        tuning or operating point's), not every sample of a simulated
+        wind, which may dip below cut-in or rise above cut-out.
+
+        Parameters
+        ----------
+        v : float
+        what : str
+            The name of the wind speed for the message (``"wind_mean"``,
+            ``"--wind"``).
+
+        Raises
+        ------
+        ValueError
+            If `v` is below cut-in or above cut-out; the message names the
+            envelope.
+
+        Examples
+        --------
+        >>> windctl.TurbineParams().check_wind(30)
+        Traceback (most recent call last):
+        ...
+        ValueError: V = 30 m/s is above the turbine's cut-out 24 m/s (operating envelope [4, 24] m/s)
+        """
+        v = check_positive(what, v)
+        lo, hi = self.v_cut_in, self.v_cut_out
+        tol = 1e-9 * hi                  # a grid's end to round-off
+        if lo - tol <= v <= hi + tol:
+            return v
+        side, bound = (("below", "cut-in"), lo) if v < lo \
+            else (("above", "cut-out"), hi)
+        raise ValueError(
+            f"{what} = {v:g} m/s is {side[0]} the turbine's {side[1]} "
+            f"{bound:g} m/s (operating envelope [{lo:g}, {hi:g}] m/s)")
+
     @property
     def omega_limit(self):
         """The overspeed bound in force (rad/s): ``omega_max`` or

@@ -193,7 +193,8 @@ def high_wind_loop(pitch, torque, dt=DEFAULT_DT, turbine=None, fault=None,
 def envelope_start(control, v0):
     """(ω, T_g, β) of the steady point at wind `v0` where the envelope loop
     starts (:func:`windctl.model.steady.operating_point`)."""
-    op = operating_point(float(v0), control.turbine)
+    op = operating_point(float(v0), control.turbine,
+                         envelope=False)
     return op.omega, op.Tg, op.beta
 
 

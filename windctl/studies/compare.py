@@ -178,7 +178,12 @@ def _arms(controllers):
 
 def _winds(winds, turbine, envelope=False):
     if isinstance(winds, str):
-        winds = parse_values(winds)
+        spec, winds = winds, parse_values(winds)
+        for w in winds:
+            if isinstance(w, str):
+                raise ValueError(
+                    f"winds {spec!r}: {w!r} is not a number "
+                    "(START:STOP:STEP, STOP included, or a comma list)")
     winds = [float(check_positive("wind", w)) for w in np.atleast_1d(winds)]
     if not winds:
         raise ValueError("compare needs at least one wind speed")
@@ -187,11 +192,8 @@ def _winds(winds, turbine, envelope=False):
     for w in winds:
         if not envelope:
             scenarios.load_case_loop(w, turbine)
-        elif not turbine.v_cut_in <= w <= turbine.v_cut_out:
-            raise ValueError(f"wind = {w:g} m/s must lie within the "
-                             f"turbine's cut-in and cut-out "
-                             f"[{turbine.v_cut_in:g}, "
-                             f"{turbine.v_cut_out:g}] m/s")
+        else:
+            turbine.check_wind(w, "wind")
     return sorted(winds)
 
 
@@ -327,7 +329,8 @@ def run_until_failure(controller, options, params=None, envelope=False,
         T, v = scenarios.load_case_wind("turbulent", o)
         p = o.turbine
         loop = scenarios.load_case_loop(o.wind_mean, p)
-        op = operating_point(v[0], p)   # the run's initial steady point
+        # the run's initial steady point (a sample: not checked)
+        op = operating_point(v[0], p, envelope=False)
         if loop == "low":
             signals = dict(v=v[0], omega=op.omega, omega_ref=op.omega,
                            Tg_cmd=op.Tg, Tg=op.Tg, beta=p.pitch_min)

@@ -97,7 +97,7 @@ from ..design.lags import parse_lags
 from ..design.tuning import tune_loop
 from ..model.steady import (operating_point, optimal_tip_speed_ratio,
                             rated_wind_speed)
-from ..model.turbine import TurbineParams
+from ..model.turbine import TurbineParams, load_turbine
 from ..sim.loops import Loop
 from ..sim.result import ScenarioResult, TIMESERIES_COLUMNS
 from ..sim.run import simulate
@@ -112,7 +112,7 @@ __all__ = ["SCENARIOS", "CONTROLLERS", "ScenarioOptions", "ScenarioResult",
            "TIMESERIES_COLUMNS", "MAX_SAMPLES", "MAX_SUBSTEPS",
            "IP_SIGN_READINGS", "LOW_WIND_PITCH_MODES", "FAULT_WINDS",
            "FAULT_WIND_SPEED", "ENGINES", "LOAD_CASES", "ALL_SCENARIOS",
-           "CUT_OUT", "RATED_BAND", "MIN_WIND", "load_case_loop",
+           "RATED_BAND", "MIN_WIND", "load_case_loop",
            "load_case_wind", "eog_wind_speeds", "loop_kind", "ZN_LOOPS",
            "LOOP_NAMES",
            "zn_loop_lags"]
@@ -135,11 +135,6 @@ LOAD_CASES = ("turbulent", "eog")
 
 #: Every scenario :func:`run_scenario` runs.
 ALL_SCENARIOS = SCENARIOS + LOAD_CASES
-
-#: Cut-out wind speed (m/s) of the paper's turbine, which does not state
-#: one: 25 m/s, the usual value of IEC-class turbines (a turbine preset
-#: with a ``cut_out`` attribute overrides it).
-CUT_OUT = 25.0
 
 #: Half width (m/s) of the band around the rated wind speed in which a
 #: load case is refused: neither the low- nor the high-wind loop applies.
@@ -427,15 +422,17 @@ def load_case_loop(wind_mean, turbine=None):
     Raises
     ------
     ValueError
-        If `wind_mean` is within :data:`RATED_BAND` of the rated wind
-        speed, where neither loop applies.
+        If `wind_mean` is outside the turbine's operating envelope
+        [cut-in, cut-out] (:meth:`TurbineParams.check_wind`), or within
+        :data:`RATED_BAND` of the rated wind speed, where neither loop
+        applies.
 
     Examples
     --------
     >>> load_case_loop(8.0), load_case_loop(16.0)
     ('low', 'high')
     """
-    v = check_positive("wind_mean", wind_mean)
+    v = load_turbine(turbine).check_wind(wind_mean, "wind_mean")
     v_rated = rated_wind_speed(turbine)
     if abs(v - v_rated) < RATED_BAND:
         raise ValueError(
@@ -448,17 +445,17 @@ def load_case_loop(wind_mean, turbine=None):
 
 def eog_wind_speeds(turbine=None):
     """The IEC 61400-1 means of the EOG (DLC 2.3-like): rated − 2, rated +
-    2 m/s and cut-out (:data:`CUT_OUT` unless the turbine has a
-    ``cut_out``), in m/s.
+    2 m/s and the turbine's own cut-out ``v_cut_out``, in m/s.
 
     Examples
     --------
     >>> {k: round(v, 2) for k, v in eog_wind_speeds().items()}
-    {'rated-2': 8.9, 'rated+2': 12.9, 'cut-out': 25.0}
+    {'rated-2': 8.9, 'rated+2': 12.9, 'cut-out': 24.0}
     """
-    v_rated = rated_wind_speed(turbine)
+    p = load_turbine(turbine)
+    v_rated = rated_wind_speed(p)
     return {"rated-2": v_rated - 2.0, "rated+2": v_rated + 2.0,
-            "cut-out": float(getattr(turbine, "cut_out", None) or CUT_OUT)}
+            "cut-out": p.v_cut_out}
 
 
 def _hub_height(turbine):
@@ -802,7 +799,7 @@ def run_scenario(scenario, controller="ip", options=None, controllers=None,
     kind = loop_kind(scenario, o)
     fault = None
     if kind == "low":
-        op = operating_point(v[0], p)
+        op = operating_point(v[0], p, envelope=False)
         signals = dict(v=v[0], omega=op.omega, omega_ref=op.omega,
                        Tg_cmd=op.Tg, Tg=op.Tg, beta=p.pitch_min)
         loop = Loop("low", {"torque": ctrl["torque"]}, p, dt,
@@ -829,7 +826,7 @@ def run_scenario(scenario, controller="ip", options=None, controllers=None,
                        Pe_meas=p.generator_efficiency * tg0 * w0,
                        Pe_ref=p.power_rated)
         if scenario in LOAD_CASES:      # the steady point at the first wind
-            op = operating_point(v[0], p)
+            op = operating_point(v[0], p, envelope=False)
             signals.update(omega=op.omega, Tg_cmd=op.Tg, Tg=op.Tg,
                            beta=op.beta, Pe_meas=op.Pe)
         omega_ref, power_ref = np.full_like(T, w0), p.power_rated

@@ -70,7 +70,8 @@ def read_wind_csv(path, time_column="time", speed_column="v"):
         CSV file (UTF-8, a BOM is allowed); the first non-blank row names
         the columns.  Blank lines (also before the header) are skipped.
     time_column, speed_column : str, optional
-        Names of the time (s) and wind speed (m/s) columns.
+        Names of the time (s) and wind speed (m/s) columns; a header
+        ``time (s)`` answers to ``time`` (windctl's ``name (unit)``).
 
     Returns
     -------
@@ -104,12 +105,16 @@ def read_wind_csv(path, time_column="time", speed_column="v"):
         raise ValueError(f"{path}: a header row naming the columns is "
                          "required, got an empty file")
     header = [name.strip() for name in numbered[0][1]]
+    # a header "name (unit)" (windctl's CSV convention) answers to its name
+    bare = [h.split(" (")[0] if h.endswith(")") else h for h in header]
+    index = []
     for name in columns:
-        if name not in header:
+        if name not in header and name not in bare:
             found = ", ".join(repr(h) for h in header)
             raise ValueError(f"{path}: no column {name!r} in the header; "
                              f"columns found: {found}")
-    index = [header.index(name) for name in columns]
+        index.append(header.index(name) if name in header
+                     else bare.index(name))
     data = []
     for line, row in numbered[1:]:
         where = f"{path}, line {line} (data row {len(data) + 1})"

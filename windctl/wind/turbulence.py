@@ -106,7 +106,7 @@ from .._checks import (check_choice, check_positive, check_bool,
                        check_finite, check_seed, InputTypeError)
 from ._common import check_wind
 
-__all__ = ["TURBULENCE_CLASSES", "WIND_CLASSES", "MAX_SAMPLES",
+__all__ = ["TURBULENCE_CLASSES", "WIND_CLASSES", "MAX_SAMPLES", "MAX_MEAN",
            "ROTOR_FILTERS", "SEED_STREAMS",
            "TurbulenceParams", "ntm_sigma", "etm_sigma", "kaimal_spectrum",
            "iec_coherence", "disc_distance_density", "rotor_admittance",
@@ -121,6 +121,10 @@ WIND_CLASSES = {"I": 50.0, "II": 42.5, "III": 37.5}
 
 #: Largest record generated (samples): 1e7 (≈ 160 MB of float64 in flight).
 MAX_SAMPLES = 10_000_000
+
+#: Highest 10-min mean wind (m/s) of a turbulent record: V_ref of wind
+#: class I, the extreme 10-min mean of IEC 61400-1; no turbine faces more.
+MAX_MEAN = 50.0
 
 #: Rotor filters of :func:`turbulent_wind`: the IEC-coherence disc average
 #: (default) and the first-order low-pass τ = R/V_hub.
@@ -158,7 +162,8 @@ class TurbulenceParams:
     Raises
     ------
     ValueError
-        If `v_hub` or `hub_height` is not a finite positive number, or a
+        If `v_hub` or `hub_height` is not a finite positive number, `v_hub`
+        is above :data:`MAX_MEAN`, or a
         class or the model is unknown (the message lists the allowed
         values).
 
@@ -180,6 +185,11 @@ class TurbulenceParams:
     def __post_init__(self):
         object.__setattr__(self, "v_hub", check_positive("v_hub",
                                                          self.v_hub))
+        if self.v_hub > MAX_MEAN:
+            raise ValueError(
+                f"v_hub = {self.v_hub:g} m/s is above MAX_MEAN = "
+                f"{MAX_MEAN:g} m/s, the extreme 10-min mean of IEC 61400-1 "
+                "(V_ref of wind class I): no turbine faces such a mean")
         object.__setattr__(self, "hub_height",
                            check_positive("hub_height", self.hub_height))
         check_choice("turbulence class", self.turbulence_class,

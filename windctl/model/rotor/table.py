@@ -43,7 +43,7 @@ from ..._checks import check_finite, ModelDomainError
 from ... import kernels
 from ...kernels import bicubic_eval_point
 
-__all__ = ["RotorTable", "RotorTableError", "read_rotor_table",
+__all__ = ["BETZ_LIMIT", "RotorTable", "RotorTableError", "read_rotor_table",
            "write_rotor_table", "TableSurface", "hermite_patches",
            "bicubic_eval", "bicubic_eval_point", "bicubic_kernels"]
 
@@ -57,6 +57,10 @@ _SECTIONS = {
     "cq": ("torque coefficient", "the torque coefficient matrix"),
 }
 _ENTRIES = re.compile(r"(\d+)\s+entries")
+
+#: Betz's limit 16/27 on the power coefficient of any rotor: a table above
+#: it is refused when read.
+BETZ_LIMIT = 16.0 / 27.0
 
 
 class RotorTableError(ValueError):
@@ -208,8 +212,9 @@ def read_rotor_table(path):
         (a ValueError) if the file is empty, binary, or misses a vector or
         matrix, if a vector's length differs from the count its comment
         states, a matrix has the wrong number of rows or columns, a cell is
-        not a finite number or an axis does not strictly increase; the
-        message names the file and the line.
+        not a finite number, an axis does not strictly increase or the
+        power coefficient exceeds :data:`BETZ_LIMIT`; the message names
+        the file and the line.
 
     Examples
     --------
@@ -249,6 +254,14 @@ def read_rotor_table(path):
         what = _SECTIONS[current][1]
         found[current][2].append((lineno, _numbers(path, lineno, stripped,
                                                    what)))
+    tsr_rows = found.get("tsr", (None, None, []))[2]
+    for key in ("cp", "ct", "cq"):      # a short matrix before a missing one
+        if key in found and tsr_rows and found[key][2] and \
+                len(found[key][2]) < len(tsr_rows[0][1]):
+            line, _, rows = found[key]
+            _fail(path, rows[-1][0], f"expected {len(tsr_rows[0][1])} rows "
+                                     f"(one per TSR) in {_SECTIONS[key][1]} "
+                                     f"(from line {line}), got {len(rows)}")
     for key in _SECTIONS:
         if key not in found:
             _fail(path, None, f"missing {_SECTIONS[key][1]} (expected a "
@@ -298,6 +311,14 @@ def read_rotor_table(path):
                             f"{_SECTIONS[key][1]} (from line {line}), got "
                             f"{len(rows)}")
         matrices[key] = np.array([values for _, values in rows])
+    cp = matrices["cp"]
+    i, j = np.unravel_index(int(np.argmax(cp)), cp.shape)
+    if cp[i, j] > BETZ_LIMIT:
+        _fail(path, found["cp"][2][i][0],
+              f"the power coefficient reaches Cp = {cp[i, j]:.4g} (TSR "
+              f"{vectors['tsr'][i]:g}, pitch {vectors['pitch'][j]:g} deg), "
+              f"above the Betz limit 16/27 = {BETZ_LIMIT:.4f}: no rotor "
+              "extracts more")
     try:
         return RotorTable(pitch=vectors["pitch"], tsr=vectors["tsr"],
                           wind_speed=float(vectors["wind"][0]), name=name,
