@@ -62,6 +62,8 @@ def test_cp_custom_coefficients():
     (float("nan"), 0.0, "finite"),
     (8.0, float("inf"), "finite"),
     ("a", 0.0, "numeric"),
+    (8.0, 90.0, r"Cp = -3\.1926 is outside the model's domain: at lambda "
+                r"= 8, beta = 90 deg it is below -1"),
 ])
 def test_cp_domain_errors(lam, beta, match):
     with pytest.raises(ValueError, match=match):
@@ -117,3 +119,10 @@ def test_cp_refuses_pitch_below_domain(beta):
     with pytest.raises(windctl.ModelDomainError,
                        match=r"beta = .* the pitch must be >= -0.5 deg"):
         windctl.cp(8.0, beta)
+
+
+def test_cp_below_minus_one_is_refused_only_by_windctl_cp():
+    """The surface the solvers search evaluates the whole formula."""
+    from windctl.model.rotor import AnalyticSurface
+    assert AnalyticSurface().cp(8.0, 90.0) == pytest.approx(-3.1926, abs=1e-4)
+    assert windctl.cp(8.0, 45.0) > -1

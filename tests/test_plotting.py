@@ -208,6 +208,14 @@ def test_plot_result_bad_input(low, kwargs, match):
         plot_result(low["ip"], compare=low["pi"], **kwargs)
 
 
+def test_plot_result_refuses_what_is_not_a_run(low):
+    with pytest.raises(TypeError, match=r"result must be a ScenarioResult, "
+                                        r"got 'x' \(str\)"):
+        plot_result("x")
+    with pytest.raises(TypeError, match="compare must be a ScenarioResult"):
+        plot_result(low["ip"], compare=["y"])
+
+
 # --- plot_error_distribution ---------------------------------------
 
 def test_error_histograms_of_speed(low):

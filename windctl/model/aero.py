@@ -120,7 +120,7 @@ _CP_VECTORISED = np.vectorize(kernels.cp_analytic, otypes=[float],
                               excluded={2})
 
 
-def cp(lam, beta, coeffs=None):
+def cp(lam, beta, coeffs=None, physical=True):
     """Power coefficient Cp(λ, β) of the analytic surface.
 
     Parameters
@@ -131,6 +131,12 @@ def cp(lam, beta, coeffs=None):
         Pitch angle β in degrees, >= :data:`BETA_MIN` (−0.5).
     coeffs : CpCoefficients, optional
         Surface coefficients; default the paper's Table II.
+    physical : bool, optional
+        Refuse a Cp below −1 (default True): a power larger in size than
+        the wind's whole power through the rotor, where the formula is no
+        longer a rotor (e.g. β = 90° at λ = 8 gives −3.19).  The rotor
+        surface (:class:`~windctl.model.rotor.AnalyticSurface`), searched
+        by the steady-state solvers, passes False.
 
     Returns
     -------
@@ -140,7 +146,8 @@ def cp(lam, beta, coeffs=None):
     Raises
     ------
     ValueError
-        If an input is not finite, λ ≤ 0, β < −0.5° or λ + 0.08 β ≤ 0.
+        If an input is not finite, λ ≤ 0, β < −0.5° or λ + 0.08 β ≤ 0, or
+        (with `physical`) a Cp is below −1.
 
     Examples
     --------
@@ -150,6 +157,15 @@ def cp(lam, beta, coeffs=None):
     c = _DEFAULT if coeffs is None else coeffs
     lam, beta = _check_domain(lam, beta, c)
     out = _cp(lam, beta, c)
+    if physical and np.any(out < -1.0):
+        k = np.unravel_index(int(np.argmin(out)), np.shape(out))
+        lam_k = float(np.broadcast_to(lam, np.shape(out))[k])
+        beta_k = float(np.broadcast_to(beta, np.shape(out))[k])
+        raise ModelDomainError(
+            "Cp", round(float(np.min(out)), 4),
+            f"at lambda = {lam_k:g}, beta = {beta_k:g} deg it is below -1 "
+            "(more power, in size, than the wind brings through the rotor): "
+            "the analytic surface is not physical there")
     return out if out.ndim else float(out)
 
 

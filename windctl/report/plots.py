@@ -23,8 +23,9 @@ import os
 
 import numpy as np
 
-from .._checks import check_positive
+from .._checks import check_instance, check_positive
 from ..analysis.metrics import error_stats, window_mask
+from ..sim.result import ScenarioResult
 
 __all__ = ["plot_result", "plot_error_distribution", "plot_bode",
            "plot_nyquist", "plot_step", "save_figure", "moving_mean",
@@ -195,6 +196,11 @@ def plot_result(result, fig=None, label=None, compare=None,
         shows the command and the applied torque, and a grey dashed line
         marks the fault time on every panel.
 
+    Raises
+    ------
+    TypeError
+        If `result` (or a run of `compare`) is not a ScenarioResult.
+
     Examples
     --------
     >>> r = windctl.studies.scenarios.run_scenario("low-wind", "pi", duration=5)
@@ -204,10 +210,13 @@ def plot_result(result, fig=None, label=None, compare=None,
     >>> fig.axes[3].get_title(loc="left")
     'β held at 0° (not controlled in this run)'
     """
+    check_instance("result", result, ScenarioResult)
+    others = [] if compare is None else _as_list(compare)
+    for other in others:
+        check_instance("compare", other, ScenarioResult)
     if fig is None:
         fig, _ = new_figure(len(PANELS), 1, sharex=True, figsize=(10, 11))
     axes = fig.axes
-    others = [] if compare is None else _as_list(compare)
     if compare_label is None:
         other_labels = [c.controller for c in others]
     else:

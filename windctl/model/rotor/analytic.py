@@ -55,14 +55,16 @@ class AnalyticSurface:
                             f"{type(self.coeffs).__name__}")
 
     def cp(self, lam, beta):
-        """Cp(λ, β) by :func:`windctl.model.aero.cp` (same checks and errors).
+        """Cp(λ, β) by :func:`windctl.model.aero.cp` (same checks and
+        errors), over the formula's whole domain (``physical=False``: the
+        steady-state solvers search it).
 
         Raises
         ------
         ModelDomainError
             If λ ≤ 0, β < −0.5° or λ + 0.08 β ≤ 0.
         """
-        return aero.cp(lam, beta, self.coeffs)
+        return aero.cp(lam, beta, self.coeffs, physical=False)
 
     def gradient(self, lam, beta):
         """(∂Cp/∂λ, ∂Cp/∂β per degree), the closed form of
