@@ -80,7 +80,39 @@ def test_bad_arguments(argv, match, capsys):
 
 @pytest.mark.parametrize("argv, match", [
     (["operating-points", "--v-min", "10", "--v-max", "5"], "--v-max"),
-    (["operating-points", "--v-min", "50", "--v-max", "50"], "pitch_max"),
+    (["operating-points", "--v-min", "50", "--v-max", "50"],
+     "--v-min = 50 m/s is above the turbine's cut-out 24 m/s (operating "
+     "envelope [4, 24] m/s)"),
+    (["operating-points", "--turbine", "nrel-5mw", "--v-min", "1"],
+     "--v-min = 1 m/s is below the turbine's cut-in 3 m/s (operating "
+     "envelope [3, 25] m/s)"),
+    (["operating-points", "--turbine", "nrel-5mw", "--v-max", "40"],
+     "--v-max = 40 m/s is above the turbine's cut-out 25 m/s (operating "
+     "envelope [3, 25] m/s)"),
+    (["schedule", "--zeta", "1e6"], "zeta = 1e+06 is above MAX_ZETA = 10"),
+    (["schedule", "--step", "100"],
+     "step = 100 m/s leaves no wind speed to schedule between rated 11.45 "
+     "m/s and cut-out 25 m/s"),
+    (["run", "low-wind", "--controller", ""],
+     "unknown controller ''; allowed: 'ip', 'pi', 'pi-zn'"),
+    (["run", "envelope-ramp", "--controller", ""],
+     "unknown controller ''; allowed: 'baseline', 'ip', 'pi'"),
+    (["run", "turbulent", "--wind-mean", "30"],
+     "wind_mean = 30 m/s is above the turbine's cut-out 24 m/s"),
+    (["run", "turbulent", "--wind-mean", "2"],
+     "wind_mean = 2 m/s is below the turbine's cut-in 4 m/s"),
+    (["compare", "--winds", "abc"], "winds 'abc': 'abc' is not a number"),
+    (["compare", "--winds", "30:40:2"],
+     "wind_mean = 30 m/s is above the turbine's cut-out 24 m/s"),
+    (["compare", "--winds", "8", "--seeds", "100000"],
+     "2 controllers x 1 winds x 100000 seeds = 200000 runs, above MAX_RUNS "
+     "= 10000: fewer seeds or winds"),
+    (["compare", "--winds", "8", "--figures", "/proc/x"],
+     "--figures '/proc/x': '/proc' is not writable"),
+    (["wind", "turbulent", "--mean", "500", "--class", "B", "--seed", "0",
+      "--duration", "60", "--dt", "0.1", "--csv", "w.csv"],
+     "--mean 500 m/s is above 50 m/s, the extreme 10-min mean of IEC "
+     "61400-1"),
 ])
 def test_model_errors_exit_2_with_message(argv, match, capsys):
     status, _ = run(argv)

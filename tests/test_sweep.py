@@ -388,10 +388,28 @@ def test_cli_sweep_on_a_dask_scheduler(tmp_path, dask_cluster):
 
 @pytest.mark.parametrize("argv, match", [
     (["--vary", "pitch.K_P=2:6"], r"error: pitch\.K_P='2:6': a range is "),
-    (["--vary", "pitch.KP=1"], r"error: unknown parameter 'pitch.KP'"),
+    (["--vary", "pitch.KP=1"],
+     r"error: --vary pitch.KP=1: unknown parameter 'pitch.KP'"),
     (["--vary", "dt=0.1", "--vary", "dt=0.2"], r"--vary dt is given twice"),
     (["--vary", "dt=0.1", "--out", "/nonexistent/x.csv"],
-     r"--out /nonexistent/x.csv: folder /nonexistent does not exist"),
+     r"--out '/nonexistent/x.csv': '/nonexistent' does not exist"),
+    # every value is checked before any run, not recorded as a failed run
+    (["--vary", "pitch.K_P=abc"],
+     r"error: --vary pitch.K_P=abc: K_P must be a real number, got 'abc' "
+     r"\(str\)$"),
+    (["--vary", "pitch.K_P=nan"],
+     r"error: --vary pitch.K_P=nan: a value must be finite$"),
+    (["--vary", "turbine.inertia=-1,0"],
+     r"error: --vary turbine.inertia=-1: inertia must be positive, got "
+     r"-1.0$"),
+    (["--vary", "pitch.K_P=1e308"],
+     r"error: --vary pitch.K_P=1e\+308: beyond MAX_MAGNITUDE = 1e\+12 in "
+     r"size, no design point$"),
+    (["--vary", "pitch.K_P=1:20000:1"],
+     r"error: --vary gives 20000 runs, above MAX_RUNS = 10000: split the "
+     r"sweep"),
+    (["--vary", "dt=0.1", "--out", "/proc/x.csv"],
+     r"--out '/proc/x.csv' is not writable: No such file or directory"),
 ])
 def test_cli_sweep_bad_specs_one_line(tmp_path, capsys, argv, match):
     path = tmp_path / "x.csv"
@@ -404,12 +422,16 @@ def test_cli_sweep_bad_specs_one_line(tmp_path, capsys, argv, match):
     assert not path.exists()
 
 
-def test_cli_sweep_reports_failures(tmp_path):
+def test_cli_sweep_refuses_a_bad_value_before_any_run(tmp_path, capsys):
+    """alpha = 0 was a failed run in the CSV (exit 0); the API still
+    records it as one (sweep's docstring)."""
     status, text = _cli(["sweep", "high-wind", "--vary",
                          "torque.alpha=0,1000", "--jobs", "1", "--duration",
                          "10", "--out", str(tmp_path / "f.csv")])
-    assert status == 0 and "1 failed" in text
-    assert "first error: ValueError: alpha must be non-zero" in text
+    assert status == 2 and text == ""
+    assert capsys.readouterr().err.startswith(
+        "windctl sweep: error: --vary torque.alpha=0: alpha must be non-zero")
+    assert not (tmp_path / "f.csv").exists()
 
 
 @pytest.mark.skipif(sys.platform == "win32", reason="POSIX signals")

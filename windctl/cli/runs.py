@@ -28,7 +28,7 @@ def _run_envelope_scenario(args, out):
     """``windctl run`` of an envelope scenario (the full-envelope loop)."""
     if args.plot is not None:
         check_output_file(args.plot, "--plot", (".png", ".pdf"))
-    ctrl = args.controller or "baseline"
+    ctrl = "baseline" if args.controller is None else args.controller
     res = run_envelope(args.scenario, ctrl, args.turbine or "paper-600kw",
                        engine=args.engine, dt=args.dt or 0.05,
                        duration=args.duration)
@@ -72,7 +72,8 @@ def cmd_run(args, out):
         ("fault_time", args.fault_time)) if value is not None}
     if args.turbine is not None:
         options["turbine"] = load_turbine(args.turbine)
-    args.controller = args.controller or "ip"
+    if args.controller is None:
+        args.controller = "ip"
     options.update((k, v) for k, v in (("wind_mean", args.wind_mean),
                                        ("seed", args.seed),
                                        ("turbulence_class",

@@ -14,7 +14,8 @@ from ..analysis.stats import PRACTICAL_THRESHOLD
 from ..studies.compare import (compare, paper_comparison, write_paper_report,
                                FAILED_RUNS)
 from ..studies.scenarios import SCENARIOS
-from ..studies.sweep import parse_vary, sweep
+from ..studies.sweep import (MAX_MAGNITUDE, MAX_RUNS, parse_vary,
+                             resolve_run, sweep)
 from .options import (add_dt, add_duration, add_engine, add_turbine,
                       add_turbulence_class, add_workers, check_output_dir,
                       check_output_file, new_parser, nonnegative_float,
@@ -30,15 +31,14 @@ ENVELOPE_TURBINES = ("paper-600kw", "nrel-5mw")
 def cmd_sweep(args, out):
     """``windctl sweep``: a scenario over a grid of parameters, one CSV
     row per run."""
-    folder = os.path.dirname(os.path.abspath(args.out))
-    if not os.path.isdir(folder):
-        raise ValueError(f"--out {args.out}: folder {folder} does not exist")
+    check_output_file(args.out, "--out", (".csv",))
     axes = {}
     for spec in args.vary:
         path, values = parse_vary(spec)
         if path in axes:
             raise ValueError(f"--vary {path} is given twice")
         axes[path] = values
+    _check_sweep_values(args, axes)
     overrides = {}
     if args.duration is not None:
         overrides["duration"] = args.duration
@@ -75,6 +75,35 @@ def cmd_sweep(args, out):
         out.write(f"first error: {first}\n")
 
 
+def _check_sweep_values(args, axes):
+    """Every value of every ``--vary`` axis, set alone on the preset, must
+    be one its field takes: refused here, before any run, not recorded as
+    a failed run."""
+    n = 1
+    for values in axes.values():
+        n *= len(values)
+    if n > MAX_RUNS:
+        raise ValueError(f"--vary gives {n} runs, above MAX_RUNS = "
+                         f"{MAX_RUNS}: split the sweep (fewer values per "
+                         "axis)")
+    for path, values in axes.items():
+        for value in values:
+            where = f"--vary {path}={value}"
+            if isinstance(value, str) and value.strip().lower() in (
+                    "nan", "inf", "+inf", "-inf", "infinity"):
+                raise ValueError(f"{where}: a value must be finite")
+            if isinstance(value, (int, float)) and abs(value) > MAX_MAGNITUDE:
+                raise ValueError(f"{where}: beyond MAX_MAGNITUDE = "
+                                 f"{MAX_MAGNITUDE:g} in size, no design "
+                                 "point")
+            if path in ("scenario", "controller"):
+                continue
+            try:
+                resolve_run(args.scenario, args.controller, {path: value})
+            except (ValueError, TypeError) as err:
+                raise ValueError(f"{where}: {err}") from None
+
+
 def cmd_compare(args, out):
     """``windctl compare``: controllers over turbulent seeds, the summary
     on `out`, the runs as CSV, figures and (``--paper``) the report."""
@@ -87,8 +116,10 @@ def cmd_compare(args, out):
                               ("--report", args.report, (".md",))):
         if path is not None:
             check_output_file(path, option, ext)
+    if args.figures is not None:
+        check_output_dir(args.figures, "--figures")
     seeds = args.seeds or (20 if args.paper else 6)
-    kw = dict(duration=args.duration, engine=args.engine, progress=None,
+    kw = dict(duration=args.duration, engine=args.engine, progress=True,
               seeds=seeds, turbulence_class=args.turbulence_class,
               failed_runs=args.failed_runs,
               practical_threshold=args.practical_threshold)
@@ -242,7 +273,7 @@ def add_parsers(subparsers):
                     "means with 95 % confidence intervals, the paired "
                     "differences against a baseline and the AEP; write the "
                     "runs as CSV and figures of each metric vs wind.")
-    add_turbine(p, default="paper-600kw", files=False,
+    add_turbine(p, default="paper-600kw",
                 note="(another turbine than the paper's, or baseline, runs "
                      "every controller in the full-envelope loop)")
     p.add_argument("--controllers", default="ip,pi",

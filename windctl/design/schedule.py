@@ -39,7 +39,7 @@ from .._checks import check_finite, check_positive, check_choice
 from ..model.linear import torque_sensitivities
 from ..model.steady import operating_point, rated_wind_speed
 from ..model.turbine import load_turbine
-from .tuning import pole_placement_pi
+from .tuning import check_zeta, pole_placement_pi
 
 __all__ = ["PitchSchedule", "pitch_gain_schedule", "TORQUE_LAWS", "FITS"]
 
@@ -174,7 +174,7 @@ def pitch_gain_schedule(turbine="nrel-5mw", v=None, zeta=0.7, omega_n=0.6,
     [153.8, 32.9, 13.8]
     """
     t = load_turbine(turbine)
-    zeta = check_positive("zeta", zeta)
+    zeta = check_zeta(zeta)
     omega_n = check_positive("omega_n", omega_n)
     check_choice("torque_law", torque_law, TORQUE_LAWS)
     check_choice("fit", fit, FITS)
@@ -183,6 +183,12 @@ def pitch_gain_schedule(turbine="nrel-5mw", v=None, zeta=0.7, omega_n=0.6,
         v_r = rated_wind_speed(t)
         first = np.floor(v_r / step + 1e-9) * step + step
         v = np.arange(first, t.v_cut_out + 1e-9 * step, step)
+        if v.size == 0:
+            raise ValueError(
+                f"step = {step:g} m/s leaves no wind speed to schedule "
+                f"between rated {v_r:.4g} m/s and cut-out "
+                f"{t.v_cut_out:g} m/s (the first would be {first:g} m/s): "
+                "a smaller step")
     v = np.sort(np.atleast_1d(check_finite("v", v)).astype(float))
     if v.size == 0:
         raise ValueError("no wind speed above rated to schedule")

@@ -67,7 +67,8 @@ from ..model.steady import rated_wind_speed, REGION_NAMES
 from ..model.turbine import load_turbine
 from ..model.turbine import TURBINE_OUTPUTS, turbine_system
 
-__all__ = ["NoPhaseCrossoverError", "PIDGains", "ultimate_gain",
+__all__ = ["NoPhaseCrossoverError", "PIDGains", "ultimate_gain", "MAX_ZETA",
+           "check_zeta",
            "loop_margins",
            "ziegler_nichols_ultimate", "ziegler_nichols_step", "fopdt_fit",
            "pole_placement_pi", "simc_pi", "TuningResult", "tune_loop",
@@ -78,6 +79,38 @@ KINDS = ("P", "PI", "PID")
 
 #: N of the derivative filter Kd s/(1 + s Td/N) in the linear loop figures.
 DERIVATIVE_FILTER = 10.0
+
+#: Largest damping ratio of a pole placement.  Beyond about 2 the pair is
+#: one slow and one fast real pole and the proportional gain grows as
+#: 2 zeta omega_n / b (zeta = 1e6 gave K_p = 2.1e8 deg/(rad/s)); ROSCO's
+#: default is 0.7.
+MAX_ZETA = 10.0
+
+
+def check_zeta(zeta):
+    """Return the damping ratio `zeta` (a float) after checking it is in
+    (0, :data:`MAX_ZETA`].
+
+    Raises
+    ------
+    ValueError
+        If `zeta` is not a number, ≤ 0 or above MAX_ZETA.
+
+    Examples
+    --------
+    >>> check_zeta(1e6)
+    Traceback (most recent call last):
+    ...
+    ValueError: zeta = 1e+06 is above MAX_ZETA = 10: so damped a pole pair is one slow and one fast real pole, with a proportional gain that grows as zeta (2 zeta omega_n / b); the usual choice is 0.5-2 (ROSCO's default 0.7)
+    """
+    zeta = check_positive("zeta", zeta)
+    if zeta > MAX_ZETA:
+        raise ValueError(
+            f"zeta = {zeta:g} is above MAX_ZETA = {MAX_ZETA:g}: so damped a "
+            "pole pair is one slow and one fast real pole, with a "
+            "proportional gain that grows as zeta (2 zeta omega_n / b); the "
+            "usual choice is 0.5-2 (ROSCO's default 0.7)")
+    return zeta
 
 #: The regions (of :func:`windctl.operating_point`) where each loop acts.
 _LOOP_REGIONS = {"torque-speed": ("1.5", "2"),
@@ -568,7 +601,7 @@ def pole_placement_pi(A, b, zeta, omega_n):
     Raises
     ------
     ValueError
-        If b = 0, zeta ≤ 0 or omega_n ≤ 0.
+        If b = 0, zeta ≤ 0 or above :data:`MAX_ZETA`, or omega_n ≤ 0.
 
     Examples
     --------
@@ -578,8 +611,7 @@ def pole_placement_pi(A, b, zeta, omega_n):
     A, b = float(check_finite("A", A)), float(check_finite("b", b))
     if b == 0:
         raise ValueError("b must be nonzero (the input has no effect)")
-    zeta, omega_n = check_positive("zeta", zeta), check_positive(
-        "omega_n", omega_n)
+    zeta, omega_n = check_zeta(zeta), check_positive("omega_n", omega_n)
     return PIDGains((2 * zeta * omega_n + A) / b, omega_n ** 2 / b)
 
 

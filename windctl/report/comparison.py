@@ -8,6 +8,7 @@
 """
 
 import os
+import re
 
 from .plots import new_figure, outside_legend, save_figure
 from ..sim.result import METRIC_UNITS
@@ -18,6 +19,13 @@ __all__ = ["plot_comparison", "save_comparison_figures", "PLOT_METRICS"]
 #: Metrics drawn by :func:`save_comparison_figures` by default.
 PLOT_METRICS = ("omega_mae", "pe_mean_kw", "tg_travel_rate_knm_s",
                 "beta_travel_rate_deg_s", "tg_del_knm", "beta_del_deg")
+
+
+#: Parts of the names of the metrics that cannot be negative (errors,
+#: spreads, damage-equivalent loads, travels, rates, fractions, energy):
+#: their interval bands are clipped at 0, their domain.
+_NONNEGATIVE = re.compile(r"(mae|_std|_rms|del|travel|rate|saturation|"
+                          r"energy|time_at_limits|direction_changes)")
 
 
 def _label(metric):
@@ -46,6 +54,9 @@ def plot_comparison(summary, metric, ax=None, v_rated=None):
         Rated wind speed (m/s), drawn as a dotted line; the low-wind and
         high-wind loops on either side are drawn as separate lines.
         Default: the comparison's, or none for a summary.
+        The band of a metric that cannot be negative (an error, a DEL, a
+        travel or rate, a fraction, an energy) is clipped at 0, its
+        domain (a t interval of few seeds reaches below it).
 
     Returns
     -------
@@ -103,8 +114,11 @@ def plot_comparison(summary, metric, ax=None, v_rated=None):
             line, = ax.plot(part["wind"], part["mean"], marker="o", ms=4,
                             color=color, label=label)
             color, label = line.get_color(), None
-            ax.fill_between(part["wind"], part["ci_low"], part["ci_high"],
-                            alpha=0.25, color=color, lw=0)
+            lo, hi = part["ci_low"], part["ci_high"]
+            if _NONNEGATIVE.search(metric):     # t interval past 0: clip
+                lo, hi = lo.clip(lower=0.0), hi.clip(lower=0.0)
+            ax.fill_between(part["wind"], lo, hi, alpha=0.25, color=color,
+                            lw=0)
     if v_rated is not None:
         ax.axvline(v_rated, color="0.5", ls=":", lw=1,
                    label=f"rated wind {v_rated:.1f} m/s")

@@ -74,7 +74,8 @@ from ..wind.turbulence import WIND_CLASSES
 from . import scenarios
 from .envelope import ENVELOPE_CONTROLLERS, run_envelope, envelope_metrics
 from .runner import run_tasks
-from .sweep import flatten_metrics, sweep, parse_values, resolve_run
+from .sweep import (MAX_RUNS, flatten_metrics, sweep, parse_values,
+                    resolve_run)
 
 __all__ = ["compare", "Comparison", "TURBINES", "DEFAULT_METRICS",
            "paper_comparison",
@@ -145,9 +146,13 @@ def metric_label(metric):
 def _turbine(turbine):
     if turbine is None or isinstance(turbine, TurbineParams):
         return TurbineParams() if turbine is None else turbine
+    if isinstance(turbine, (str, os.PathLike)) and os.fspath(
+            turbine).lower().endswith(".toml"):
+        return load_turbine(turbine)            # a turbine file
     if turbine not in TURBINES:
         raise ValueError(f"unknown turbine {turbine!r}; allowed: "
-                         + ", ".join(TURBINES) + " or a TurbineParams")
+                         + ", ".join(TURBINES)
+                         + ", a .toml turbine file or a TurbineParams")
     return load_turbine(turbine)
 
 
@@ -739,6 +744,12 @@ def compare(controllers=("ip", "pi"), winds=(8.0, 16.0), seeds=6,
         _envelope_arms(arms)
     winds = _winds(winds, p, envelope)
     seeds = _seeds(seeds)
+    n_runs = len(winds) * len(seeds) * len(arms)
+    if n_runs > MAX_RUNS:
+        raise ValueError(
+            f"{len(arms)} controllers x {len(winds)} winds x {len(seeds)} "
+            f"seeds = {n_runs} runs, above MAX_RUNS = {MAX_RUNS}: fewer "
+            "seeds or winds")
     if baseline is None:
         baseline = next((b for b in ("baseline", "pi") if b in arms),
                         next(iter(arms)))
@@ -915,6 +926,22 @@ def _pm(row, digits=4):
     return f"{row['mean']:.{digits}g} ± {h:.2g}"
 
 
+
+def _relative(relative, diff):
+    """The relative difference, or why there is none (a baseline mean of
+    0: "0 of 0" for a zero difference)."""
+    if math.isfinite(relative):
+        return f"{relative:+.1%}"
+    return "0 of a zero baseline" if diff == 0 else "baseline mean 0"
+
+
+def _p_value(p, n):
+    """p, or why there is none: fewer than two pairs, or no spread."""
+    if math.isfinite(p):
+        return f"{p:.2g}"
+    return "n/a (n < 2)" if n < 2 else "n/a (no spread)"
+
+
 def _ci(lo, hi, n, digits=3, sign="+"):
     """[lo, hi], or "[n < 2]" where there is no interval."""
     if n < 2 or not (math.isfinite(lo) and math.isfinite(hi)):
@@ -1009,8 +1036,8 @@ def format_summary(comparison, metrics=("omega_mae", "pe_mae_kw",
                 f"{r['wind']:6g} {r['controller']:14s} {r['metric']:24s} "
                 f"{r['mean_diff']:+.4g} "
                 f"{_ci(r['ci_low'], r['ci_high'], n)} "
-                f"({r['relative']:+.1%}), p = {r['p_value']:.2g}, "
-                f"n = {n}: {tag}")
+                f"({_relative(r['relative'], r['mean_diff'])}), "
+                f"p = {_p_value(r['p_value'], n)}, n = {n}: {tag}")
     if c.paired_failures is not None and len(c.paired_failures):
         pf = c.paired_failures
         pf = pf[(pf["only_controller_failed"] + pf["only_baseline_failed"]
@@ -1275,7 +1302,10 @@ def write_paper_report(comparison, path):
            else "point wind")
         + f"; {n_seeds} seeds (0 … {n_seeds - 1}) per mean wind, each "
         f"{i['duration']:g} s at dt = {i['dt']:g} s; metrics over "
-        f"[{i['window'][0]:g}, {i['window'][1]:g}] s as the paper.  Seed s "
+        f"[{i['window'][0]:g}, {i['window'][1]:g}] s"
+        + (" as the paper" if tuple(i["window"]) == (60.0, 600.0) else
+           " (the run's window; the paper's is [60, 600] s)")
+        + ".  Seed s "
         "at a mean wind is the same record for every controller, so "
         "differences are paired on the seeds; each (mean wind, seed) has "
         "its own random stream, so the wind bins are independent.")

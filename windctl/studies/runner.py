@@ -25,6 +25,7 @@ interrupted command prints its one line and nothing else.
 """
 
 import signal
+import sys
 import threading
 from concurrent.futures import (InvalidStateError, ProcessPoolExecutor,
                                 as_completed)
@@ -78,13 +79,32 @@ class _NoBar:
         pass
 
 
+class _LineBar:
+    """Progress without tqdm: a line on stderr at every tenth of the runs
+    (``progress=True``)."""
+
+    def __init__(self, total, desc):
+        self.total, self.desc, self.done, self.shown = total, desc, 0, 0
+
+    def update(self, n):
+        self.done += n
+        tenth = (10 * self.done) // max(self.total, 1)
+        if tenth > self.shown:
+            self.shown = tenth
+            print(f"{self.desc}: {self.done}/{self.total}", file=sys.stderr,
+                  flush=True)
+
+    def close(self):
+        pass
+
+
 def _progress_bar(total, progress, desc):
     if progress is False:
         return _NoBar()
     try:
         from tqdm.auto import tqdm
-    except ImportError:         # optional: no bar without it
-        return _NoBar()
+    except ImportError:         # optional: lines only when asked for
+        return _LineBar(total, desc) if progress else _NoBar()
     # progress=None: tqdm shows the bar only on a terminal
     return tqdm(total=total, unit="run", desc=desc,
                 disable=None if progress is None else False)

@@ -66,7 +66,7 @@ from .runner import run_tasks, worker_count
 
 __all__ = ["parse_values", "parse_vary", "grid", "resolve_run",
            "preset_values", "parameter_unit", "sweep", "OPTION_UNITS",
-           "flatten_metrics"]
+           "flatten_metrics", "MAX_RUNS", "MAX_MAGNITUDE"]
 
 #: Units of the :class:`~windctl.studies.scenarios.ScenarioOptions` fields and of
 #: the :class:`~windctl.model.turbine.TurbineParams` fields (``turbine.``).
@@ -81,6 +81,14 @@ OPTION_UNITS = {
 
 #: Largest number of values one range may give.
 MAX_VALUES = 1_000_000
+
+#: Most runs of one sweep (a grid is the product of its axes): beyond it a
+#: sweep would run for hours without a word; split it.
+MAX_RUNS = 10_000
+
+#: Largest magnitude of a swept number: a gain of 1e308 is no design
+#: point (it saturates every sample), only an overflow waiting to happen.
+MAX_MAGNITUDE = 1e12
 
 # special paths: the run's scenario and controller preset
 _RUN_KEYS = ("scenario", "controller")
@@ -528,8 +536,9 @@ def sweep(scenario, params, controller="ip", options=None,
     Raises
     ------
     ValueError
-        For an unknown scenario, controller or parameter path, or no runs
-        (before any run starts).
+        For an unknown scenario, controller or parameter path, no runs,
+        more than :data:`MAX_RUNS` runs or a number beyond
+        :data:`MAX_MAGNITUDE` (before any run starts).
     ImportError
         If pandas is not installed.
 
@@ -574,6 +583,13 @@ def sweep(scenario, params, controller="ip", options=None,
         raise ValueError(f"jobs must be a whole number >= 1, got {jobs!r}")
     jobs = config_jobs(jobs)
     paths = list(dict.fromkeys(k for p in runs for k in p))
+    for p in runs:
+        for path, value in p.items():
+            if isinstance(value, numbers.Real) and not isinstance(
+                    value, bool) and abs(value) > MAX_MAGNITUDE:
+                raise ValueError(
+                    f"{path} = {value!r} is beyond MAX_MAGNITUDE = "
+                    f"{MAX_MAGNITUDE:g} in size: no design point")
     # check every path once per scenario x controller, before any run
     checked = set()
     for p in runs:
@@ -589,6 +605,9 @@ def sweep(scenario, params, controller="ip", options=None,
             checked.add(key)
 
     n = len(runs)
+    if n > MAX_RUNS:
+        raise ValueError(f"a sweep of {n} runs is above MAX_RUNS = "
+                         f"{MAX_RUNS}: split it (fewer values per axis)")
     workers = 1 if executor is None and jobs == 1 else worker_count(executor,
                                                                      jobs)
     if chunksize is None:
