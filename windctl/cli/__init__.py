@@ -51,7 +51,9 @@ checked before a run (:func:`check_output_file`, :func:`check_output_dir`).
 
 import argparse
 import os
+import signal
 import sys
+import threading
 
 from .._version import __version__
 from . import runs, steady, studies, wind
@@ -166,4 +168,16 @@ def main(argv=None, out=None):
     if args.command is None:
         parser.print_help(out)
         return 0
-    return run_guarded(args.command, args.func, args, out)
+    status = run_guarded(args.command, args.func, args, out)
+    if status == 130 and argv is None:
+        _quiet_exit()
+    return status
+
+
+def _quiet_exit():
+    """After Ctrl-C on the real command line: a second Ctrl-C while the
+    interpreter joins the pools' threads at exit would print an "Exception
+    ignored in <module 'threading'>" traceback; the command has said its
+    one line, so further Ctrl-Cs are ignored until it has exited (130)."""
+    if threading.current_thread() is threading.main_thread():
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
