@@ -85,6 +85,16 @@ def test_run_envelope_domain_error_is_one_line(capsys):
     assert "\n" not in err
 
 
+def test_envelope_dt_too_coarse_is_refused_before_any_run(capsys):
+    """It came after the baseline's runs, naming an IPParams field."""
+    status, text = run(["envelope", "--dt", "10", "--report", "-"])
+    assert status == 2 and text == ""
+    assert capsys.readouterr().err == (
+        "windctl envelope: error: --dt 10 s is too coarse for the 'ip (tau "
+        "2 s)' controller on paper-600kw: the window (2 s) must span at "
+        "least two samples of dt = 10 s\n")
+
+
 def test_run_paper_scenario_takes_a_turbine(capsys):
     status, text = run(["run", "low-wind", "--controller", "pi", "--turbine",
                         "paper-600kw", "--engine", "fast"])

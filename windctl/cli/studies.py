@@ -7,9 +7,12 @@
 import json
 import os
 
+from ..control.ip import ip_design
+from ..design.envelope import ip_envelope_control
+from ..model.turbine import load_turbine
 from ..report.comparison import save_comparison_figures
-from ..report.envelope import (envelope_comparison, envelope_markdown,
-                               plot_envelope)
+from ..report.envelope import (VARIANTS, envelope_comparison,
+                               envelope_markdown, plot_envelope)
 from ..analysis.stats import PRACTICAL_THRESHOLD
 from ..studies.compare import (compare, paper_comparison, write_paper_report,
                                FAILED_RUNS)
@@ -172,6 +175,7 @@ def cmd_envelope(args, out):
     if args.out is not None:
         check_output_dir(args.out, "--out")
     turbines = args.turbine or ENVELOPE_TURBINES
+    _check_envelope_dt(turbines, args.dt)
     rows, runs = envelope_comparison(turbines=turbines, dt=args.dt,
                                      return_runs=True)
     text = envelope_markdown(rows)
@@ -190,6 +194,25 @@ def cmd_envelope(args, out):
         out.write(f"metrics written to {args.json}\n")
     if args.out:
         _envelope_figures(runs, args.out, out)
+
+
+def _check_envelope_dt(turbines, dt):
+    """Refuse a ``--dt`` the iP estimators cannot sample before the
+    comparison's runs (each iP's window must span two samples)."""
+    for turbine in turbines:
+        for label, (controller, options) in VARIANTS.items():
+            if controller != "ip":
+                continue
+            control = ip_envelope_control(load_turbine(turbine), **options)
+            for params in (control.torque_ip, control.pitch_ip):
+                try:
+                    ip_design(params, dt)
+                except ValueError as err:
+                    # the API's advice names an IPParams field, no option
+                    text = str(err).split(" (use estimator=")[0]
+                    raise ValueError(
+                        f"--dt {dt:g} s is too coarse for the {label!r} "
+                        f"controller on {turbine}: {text}") from None
 
 
 def _envelope_figures(runs, folder, out):
