@@ -374,3 +374,14 @@ def test_output_file_in_a_folder_the_writer_creates(tmp_path):
     with pytest.raises(ValueError, match="is a file, not a folder"):
         check_output_file(str(tmp_path / "f" / "x" / "r.md"), "--report",
                           make_folder=True)
+
+
+def test_a_warning_is_one_line_without_its_source():
+    import warnings
+    from windctl.cli import _warning_line
+    line = _warning_line("run")("no\n  DELs", RuntimeWarning, "loads.py", 9)
+    assert line == "windctl run: warning: no DELs\n"
+    shown = warnings.formatwarning
+    main(["operating-points", "--v-min", "5", "--v-max", "5"],
+         out=io.StringIO())
+    assert warnings.formatwarning is shown        # restored after a command

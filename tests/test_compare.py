@@ -179,12 +179,23 @@ def test_bad_inputs(kw, error, match):
         compare(**args)
 
 
-def test_without_rainflow_compare_says_which_extra(monkeypatch, capsys):
+def test_without_rainflow_compare_says_how_to_mend(monkeypatch, capsys):
+    """rainflow is a core dependency: only a broken install lacks it."""
     monkeypatch.setitem(sys.modules, "rainflow", None)
-    with pytest.raises(ImportError, match=r'pip install "windctl\[loads\]"'):
+    with pytest.raises(ImportError, match=r"a dependency of windctl: pip "
+                                          r"install rainflow"):
         compare(jobs=1, **TINY)
     assert main(["compare", "--winds", "8", "--seeds", "1"]) == 2
-    assert "windctl[loads]" in capsys.readouterr().err
+    assert "pip install rainflow" in capsys.readouterr().err
+
+
+def test_rainflow_is_a_core_dependency():
+    import tomllib
+    from pathlib import Path
+    meta = tomllib.loads((Path(__file__).parents[1] / "pyproject.toml")
+                         .read_text(encoding="utf-8"))
+    assert any(d.startswith("rainflow") for d in
+               meta["project"]["dependencies"])
 
 
 def test_cli_tiny_grid(tmp_path, capsys):

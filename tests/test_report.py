@@ -152,9 +152,13 @@ def test_reproduce_writes_only_under_out_with_progress(tmp_path):
         "figures", "reproduction.md", "results.json"]
     assert len(list((out_dir / "figures").iterdir())) == 12
     lines = err.splitlines()
-    assert len(lines) == 12
+    # a first line at once (the first run takes ~50 s on python-control),
+    # then one per finished run; no warning
+    assert lines[0] == ("windctl reproduce: starting on 2 worker process(es), "
+                        "engine fast; one line per finished run")
+    assert len(lines) == 13
     assert lines[-1].startswith("windctl reproduce: [12/12] ")
-    assert all(x.endswith(" s") for x in lines)
+    assert all(x.endswith(" s") for x in lines[1:])
     assert "Not comparable with the paper: runs of 20 s" in out
 
 

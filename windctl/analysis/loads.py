@@ -18,8 +18,8 @@
   blades and blade-related signals (pitch) — and N_eq the equivalent number
   of cycles, by default 1 Hz × the signal's duration (the 1-Hz DEL of
   wind-energy practice, as in MLife/pCrunch).  Rainflow counting is done by
-  the `rainflow <https://pypi.org/project/rainflow/>`_ package (optional
-  extra ``loads``): it counts the exact reversals of the signal (ASTM
+  the `rainflow <https://pypi.org/project/rainflow/>`_ package (a core
+  dependency, small and pure Python): it counts the exact reversals of the signal (ASTM
   E1049-85 §5.4.4) with no binning of the load into classes, has no
   dependencies, and is imported only when a DEL is asked for.
 * **Time at limits** and **energy captured** ∫P dt.
@@ -98,19 +98,21 @@ def direction_changes_rate(t, u):
 
 
 def require_rainflow():
-    """The optional package ``rainflow`` (for the DELs).
+    """The package ``rainflow`` (for the DELs), a core dependency of
+    windctl.
 
     Raises
     ------
     ImportError
-        If it is not installed (the message names the extra to install).
+        If it is not installed (a broken install; the message says how to
+        mend it).
     """
     try:
         import rainflow
     except ImportError as err:
         raise ImportError(
-            "damage-equivalent loads need the optional package 'rainflow': "
-            "pip install \"windctl[loads]\"") from err
+            "damage-equivalent loads need the package 'rainflow', a "
+            "dependency of windctl: pip install rainflow") from err
     return rainflow
 
 

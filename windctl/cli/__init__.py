@@ -54,6 +54,7 @@ import os
 import signal
 import sys
 import threading
+import warnings
 
 from .._version import __version__
 from . import runs, steady, studies, wind
@@ -168,10 +169,25 @@ def main(argv=None, out=None):
     if args.command is None:
         parser.print_help(out)
         return 0
-    status = run_guarded(args.command, args.func, args, out)
+    shown = warnings.formatwarning
+    warnings.formatwarning = _warning_line(args.command)
+    try:
+        status = run_guarded(args.command, args.func, args, out)
+    finally:
+        warnings.formatwarning = shown
     if status == 130 and argv is None:
         _quiet_exit()
     return status
+
+
+def _warning_line(command):
+    """A warning as a user reads it: one line ``windctl COMMAND: warning:
+    message``, without the source line Python prints (the pools' workers,
+    forked inside the command, inherit it)."""
+    def formatwarning(message, category, filename, lineno, line=None):
+        text = " ".join(str(message).split())
+        return f"windctl {command}: warning: {text}\n"
+    return formatwarning
 
 
 def _quiet_exit():

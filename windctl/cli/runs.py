@@ -9,6 +9,7 @@ import os
 import sys
 import time
 
+from ..config import default
 from ..model.turbine import load_turbine
 from ..report.envelope import plot_envelope
 from ..report.plots import FIGURE_FORMATS, plot_result, save_figure
@@ -134,6 +135,10 @@ def cmd_reproduce(args, out):
     """``windctl reproduce``: every run of the paper, the tables on `out`,
     the figures, report and JSON under ``--out``."""
     out_dir, report, data = _reproduce_paths(args)
+    # at once: the first run takes a while on python-control
+    print(f"windctl reproduce: starting on {args.jobs} worker process(es), "
+          f"engine {args.engine or default('run.engine')}; one line per "
+          "finished run", file=sys.stderr, flush=True)
     t0 = time.perf_counter()
     results = reproduce(out_dir, extras=not args.no_extras, jobs=args.jobs,
                         duration=args.duration, progress=_progress_line,
