@@ -100,8 +100,8 @@ def test_dask_local_cluster_gives_the_same_numbers(tiny, tmp_path, capsys):
     pd.testing.assert_frame_equal(dask.paired, tiny.paired)
     assert "on Dask scheduler tcp://" in capsys.readouterr().out
     cli = pd.read_csv(csv)
-    np.testing.assert_allclose(cli["tg_del_knm"], tiny.table["tg_del_knm"],
-                               rtol=1e-12)
+    np.testing.assert_allclose(cli["tg_del_knm (kN*m)"],
+                               tiny.table["tg_del_knm"], rtol=1e-12)
 
 
 def test_in_process_gives_the_same_numbers(tiny):
@@ -208,8 +208,10 @@ def test_cli_tiny_grid(tmp_path, capsys):
     text = capsys.readouterr().out
     assert "8 runs on 2 worker process(es), 0 failed" in text
     df = pd.read_csv(out)
-    assert len(df) == 8 and {"wind", "seed", "controller",
-                             "tg_del_knm", "error"} <= set(df.columns)
+    # every number with its unit, name (unit) as run --csv
+    assert len(df) == 8 and {"wind (m/s)", "seed", "controller",
+                             "tg_del_knm (kN*m)", "omega_mae (rad/s)",
+                             "pe_mae_kw (kW)", "error"} <= set(df.columns)
     assert sorted(os.listdir(figs))[0].endswith(".png")
 
 
@@ -525,5 +527,5 @@ def test_cli_nrel(nrel, tmp_path, capsys):
     cli = pd.read_csv(out)
     ref = nrel.table[nrel.table["controller"] != "pi"]
     assert cli["controller"].tolist() == ref["controller"].tolist()
-    np.testing.assert_allclose(cli["tg_del_knm"], ref["tg_del_knm"],
+    np.testing.assert_allclose(cli["tg_del_knm (kN*m)"], ref["tg_del_knm"],
                                rtol=1e-12)

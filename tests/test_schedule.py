@@ -165,6 +165,8 @@ def test_cli_schedule():
     ref = pitch_gain_schedule(NREL, zeta=1.0, omega_n=0.3, fit="linear")
     np.testing.assert_allclose([p["Kp"] for p in data["points"]], ref.Kp)
     assert data["zeta"] == 1.0 and data["fit"] == "linear"
+    assert data["units"]["Kp"] == "deg/(rad/s)"          # a units map
+    assert set(data["points"][0]) <= set(data["units"])
     status, text = _run(["schedule", "--csv", "--turbine", "paper-600kw"])
     lines = text.splitlines()
     assert lines[0].startswith("v (m/s),beta (deg)")

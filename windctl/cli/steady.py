@@ -151,9 +151,12 @@ def cmd_schedule(args, out):
                                 step=args.step)
     rows = sched.rows()
     if args.json:
+        units = {k: u for k, _, u, _ in _SCHEDULE_COLUMNS}
+        units.update(omega_n="rad/s", zeta="-")
         json.dump({"turbine": sched.turbine, "zeta": sched.zeta,
                    "omega_n": sched.omega_n, "torque_law": sched.torque_law,
-                   "fit": sched.fit, "points": rows}, out, indent=2)
+                   "fit": sched.fit, "units": units, "points": rows}, out,
+                  indent=2)
         out.write("\n")
         return
     if args.csv:

@@ -616,8 +616,15 @@ class Comparison:
                 f"{int(self.table['error'].notna().sum())} failed>")
 
     def to_csv(self, path):
-        """Write the tidy table (one row per run) as CSV."""
-        self.table.to_csv(path, index=False)
+        """Write the tidy table (one row per run) as CSV, each header
+        ``name (unit)`` as ``windctl run --csv`` (``name`` alone for a
+        label such as ``controller``)."""
+        units = self.table.attrs.get("units", {})
+        names = []
+        for c in self.table.columns:
+            u = units.get(c) or METRIC_UNITS.get(c, "")
+            names.append(f"{c} ({u})" if u else c)
+        self.table.to_csv(path, index=False, header=names)
 
     def format_summary(self, metrics=("omega_mae", "pe_mae_kw",
                                       "pe_mean_kw", "tg_del_knm",
