@@ -529,3 +529,26 @@ def test_cli_nrel(nrel, tmp_path, capsys):
     assert cli["controller"].tolist() == ref["controller"].tolist()
     np.testing.assert_allclose(cli["tg_del_knm (kN*m)"], ref["tg_del_knm"],
                                rtol=1e-12)
+
+
+def test_compare_takes_a_turbine_file(tmp_path, capsys):
+    """--turbine FILE.toml, as the README's usage line shows (was
+    "unknown turbine")."""
+    from windctl.model.turbines import data_file
+    path = tmp_path / "my.toml"
+    path.write_text(
+        f'name = "my-5mw"\ncp_table = "'
+        f'{data_file("Cp_Ct_Cq.NREL5MW.txt")}"\n'
+        "radius = 63.0\nrotor_inertia = 43702538.057\npower_rated = 5e6\n"
+        "omega_rated = 1.26711\ntorque_max = 4598091.0\npitch_min = 0.0\n"
+        "pitch_max = 30.0\nv_cut_in = 3.0\nv_cut_out = 25.0\n"
+        "gearbox_ratio = 97.0\n", encoding="utf-8")
+    assert main(["compare", "--turbine", str(path), "--controllers",
+                 "baseline,ip", "--winds", "8", "--seeds", "1",
+                 "--duration", "20", "--jobs", "1"]) == 0
+    assert "2 runs on 1 worker process(es), 0 failed" in \
+        capsys.readouterr().out
+    with pytest.raises(ValueError, match=r"wind = 30 m/s is above the "
+                                         r"turbine's cut-out 25 m/s"):
+        compare(turbine=str(path), controllers=["baseline"], winds=[30.0],
+                seeds=1, jobs=1)

@@ -198,3 +198,21 @@ def test_cli_operating_points_with_a_turbine():
     assert rows == rows0
     assert main(["operating-points", "--turbine", "nrel-5mw",
                  "--omega-ref", "1.0"], out=io.StringIO()) == 2
+
+
+@pytest.mark.parametrize("kw, match", [
+    (dict(zeta=1e6), r"zeta = 1e\+06 is above MAX_ZETA = 10: so damped a "
+                     r"pole pair"),
+    (dict(step=100.0), r"step = 100 m/s leaves no wind speed to schedule "
+                       r"between rated 11.45 m/s and cut-out 25 m/s"),
+])
+def test_schedule_refuses_zeta_and_step(kw, match):
+    with pytest.raises(ValueError, match=match):
+        pitch_gain_schedule(NREL, **kw)
+
+
+def test_pole_placement_refuses_a_huge_zeta():
+    from windctl.design.tuning import pole_placement_pi
+    with pytest.raises(ValueError, match="above MAX_ZETA = 10"):
+        pole_placement_pi(-1.0, 2.0, 11.0, 2.0)
+    assert pole_placement_pi(-1.0, 2.0, 10.0, 2.0).Kp == pytest.approx(19.5)

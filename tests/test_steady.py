@@ -137,3 +137,15 @@ def test_operating_points_vectorised():
 def test_bad_input_types(call, error, match):
     with pytest.raises(error, match=match):
         call()
+
+
+@pytest.mark.parametrize("v, turbine, match", [
+    (30.0, None, r"v = 30 m/s is above the turbine's cut-out 24 m/s "
+                 r"\(operating envelope \[4, 24\] m/s\)"),
+    (1.0, "nrel-5mw", r"v = 1 m/s is below the turbine's cut-in 3 m/s "
+                      r"\(operating envelope \[3, 25\] m/s\)")])
+def test_operating_point_outside_the_envelope_is_refused(v, turbine, match):
+    with pytest.raises(ValueError, match=match):
+        windctl.operating_point(v, turbine)
+    if turbine is None:     # a sample of a simulated wind is not checked
+        assert windctl.operating_point(v, envelope=False).region == "3"

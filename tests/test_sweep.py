@@ -511,3 +511,15 @@ def test_a_pi_zn_point_is_tuned_once(monkeypatch):
                   jobs=1, progress=False, engine="fast", duration=5.0)
     assert table["error"].isna().all()
     assert sorted(calls) == sorted(["pitch-speed", "torque-power"] * 3)
+
+
+@pytest.mark.parametrize("params, match", [
+    ({"pitch.K_P": list(range(1, 10_002))},
+     r"a sweep of 10001 runs is above MAX_RUNS = 10000: split it"),
+    ({"pitch.K_P": [1e308]},
+     r"pitch.K_P = 1e\+308 is beyond MAX_MAGNITUDE = 1e\+12 in size: no "
+     r"design point"),
+])
+def test_sweep_caps_its_size_and_magnitudes(params, match):
+    with pytest.raises(ValueError, match=match):
+        sweep("high-wind", params, jobs=1, duration=5)
