@@ -236,7 +236,8 @@ def test_shaft_del_against_fatpack():
 def test_without_rainflow_runs_warn_and_leave_out_the_dels(monkeypatch):
     monkeypatch.setitem(sys.modules, "rainflow", None)
     monkeypatch.setattr(loads, "_warned", [])
-    with pytest.warns(RuntimeWarning, match=r'pip install "windctl\[loads\]"'):
+    with pytest.warns(RuntimeWarning,
+                      match=r"a dependency of windctl: pip install rainflow"):
         r = run_scenario("low-wind", "pi", engine="fast", duration=10.0)
     assert "tg_del_knm" not in r.metrics and "beta_del_deg" not in r.metrics
     assert "energy_kwh" in r.metrics

@@ -640,7 +640,8 @@ P = TurbulenceParams(10.0)
      r"v_hub must be finite"),
     (lambda: turbulence_seed_sequence(1, -8.0), ValueError,
      r"v_hub must be positive, got -8.0"),
-    (lambda: TurbulenceParams(500.0), ValueError,
+    (lambda: turbulent_wind(TurbulenceParams(500.0), 60.0, 0.1, 0),
+     ValueError,
      r"v_hub = 500 m/s is above MAX_MEAN = 50 m/s, the extreme 10-min "
      r"mean of IEC 61400-1 \(V_ref of wind class I\)"),
 ])

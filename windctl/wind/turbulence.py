@@ -162,8 +162,7 @@ class TurbulenceParams:
     Raises
     ------
     ValueError
-        If `v_hub` or `hub_height` is not a finite positive number, `v_hub`
-        is above :data:`MAX_MEAN`, or a
+        If `v_hub` or `hub_height` is not a finite positive number, or a
         class or the model is unknown (the message lists the allowed
         values).
 
@@ -185,11 +184,6 @@ class TurbulenceParams:
     def __post_init__(self):
         object.__setattr__(self, "v_hub", check_positive("v_hub",
                                                          self.v_hub))
-        if self.v_hub > MAX_MEAN:
-            raise ValueError(
-                f"v_hub = {self.v_hub:g} m/s is above MAX_MEAN = "
-                f"{MAX_MEAN:g} m/s, the extreme 10-min mean of IEC 61400-1 "
-                "(V_ref of wind class I): no turbine faces such a mean")
         object.__setattr__(self, "hub_height",
                            check_positive("hub_height", self.hub_height))
         check_choice("turbulence class", self.turbulence_class,
@@ -584,7 +578,7 @@ def turbulent_wind(params, duration, dt, seed, rotor_radius=None,
     ValueError
         If `duration`, `dt`, `rotor_radius` or `min_speed` is not a finite
         positive number, ``dt >= duration``, the record would exceed
-        MAX_SAMPLES, `seed` is negative, `rotor_filter` or `stream` is
+        MAX_SAMPLES, the mean is above :data:`MAX_MEAN`, `seed` is negative, `rotor_filter` or `stream` is
         unknown, or V <= 0 somewhere without `min_speed` (a
         ModelDomainError naming the time).
 
@@ -613,6 +607,12 @@ def turbulent_wind(params, duration, dt, seed, rotor_radius=None,
     >>> V = series_wind(np.arange(0.0, 600.0, 0.01), t, v)
     """
     params = _check_params(params)
+    if params.v_hub > MAX_MEAN:
+        raise ValueError(
+            f"v_hub = {params.v_hub:g} m/s is above MAX_MEAN = "
+            f"{MAX_MEAN:g} m/s, the extreme 10-min mean of IEC 61400-1 "
+            "(V_ref of wind class I): no turbine faces such a turbulent "
+            "mean")
     duration, dt, n = _samples(duration, dt)
     seed = check_seed(seed)
     if rotor_radius is not None:
