@@ -346,16 +346,19 @@ def test_both_surfaces_follow_the_protocol(surface):
 
 def test_analytic_surface_is_todays_formula():
     s = AnalyticSurface()
+
+    def cp(lam, beta):          # the whole formula (Cp < -1 at λ 14, β 40)
+        return windctl.cp(lam, beta, physical=False)
     lam = np.linspace(2, 14, 13)[:, None]
     beta = np.linspace(0, 40, 9)[None, :]
-    np.testing.assert_array_equal(s.cp(lam, beta), windctl.cp(lam, beta))
+    np.testing.assert_array_equal(s.cp(lam, beta), cp(lam, beta))
     dl, db = s.gradient(lam, beta)
     h = 1e-6
     np.testing.assert_allclose(
-        dl, (windctl.cp(lam + h, beta) - windctl.cp(lam - h, beta)) / (2 * h),
+        dl, (cp(lam + h, beta) - cp(lam - h, beta)) / (2 * h),
         atol=1e-8)
     np.testing.assert_allclose(
-        db, (windctl.cp(lam, beta + h) - windctl.cp(lam, beta - h)) / (2 * h),
+        db, (cp(lam, beta + h) - cp(lam, beta - h)) / (2 * h),
         atol=1e-8)
     with pytest.raises(ModelDomainError, match="beta = -1.5"):
         s.gradient(8.0, -1.5)

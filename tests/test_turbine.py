@@ -180,7 +180,8 @@ def test_overspeed_default_is_justified():
     from scipy.optimize import brentq
     p = TurbineParams()
     assert p.omega_limit == 2 * p.omega_rated == 9.2
-    lam0 = brentq(lambda lam: windctl.cp(lam, 0.0), 9.0, 30.0)
+    lam0 = brentq(lambda lam: windctl.cp(lam, 0.0, physical=False), 9.0,
+                  30.0)
     np.testing.assert_allclose(lam0, 15.24, atol=0.01)
     assert lam0 * 13.1 / p.radius > p.omega_limit > lam0 * 13.0 / p.radius
     assert dataclasses.replace(p, omega_max=12.0).omega_limit == 12.0
