@@ -552,3 +552,33 @@ def test_compare_takes_a_turbine_file(tmp_path, capsys):
                                          r"turbine's cut-out 25 m/s"):
         compare(turbine=str(path), controllers=["baseline"], winds=[30.0],
                 seeds=1, jobs=1)
+
+
+def test_ctrl_c_to_compare_is_one_line_and_130(tmp_path):
+    """Ctrl-C (twice, as an impatient user) to a running compare: its one
+    line, exit 130, no "Exception ignored in <module 'threading'>"
+    traceback."""
+    import pathlib
+    import signal
+    import subprocess
+    import time
+    env = dict(os.environ, PYTHONPATH=str(
+        pathlib.Path(__file__).resolve().parents[1]))
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "windctl.cli", "compare", "--seeds", "30",
+         "--jobs", "2"], cwd=tmp_path, env=env, stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE, text=True, start_new_session=True,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    time.sleep(4.0)
+    assert proc.poll() is None
+    for _ in range(3):
+        try:
+            os.killpg(proc.pid, signal.SIGINT)
+        except ProcessLookupError:
+            break
+        time.sleep(0.02)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130
+    lines = [x for x in err.replace("\r", "\n").splitlines()
+             if x.strip() and not x.startswith("runs:")]
+    assert lines == ["windctl compare: error: interrupted"]

@@ -458,7 +458,11 @@ def test_ctrl_c_stops_the_sweep_and_its_workers(tmp_path):
     _, err = proc.communicate(timeout=30)
     assert time.perf_counter() - t0 < 5.0
     assert proc.returncode == 130
-    assert err == "windctl sweep: error: interrupted\n"
+    # the progress (on stderr) then one line, no traceback
+    lines = [x for x in err.replace("\r", "\n").splitlines()
+             if x.strip() and not x.startswith("runs:")]
+    assert lines == ["windctl sweep: error: interrupted"]
+    assert err.endswith("\nwindctl sweep: error: interrupted\n")
     assert not out.exists()
     time.sleep(0.5)
     with pytest.raises(ProcessLookupError):     # no process left
@@ -523,3 +527,13 @@ def test_a_pi_zn_point_is_tuned_once(monkeypatch):
 def test_sweep_caps_its_size_and_magnitudes(params, match):
     with pytest.raises(ValueError, match=match):
         sweep("high-wind", params, jobs=1, duration=5)
+
+
+def test_cli_sweep_shows_progress_without_tqdm(tmp_path, capsys,
+                                                monkeypatch):
+    monkeypatch.setitem(sys.modules, "tqdm.auto", None)
+    status, _ = _cli(["sweep", "high-wind", "--vary", "pitch.K_P=3,4",
+                      "--jobs", "1", "--duration", "5", "--out",
+                      str(tmp_path / "p.csv")])
+    assert status == 0
+    assert capsys.readouterr().err == "runs: 1/2\nruns: 2/2\n"

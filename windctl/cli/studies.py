@@ -53,7 +53,7 @@ def cmd_sweep(args, out):
     n = 1
     for values in axes.values():
         n *= len(values)
-    kw = dict(controller=args.controller, engine=args.engine,
+    kw = dict(controller=args.controller, engine=args.engine, progress=True,
               units_in_names=True, **overrides)
     if args.scheduler:
         try:
