@@ -87,9 +87,11 @@ def test_del_constant_signal_is_zero():
     assert damage_equivalent_load([0.0, 1.0, 2.0], [4.0, 4.0, 4.0]) == 0.0
 
 
-def test_missing_rainflow_names_the_extra(monkeypatch):
+def test_missing_rainflow_says_how_to_mend(monkeypatch):
+    """rainflow is a core dependency: only a broken install lacks it."""
     monkeypatch.setitem(sys.modules, "rainflow", None)
-    with pytest.raises(ImportError, match=r"pip install \"windctl\[loads\]\""):
+    with pytest.raises(ImportError, match=r"a dependency of windctl: pip "
+                                          r"install rainflow"):
         damage_equivalent_load([0.0, 1.0, 2.0], [0.0, 1.0, 0.0])
     # the rest of the module works without it
     assert travel_rate([0.0, 1.0], [0.0, 2.0]) == 2.0
