@@ -678,10 +678,12 @@ def test_result_as_dict_is_json():
     (("torque-power", 16.0), {"lags": "zoh=0.05,delay=0.03"},
      "delay must be a whole number of sample periods: delay = 0.03 s"),
     (("torque-speed", 16.0), {}, "the torque-speed loop acts below rated "
-     r"wind, cut-in 4 <= V < 10.9\d\d\d m/s; V = 16 m/s is in region 3 .above rated."),
+     r"wind, cut-in 4 <= V < 10.9023 m/s; V = 16 m/s is in region 3 "
+     r".above rated."),
     (("torque-speed", 11.5), {}, "V = 11.5 m/s is in region 3 .above rated."),
     (("pitch-speed", 5.0), {}, "the pitch-speed loop acts at or above "
-     r"rated wind, V >= 10.9\d\d\d m/s; V = 5 m/s is in region 2 .below rated."),
+     r"rated wind, V >= 10.9023 m/s; V = 5 m/s is in region 2 "
+     r".below rated."),
     (("pitch-speed", 10.7), {}, "V = 10.7 m/s is in region 2 .below rated."),
     (("torque-power", 8.5), {}, "V = 8.5 m/s is in region 2 .below rated."),
     (("torque-speed", 2.5), {}, r"V = 2.5 m/s is below the turbine's "

@@ -19,9 +19,9 @@
   of cycles, by default 1 Hz × the signal's duration (the 1-Hz DEL of
   wind-energy practice, as in MLife/pCrunch).  Rainflow counting is done by
   the `rainflow <https://pypi.org/project/rainflow/>`_ package (a core
-  dependency, small and pure Python): it counts the exact reversals of the signal (ASTM
-  E1049-85 §5.4.4) with no binning of the load into classes, has no
-  dependencies, and is imported only when a DEL is asked for.
+  dependency, small and pure Python): it counts the exact reversals of the
+  signal (ASTM E1049-85 §5.4.4) with no binning of the load into classes,
+  has no dependencies, and is imported only when a DEL is asked for.
 * **Time at limits** and **energy captured** ∫P dt.
 
 Every function is a pure function of arrays.

@@ -578,9 +578,10 @@ def turbulent_wind(params, duration, dt, seed, rotor_radius=None,
     ValueError
         If `duration`, `dt`, `rotor_radius` or `min_speed` is not a finite
         positive number, ``dt >= duration``, the record would exceed
-        MAX_SAMPLES, the mean is above :data:`MAX_MEAN`, `seed` is negative, `rotor_filter` or `stream` is
-        unknown, or V <= 0 somewhere without `min_speed` (a
-        ModelDomainError naming the time).
+        MAX_SAMPLES, the mean is above :data:`MAX_MEAN`, `seed` is
+        negative, `rotor_filter` or `stream` is unknown, or V <= 0
+        somewhere without `min_speed` (a ModelDomainError naming the
+        time).
 
     Examples
     --------
