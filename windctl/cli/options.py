@@ -9,7 +9,7 @@ function per shared option, which adds it to a command's parser:
 option                    commands
 ========================  ====================================================
 ``--turbine``             operating-points, schedule, tune, run, envelope
-                          (repeatable), compare (presets only)
+                          (repeatable), compare; a preset or a .toml file
 ``--engine``              run, reproduce, sweep, compare
 ``--dt``                  run, envelope, wind turbulent
 ``--duration``            run, reproduce, sweep, compare, wind turbulent
