@@ -96,7 +96,7 @@ def test_bad_arguments(argv, match, capsys):
     (["run", "low-wind", "--controller", ""],
      "unknown controller ''; allowed: 'ip', 'pi', 'pi-zn'"),
     (["run", "envelope-ramp", "--controller", ""],
-     "unknown controller ''; allowed: 'baseline', 'ip', 'pi'"),
+     "--controller '': the full-envelope loop runs baseline, ip, pi"),
     (["run", "turbulent", "--wind-mean", "30"],
      "wind_mean = 30 m/s is above the turbine's cut-out 24 m/s"),
     (["run", "turbulent", "--wind-mean", "2"],

@@ -15,6 +15,10 @@ from windctl.studies.envelope import (run_envelope, envelope_control,
 from windctl.design.schedule import pitch_gain_schedule
 from windctl.model.turbine import TurbineParams, load_turbine
 
+# the module fixture (ramps: 600 s envelope runs) is computed once: one
+# worker for the module
+pytestmark = pytest.mark.xdist_group("full_envelope")
+
 NREL = load_turbine("nrel-5mw")
 
 
@@ -158,7 +162,7 @@ def test_bad_names():
     with pytest.raises(ValueError, match="scenario"):
         run_envelope("envelope", "baseline", engine="fast")
     with pytest.raises(ValueError, match="controller"):
-        envelope_control("rosco", "nrel-5mw")
+        envelope_control("bladed", "nrel-5mw")
     with pytest.raises(ValueError, match="torque_law"):
         BaselineParams(torque_law="constant-speed")
 

@@ -37,8 +37,9 @@ from .. import kernels
 from .._checks import check_positive, check_choice, ModelDomainError
 from ..control import IPParams, PIParams
 from ..control.faults import TorqueFault
-from ..control.ip import ip_design
-from ..control.pi import AW_CODES
+from ..control.ip import ip_kernel_arrays, ESTIMATOR_FORMS, SLIDING_MIN_N
+from ..control.pi import pi_kernel_arrays
+from ..control.discon import DisconControl, MODE_PITCH_MARGIN
 from ..control.envelope import controller_arrays
 from ..control.references import LOW_WIND_PITCH_RANGE
 from ..model.steady import optimal_tip_speed_ratio
@@ -47,22 +48,11 @@ from .loops import (LOW_WIND_OUTPUTS, HIGH_WIND_OUTPUTS, ENVELOPE_SIGNALS,
                     DEFAULT_DT, envelope_start)
 
 __all__ = ["loop_response", "low_wind_response", "high_wind_response",
-           "envelope_response", "kernels_module", "ESTIMATOR_FORMS",
+           "envelope_response", "library_response", "kernels_module",
+           "ESTIMATOR_FORMS",
            "SLIDING_MIN_N"]
 
-ESTIMATOR_FORMS = ("auto", "direct", "sliding")
-
-#: Window length (samples) above which ``estimator_form="auto"`` uses the
-#: O(1) sliding sums.
-SLIDING_MIN_N = 64
-
-_ROWS = {"omega": kernels.ROW_OMEGA, "omega_ref": kernels.ROW_OMEGA_REF,
-         "Pe": kernels.ROW_PE, "Pe_meas": kernels.ROW_PE_MEAS,
-         "Pe_ref": kernels.ROW_PE_REF, "Pt": kernels.ROW_PT,
-         "Tg_cmd": kernels.ROW_TG_CMD, "Tg": kernels.ROW_TG,
-         "beta": kernels.ROW_BETA, "Tt": kernels.ROW_TT,
-         "lambda": kernels.ROW_LAMBDA, "pitch_F": kernels.ROW_PITCH_F,
-         "torque_F": kernels.ROW_TORQUE_F}
+_ROWS = {name: row for row, name in enumerate(kernels.ROW_SIGNALS)}
 _ROW_NAMES = {row: name for name, row in _ROWS.items()}
 _BLOCKS = {kernels.BLK_REFERENCE: "reference", kernels.BLK_PITCH: "pitch",
            kernels.BLK_TORQUE: "torque", kernels.BLK_ACTUATOR: "actuator",
@@ -93,33 +83,13 @@ def kernels_module(jit=None):
 def _controller(spec, dt, y0, u0, y_ref0, name, form):
     """(kind, prm, a, b, ybuf, ubuf, st) of a controller for run_loop."""
     if isinstance(spec, IPParams):
-        d = ip_design(spec, dt)
-        n = d.n
-        sliding = form == "sliding" or (form == "auto"
-                                        and n > SLIDING_MIN_N)
-        est = kernels.EST_ALGEBRAIC if spec.estimator == "algebraic" \
-            else kernels.EST_MEAN
-        prm = np.array([spec.K_P, spec.alpha, dt, spec.u_min, spec.u_max,
-                        math.inf if d.max_step is None else d.max_step,
-                        float(spec.reference_derivative), est, n,
-                        float(sliding)])
-        ybuf, ubuf = np.full(2 * n, float(y0)), np.full(2 * n, float(u0))
-        st = np.zeros(kernels.IS_SIZE)
-        st[kernels.IS_YREF] = y_ref0
-        kernels.ip_sliding_sums(ybuf[:n], ubuf[:n],
-                               st[kernels.IS_SY0:kernels.IS_SU2 + 1])
-        return (kernels.CTRL_IP, prm, np.ascontiguousarray(d.y_weights),
-                np.ascontiguousarray(d.u_weights), ybuf, ubuf, st)
+        return (kernels.CTRL_IP,) + ip_kernel_arrays(spec, dt, y0, u0,
+                                                     y_ref0, form)
     if isinstance(spec, PIParams):
-        prm = np.array([spec.Kp, spec.Ki, dt, spec.u_min, spec.u_max,
-                        math.inf if spec.rate_limit is None
-                        else spec.rate_limit * dt,
-                        AW_CODES[spec.anti_windup],
-                        math.nan if spec.tracking_time is None
-                        else spec.tracking_time])
+        prm, st = pi_kernel_arrays(spec, dt, u0)
         dummy = np.zeros(2)
         return (kernels.CTRL_PI, prm, dummy, dummy.copy(), dummy.copy(),
-                dummy.copy(), np.array([float(u0), float(u0)]))
+                dummy.copy(), st)
     if isinstance(spec, ct.InputOutputSystem):
         raise TypeError(
             f"the fast engine runs windctl's IPParams/PIParams controllers; "
@@ -352,16 +322,18 @@ def high_wind_response(pitch, torque, T, v, signals, dt=DEFAULT_DT,
     return _response(T, out, labels, v, ["v"], name)
 
 
-_EROWS = {"omega": kernels.EROW_OMEGA, "omega_ref": kernels.EROW_OMEGA_REF,
-          "Pe": kernels.EROW_PE, "Pt": kernels.EROW_PT, "Tg": kernels.EROW_TG,
-          "beta": kernels.EROW_BETA, "Tt": kernels.EROW_TT,
-          "lambda": kernels.EROW_LAMBDA, "mode": kernels.EROW_MODE}
+_EROWS = {name: row for row, name in enumerate(kernels.EROW_SIGNALS)}
 
 
-def envelope_response(control, T, v, substeps=1, jit=None, name="envelope"):
+def envelope_response(control, T, v, substeps=1, jit=None, name="envelope",
+                      estimator_form="direct"):
     """Response of :func:`windctl.sim.loops.envelope_loop` on the kernels
     (:func:`windctl.kernels.run_envelope`), started at the steady point of
     the first wind sample.
+
+    `estimator_form` is the iPs' (:data:`ESTIMATOR_FORMS`); its default
+    ``"direct"`` is the form of the python-control envelope block (the
+    same kernels), so both engines give the same samples.
 
     Returns
     -------
@@ -381,7 +353,8 @@ def envelope_response(control, T, v, substeps=1, jit=None, name="envelope"):
     p = control.turbine
     k = kernels_module(jit)
     w0, tg0, b0 = envelope_start(control, v[0])
-    args = controller_arrays(control, dt, w0, tg0, b0)
+    args = controller_arrays(control, dt, w0, tg0, b0,
+                             estimator_form)
     tp, kind, coeffs = p.kernel_params()
     out = np.full((kernels.N_EROWS, T.size), np.nan)
     code, i, value, offset = k.run_envelope(T, v, w0, tp, kind, coeffs,
@@ -394,7 +367,70 @@ def envelope_response(control, T, v, substeps=1, jit=None, name="envelope"):
                                input_labels=["v"], sysname=name)
 
 
-def loop_response(loop, T, v, beta=None, jit=None, estimator_form="auto"):
+def library_response(control, T, v, substeps=1, jit=None,
+                     name="envelope"):
+    """Response of the envelope loop with a controller library
+    (:class:`windctl.control.discon.DisconControl`) on the fast engine: a
+    plain Python loop that calls the library once per sample
+    (:meth:`~windctl.control.discon.ControllerLibrary.step`) and steps the
+    turbine on the kernels (:func:`windctl.kernels.turbine_step`).
+
+    The same samples as python-control's run of
+    :func:`windctl.sim.loops.envelope_loop` (the turbine block and
+    :func:`~windctl.control.discon.discon_controller`): at t_k the outputs
+    come from ω_k and the held demands; the library sees ω_k, v_k and the
+    demands applied at t_k, and its new demands apply from t_{k+1}.
+
+    Returns
+    -------
+    resp : control.TimeResponseData
+        Outputs :data:`windctl.sim.loops.ENVELOPE_SIGNALS`, input ``v``.
+
+    Raises
+    ------
+    ModelDomainError
+        If the turbine leaves the model's domain (names signal and time).
+    ControllerLibraryError
+        If the library fails (its message and the time).
+    """
+    T, v = _grid(T, float(T[1] - T[0]), v)
+    dt = float(T[1] - T[0])
+    p = control.turbine
+    k = kernels_module(jit)
+    tp, kind, coeffs = p.kernel_params()
+    eta, substeps = p.generator_efficiency, int(substeps)
+    w, tg, beta = envelope_start(control, v[0])
+    out = np.empty((len(ENVELOPE_SIGNALS), T.size))
+    lib = control.open(dt)
+    try:
+        fine, w_ref = lib.fine_pitch + MODE_PITCH_MARGIN, lib.speed_reference
+        step, aero, domain = lib.step, k.turbine_aero, k.turbine_domain
+        last = T.size - 1
+        for i in range(T.size):
+            t, vi = float(T[i]), float(v[i])
+            code = domain(w, vi, tg, beta, tp)
+            if code != kernels.DOM_OK:
+                raise domain_error(code, t, kernels.domain_value(
+                    code, w, vi, tg, beta), p)
+            lam, tt, pt = aero(w, vi, beta, tp, kind, coeffs)
+            out[:, i] = (w, w_ref, eta * tg * w, pt, tg, beta, tt, lam,
+                         float(beta > fine))
+            if i == last:
+                break
+            demands = step(t, w, vi, tg, beta)
+            w, code, value, offset = k.turbine_step(
+                w, vi, tg, beta, dt, substeps, tp, kind, coeffs)
+            if code != kernels.DOM_OK:
+                raise domain_error(code, t + offset, value, p)
+            tg, beta = demands
+    finally:
+        lib.close()
+    return ct.TimeResponseData(T, out, None, np.atleast_2d(v),
+                               output_labels=list(ENVELOPE_SIGNALS),
+                               input_labels=["v"], sysname=name)
+
+
+def loop_response(loop, T, v, beta=None, jit=None, estimator_form=None):
     """Run a :class:`windctl.sim.loops.Loop` on the kernels.
 
     Parameters
@@ -408,8 +444,11 @@ def loop_response(loop, T, v, beta=None, jit=None, estimator_form="auto"):
         The held pitch (deg) of a low-wind loop without optimal pitch.
     jit : bool or None
         Compiled or plain kernels (:func:`kernels_module`).
-    estimator_form : str
-        As :func:`low_wind_response`.
+    estimator_form : str or None
+        The iPs' form (:data:`ESTIMATOR_FORMS`); None (default): each
+        loop's default, ``"auto"`` for the low- and high-wind loops
+        (:func:`low_wind_response`), ``"direct"`` for the envelope loop
+        (:func:`envelope_response`).
 
     Returns
     -------
@@ -422,11 +461,16 @@ def loop_response(loop, T, v, beta=None, jit=None, estimator_form="auto"):
         If a controller is a block (python-control only).
     """
     c = loop.controllers
+    if loop.kind == "envelope" and isinstance(c["envelope"], DisconControl):
+        return library_response(c["envelope"], T, v,
+                                substeps=loop.substeps, jit=jit)
+    form = {} if estimator_form is None else dict(
+        estimator_form=estimator_form)
     if loop.kind == "envelope":
         return envelope_response(c["envelope"], T, v,
-                                 substeps=loop.substeps, jit=jit)
+                                 substeps=loop.substeps, jit=jit, **form)
     kw = dict(dt=loop.dt, turbine=loop.turbine, fault=loop.fault,
-              substeps=loop.substeps, jit=jit, estimator_form=estimator_form)
+              substeps=loop.substeps, jit=jit, **form)
     if loop.kind == "low":
         return low_wind_response(c["torque"], T, v, beta, loop.start,
                                  reference_filter=loop.reference_filter,
