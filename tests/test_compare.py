@@ -104,8 +104,8 @@ def test_dask_local_cluster_gives_the_same_numbers(tiny, tmp_path, capsys):
     pd.testing.assert_frame_equal(dask.paired, tiny.paired)
     assert "on Dask scheduler tcp://" in capsys.readouterr().out
     cli = pd.read_csv(csv)
-    np.testing.assert_allclose(cli["tg_del_knm"], tiny.table["tg_del_knm"],
-                               rtol=1e-12)
+    np.testing.assert_allclose(cli["tg_del_knm (kN*m)"],
+                               tiny.table["tg_del_knm"], rtol=1e-12)
 
 
 def test_in_process_gives_the_same_numbers(tiny):
@@ -150,7 +150,14 @@ def test_summary_text_and_figure(tiny, tmp_path):
                        "x": ("ip", {"window_reading": "samples"})}),
      ValueError, "parameter variants run on the paper turbine"),
     (dict(controllers=["baseline", "ip"], winds=[2.0]), ValueError,
-     r"within the turbine's cut-in and cut-out \[4, 24\]"),
+     r"wind = 2 m/s is below the turbine's cut-in 4 m/s \(operating "
+     r"envelope \[4, 24\] m/s\)"),
+    (dict(winds=[30.0, 40.0]), ValueError,
+     r"wind_mean = 30 m/s is above the turbine's cut-out 24 m/s "
+     r"\(operating envelope \[4, 24\] m/s\)"),
+    (dict(winds="abc"), ValueError,
+     r"winds 'abc': 'abc' is not a number \(START:STOP:STEP, STOP "
+     r"included, or a comma list\)"),
     (dict(controllers=["ip", "lqr"]), ValueError, "controller"),
     (dict(controllers=[]), ValueError, "at least one controller"),
     (dict(winds=[8.0, 11.0]), ValueError, "within 0.5 m/s of the rated"),
@@ -176,12 +183,23 @@ def test_bad_inputs(kw, error, match):
         compare(**args)
 
 
-def test_without_rainflow_compare_says_which_extra(monkeypatch, capsys):
+def test_without_rainflow_compare_says_how_to_mend(monkeypatch, capsys):
+    """rainflow is a core dependency: only a broken install lacks it."""
     monkeypatch.setitem(sys.modules, "rainflow", None)
-    with pytest.raises(ImportError, match=r'pip install "windctl\[loads\]"'):
+    with pytest.raises(ImportError, match=r"a dependency of windctl: pip "
+                                          r"install rainflow"):
         compare(jobs=1, **TINY)
     assert main(["compare", "--winds", "8", "--seeds", "1"]) == 2
-    assert "windctl[loads]" in capsys.readouterr().err
+    assert "pip install rainflow" in capsys.readouterr().err
+
+
+def test_rainflow_is_a_core_dependency():
+    import tomllib
+    from pathlib import Path
+    meta = tomllib.loads((Path(__file__).parents[1] / "pyproject.toml")
+                         .read_text(encoding="utf-8"))
+    assert any(d.startswith("rainflow") for d in
+               meta["project"]["dependencies"])
 
 
 def test_cli_tiny_grid(tmp_path, capsys):
@@ -194,8 +212,10 @@ def test_cli_tiny_grid(tmp_path, capsys):
     text = capsys.readouterr().out
     assert "8 runs on 2 worker process(es), 0 failed" in text
     df = pd.read_csv(out)
-    assert len(df) == 8 and {"wind", "seed", "controller",
-                             "tg_del_knm", "error"} <= set(df.columns)
+    # every number with its unit, name (unit) as run --csv
+    assert len(df) == 8 and {"wind (m/s)", "seed", "controller",
+                             "tg_del_knm (kN*m)", "omega_mae (rad/s)",
+                             "pe_mae_kw (kW)", "error"} <= set(df.columns)
     assert sorted(os.listdir(figs))[0].endswith(".png")
 
 
@@ -511,5 +531,58 @@ def test_cli_nrel(nrel, tmp_path, capsys):
     cli = pd.read_csv(out)
     ref = nrel.table[nrel.table["controller"] != "pi"]
     assert cli["controller"].tolist() == ref["controller"].tolist()
-    np.testing.assert_allclose(cli["tg_del_knm"], ref["tg_del_knm"],
+    np.testing.assert_allclose(cli["tg_del_knm (kN*m)"], ref["tg_del_knm"],
                                rtol=1e-12)
+
+
+def test_compare_takes_a_turbine_file(tmp_path, capsys):
+    """--turbine FILE.toml, as the README's usage line shows (was
+    "unknown turbine")."""
+    from windctl.model.turbines import data_file
+    path = tmp_path / "my.toml"
+    path.write_text(
+        f'name = "my-5mw"\ncp_table = "'
+        f'{data_file("Cp_Ct_Cq.NREL5MW.txt")}"\n'
+        "radius = 63.0\nrotor_inertia = 43702538.057\npower_rated = 5e6\n"
+        "omega_rated = 1.26711\ntorque_max = 4598091.0\npitch_min = 0.0\n"
+        "pitch_max = 30.0\nv_cut_in = 3.0\nv_cut_out = 25.0\n"
+        "gearbox_ratio = 97.0\n", encoding="utf-8")
+    assert main(["compare", "--turbine", str(path), "--controllers",
+                 "baseline,ip", "--winds", "8", "--seeds", "1",
+                 "--duration", "20", "--jobs", "1"]) == 0
+    assert "2 runs on 1 worker process(es), 0 failed" in \
+        capsys.readouterr().out
+    with pytest.raises(ValueError, match=r"wind = 30 m/s is above the "
+                                         r"turbine's cut-out 25 m/s"):
+        compare(turbine=str(path), controllers=["baseline"], winds=[30.0],
+                seeds=1, jobs=1)
+
+
+def test_ctrl_c_to_compare_is_one_line_and_130(tmp_path):
+    """Ctrl-C (twice, as an impatient user) to a running compare: its one
+    line, exit 130, no "Exception ignored in <module 'threading'>"
+    traceback."""
+    import pathlib
+    import signal
+    import subprocess
+    import time
+    env = dict(os.environ, PYTHONPATH=str(
+        pathlib.Path(__file__).resolve().parents[1]))
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "windctl.cli", "compare", "--seeds", "30",
+         "--jobs", "2"], cwd=tmp_path, env=env, stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE, text=True, start_new_session=True,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    time.sleep(4.0)
+    assert proc.poll() is None
+    for _ in range(3):
+        try:
+            os.killpg(proc.pid, signal.SIGINT)
+        except ProcessLookupError:
+            break
+        time.sleep(0.02)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130
+    lines = [x for x in err.replace("\r", "\n").splitlines()
+             if x.strip() and not x.startswith("runs:")]
+    assert lines == ["windctl compare: error: interrupted"]

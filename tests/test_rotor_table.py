@@ -183,7 +183,8 @@ def test_write_read_identity_of_unround_numbers(tmp_path):
     rng = np.random.default_rng(5)
     t = RotorTable(pitch=np.cumsum(rng.uniform(0.1, 1, 5)) - 1.0 / 3,
                    tsr=np.cumsum(rng.uniform(0.1, 1, 6)),
-                   cp=rng.normal(size=(6, 5)), ct=rng.normal(size=(6, 5)),
+                   cp=rng.uniform(-0.5, 0.59, size=(6, 5)),
+                   ct=rng.normal(size=(6, 5)),
                    cq=rng.normal(size=(6, 5)), wind_speed=np.pi, name="x")
     write_rotor_table(t, tmp_path / "t.txt")
     assert read_rotor_table(tmp_path / "t.txt") == t
@@ -234,6 +235,13 @@ def _malformed_cases():
             del lines[i]
         return f
 
+    def scale_cp(first, factor):
+        def f(lines):
+            for i in range(first, first + 26):
+                lines[i] = " ".join(repr(float(c) * factor)
+                                    for c in lines[i].split()) + "\n"
+        return f
+
     return [
         ("pitch length", drop_last_value(pitch),
          rf"line {pitch + 1}: expected 36 entries in the pitch angle "
@@ -260,6 +268,13 @@ def _malformed_cases():
         ("missing rows", delete(cp0 + 25),
          r"expected 26 rows \(one per TSR\) in the power coefficient "
          r"matrix \(from line \d+\), got 25"),
+        ("cut at 13 of 26 rows", cut_from(cp0 + 13),
+         rf"line {cp0 + 13}: expected 26 rows \(one per TSR\) in the power "
+         r"coefficient matrix \(from line \d+\), got 13"),
+        ("above Betz", scale_cp(cp0, 3.0),
+         r"line \d+: the power coefficient reaches Cp = 1\.398 \(TSR "
+         r"[\d.]+, pitch [-\d.]+ deg\), above the Betz limit 16/27 = "
+         r"0\.5926"),
         ("no values", cut_from(torque + 1),
          rf"line {torque + 1}: expected the values of the torque "
          "coefficient matrix after this comment, got none"),
@@ -331,16 +346,19 @@ def test_both_surfaces_follow_the_protocol(surface):
 
 def test_analytic_surface_is_todays_formula():
     s = AnalyticSurface()
+
+    def cp(lam, beta):          # the whole formula (Cp < -1 at λ 14, β 40)
+        return windctl.cp(lam, beta, physical=False)
     lam = np.linspace(2, 14, 13)[:, None]
     beta = np.linspace(0, 40, 9)[None, :]
-    np.testing.assert_array_equal(s.cp(lam, beta), windctl.cp(lam, beta))
+    np.testing.assert_array_equal(s.cp(lam, beta), cp(lam, beta))
     dl, db = s.gradient(lam, beta)
     h = 1e-6
     np.testing.assert_allclose(
-        dl, (windctl.cp(lam + h, beta) - windctl.cp(lam - h, beta)) / (2 * h),
+        dl, (cp(lam + h, beta) - cp(lam - h, beta)) / (2 * h),
         atol=1e-8)
     np.testing.assert_allclose(
-        db, (windctl.cp(lam, beta + h) - windctl.cp(lam, beta - h)) / (2 * h),
+        db, (cp(lam, beta + h) - cp(lam, beta - h)) / (2 * h),
         atol=1e-8)
     with pytest.raises(ModelDomainError, match="beta = -1.5"):
         s.gradient(8.0, -1.5)

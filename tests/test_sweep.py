@@ -392,10 +392,28 @@ def test_cli_sweep_on_a_dask_scheduler(tmp_path, dask_cluster):
 
 @pytest.mark.parametrize("argv, match", [
     (["--vary", "pitch.K_P=2:6"], r"error: pitch\.K_P='2:6': a range is "),
-    (["--vary", "pitch.KP=1"], r"error: unknown parameter 'pitch.KP'"),
+    (["--vary", "pitch.KP=1"],
+     r"error: --vary pitch.KP=1: unknown parameter 'pitch.KP'"),
     (["--vary", "dt=0.1", "--vary", "dt=0.2"], r"--vary dt is given twice"),
     (["--vary", "dt=0.1", "--out", "/nonexistent/x.csv"],
-     r"--out /nonexistent/x.csv: folder /nonexistent does not exist"),
+     r"--out '/nonexistent/x.csv': '/nonexistent' does not exist"),
+    # every value is checked before any run, not recorded as a failed run
+    (["--vary", "pitch.K_P=abc"],
+     r"error: --vary pitch.K_P=abc: K_P must be a real number, got 'abc' "
+     r"\(str\)$"),
+    (["--vary", "pitch.K_P=nan"],
+     r"error: --vary pitch.K_P=nan: a value must be finite$"),
+    (["--vary", "turbine.inertia=-1,0"],
+     r"error: --vary turbine.inertia=-1: inertia must be positive, got "
+     r"-1.0$"),
+    (["--vary", "pitch.K_P=1e308"],
+     r"error: --vary pitch.K_P=1e\+308: beyond MAX_MAGNITUDE = 1e\+12 in "
+     r"size, no design point$"),
+    (["--vary", "pitch.K_P=1:20000:1"],
+     r"error: --vary gives 20000 runs, above MAX_RUNS = 10000: split the "
+     r"sweep"),
+    (["--vary", "dt=0.1", "--out", "/proc/x.csv"],
+     r"--out '/proc/x.csv' is not writable: No such file or directory"),
 ])
 def test_cli_sweep_bad_specs_one_line(tmp_path, capsys, argv, match):
     path = tmp_path / "x.csv"
@@ -408,12 +426,16 @@ def test_cli_sweep_bad_specs_one_line(tmp_path, capsys, argv, match):
     assert not path.exists()
 
 
-def test_cli_sweep_reports_failures(tmp_path):
+def test_cli_sweep_refuses_a_bad_value_before_any_run(tmp_path, capsys):
+    """alpha = 0 was a failed run in the CSV (exit 0); the API still
+    records it as one (sweep's docstring)."""
     status, text = _cli(["sweep", "high-wind", "--vary",
                          "torque.alpha=0,1000", "--jobs", "1", "--duration",
                          "10", "--out", str(tmp_path / "f.csv")])
-    assert status == 0 and "1 failed" in text
-    assert "first error: ValueError: alpha must be non-zero" in text
+    assert status == 2 and text == ""
+    assert capsys.readouterr().err.startswith(
+        "windctl sweep: error: --vary torque.alpha=0: alpha must be non-zero")
+    assert not (tmp_path / "f.csv").exists()
 
 
 @pytest.mark.skipif(sys.platform == "win32", reason="POSIX signals")
@@ -440,7 +462,11 @@ def test_ctrl_c_stops_the_sweep_and_its_workers(tmp_path):
     _, err = proc.communicate(timeout=30)
     assert time.perf_counter() - t0 < 5.0
     assert proc.returncode == 130
-    assert err == "windctl sweep: error: interrupted\n"
+    # the progress (on stderr) then one line, no traceback
+    lines = [x for x in err.replace("\r", "\n").splitlines()
+             if x.strip() and not x.startswith("runs:")]
+    assert lines == ["windctl sweep: error: interrupted"]
+    assert err.endswith("\nwindctl sweep: error: interrupted\n")
     assert not out.exists()
     time.sleep(0.5)
     with pytest.raises(ProcessLookupError):     # no process left
@@ -493,3 +519,25 @@ def test_a_pi_zn_point_is_tuned_once(monkeypatch):
                   jobs=1, progress=False, engine="fast", duration=5.0)
     assert table["error"].isna().all()
     assert sorted(calls) == sorted(["pitch-speed", "torque-power"] * 3)
+
+
+@pytest.mark.parametrize("params, match", [
+    ({"pitch.K_P": list(range(1, 10_002))},
+     r"a sweep of 10001 runs is above MAX_RUNS = 10000: split it"),
+    ({"pitch.K_P": [1e308]},
+     r"pitch.K_P = 1e\+308 is beyond MAX_MAGNITUDE = 1e\+12 in size: no "
+     r"design point"),
+])
+def test_sweep_caps_its_size_and_magnitudes(params, match):
+    with pytest.raises(ValueError, match=match):
+        sweep("high-wind", params, jobs=1, duration=5)
+
+
+def test_cli_sweep_shows_progress_without_tqdm(tmp_path, capsys,
+                                                monkeypatch):
+    monkeypatch.setitem(sys.modules, "tqdm.auto", None)
+    status, _ = _cli(["sweep", "high-wind", "--vary", "pitch.K_P=3,4",
+                      "--jobs", "1", "--duration", "5", "--out",
+                      str(tmp_path / "p.csv")])
+    assert status == 0
+    assert capsys.readouterr().err == "runs: 1/2\nruns: 2/2\n"

@@ -53,7 +53,10 @@ checked before a run (:func:`check_output_file`, :func:`check_output_dir`).
 
 import argparse
 import os
+import signal
 import sys
+import threading
+import warnings
 
 from .._version import __version__
 from ..control.discon import ControllerLibraryError
@@ -174,4 +177,31 @@ def main(argv=None, out=None):
     if args.command is None:
         parser.print_help(out)
         return 0
-    return run_guarded(args.command, args.func, args, out)
+    shown = warnings.formatwarning
+    warnings.formatwarning = _warning_line(args.command)
+    try:
+        status = run_guarded(args.command, args.func, args, out)
+    finally:
+        warnings.formatwarning = shown
+    if status == 130 and argv is None:
+        _quiet_exit()
+    return status
+
+
+def _warning_line(command):
+    """A warning as a user reads it: one line ``windctl COMMAND: warning:
+    message``, without the source line Python prints (the pools' workers,
+    forked inside the command, inherit it)."""
+    def formatwarning(message, category, filename, lineno, line=None):
+        text = " ".join(str(message).split())
+        return f"windctl {command}: warning: {text}\n"
+    return formatwarning
+
+
+def _quiet_exit():
+    """After Ctrl-C on the real command line: a second Ctrl-C while the
+    interpreter joins the pools' threads at exit would print an "Exception
+    ignored in <module 'threading'>" traceback; the command has said its
+    one line, so further Ctrl-Cs are ignored until it has exited (130)."""
+    if threading.current_thread() is threading.main_thread():
+        signal.signal(signal.SIGINT, signal.SIG_IGN)

@@ -9,6 +9,7 @@ import os
 import sys
 import time
 
+from ..config import default
 from ..model.turbine import load_turbine
 from ..report.envelope import plot_envelope
 from ..report.plots import FIGURE_FORMATS, plot_result, save_figure
@@ -32,7 +33,7 @@ def _run_envelope_scenario(args, out):
     (``--wind``): the full-envelope loop."""
     if args.plot is not None:
         check_output_file(args.plot, "--plot", (".png", ".pdf"))
-    ctrl = args.controller or "baseline"
+    ctrl = "baseline" if args.controller is None else args.controller
     if ctrl not in ENVELOPE_CONTROLLERS:
         raise ValueError(f"--controller {ctrl!r}: the full-envelope loop "
                          f"runs " + ", ".join(ENVELOPE_CONTROLLERS))
@@ -98,7 +99,8 @@ def cmd_run(args, out):
         ("fault_time", args.fault_time)) if value is not None}
     if args.turbine is not None:
         options["turbine"] = load_turbine(args.turbine)
-    args.controller = args.controller or "ip"
+    if args.controller is None:
+        args.controller = "ip"
     options.update((k, v) for k, v in (("wind_mean", args.wind_mean),
                                        ("seed", args.seed),
                                        ("turbulence_class",
@@ -159,6 +161,10 @@ def cmd_reproduce(args, out):
     """``windctl reproduce``: every run of the paper, the tables on `out`,
     the figures, report and JSON under ``--out``."""
     out_dir, report, data = _reproduce_paths(args)
+    # at once: the first run takes a while on python-control
+    print(f"windctl reproduce: starting on {args.jobs} worker process(es), "
+          f"engine {args.engine or default('run.engine')}; one line per "
+          "finished run", file=sys.stderr, flush=True)
     t0 = time.perf_counter()
     results = reproduce(out_dir, extras=not args.no_extras, jobs=args.jobs,
                         duration=args.duration, progress=_progress_line,

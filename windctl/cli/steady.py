@@ -56,6 +56,8 @@ def cmd_operating_points(args, out):
         raise ValueError("--omega-ref is not available with --turbine "
                          "(the turbine's omega_rated is held)")
     turbine = load_turbine(args.turbine)
+    turbine.check_wind(args.v_min, "--v-min")
+    turbine.check_wind(args.v_max, "--v-max")
     ops = operating_points(speeds, turbine, omega_ref=args.omega_ref)
     rated = rated_wind_speed(turbine)
     if args.omega_ref is not None:
@@ -95,7 +97,8 @@ def _check_omega_ref_held(ops, args, v_rated):
 
     def held(v):
         try:
-            return operating_point(v, omega_ref=args.omega_ref).region \
+            return operating_point(v, omega_ref=args.omega_ref,
+                                   envelope=False).region \
                 == "3"
         except ValueError:          # more pitch or torque than allowed
             return None
@@ -148,9 +151,12 @@ def cmd_schedule(args, out):
                                 step=args.step)
     rows = sched.rows()
     if args.json:
+        units = {k: u for k, _, u, _ in _SCHEDULE_COLUMNS}
+        units.update(omega_n="rad/s", zeta="-")
         json.dump({"turbine": sched.turbine, "zeta": sched.zeta,
                    "omega_n": sched.omega_n, "torque_law": sched.torque_law,
-                   "fit": sched.fit, "points": rows}, out, indent=2)
+                   "fit": sched.fit, "units": units, "points": rows}, out,
+                  indent=2)
         out.write("\n")
         return
     if args.csv:

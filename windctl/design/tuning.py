@@ -67,8 +67,9 @@ from ..model.steady import rated_wind_speed, REGION_NAMES
 from ..model.turbine import load_turbine
 from ..model.turbine import TURBINE_OUTPUTS, turbine_system
 
-__all__ = ["NoPhaseCrossoverError", "PIDGains", "ultimate_gain",
-           "loop_margins", "CUT_IN_WIND_SPEED",
+__all__ = ["NoPhaseCrossoverError", "PIDGains", "ultimate_gain", "MAX_ZETA",
+           "check_zeta",
+           "loop_margins",
            "ziegler_nichols_ultimate", "ziegler_nichols_step", "fopdt_fit",
            "pole_placement_pi", "simc_pi", "TuningResult", "tune_loop",
            "METHODS", "KINDS", "DERIVATIVE_FILTER"]
@@ -79,10 +80,37 @@ KINDS = ("P", "PI", "PID")
 #: N of the derivative filter Kd s/(1 + s Td/N) in the linear loop figures.
 DERIVATIVE_FILTER = 10.0
 
-#: Lowest wind speed (m/s) at which a loop is tuned.  The paper's low-speed
-#: region is V_cut-in <= V < V_rated without a value for V_cut-in; 3 m/s is
-#: the usual cut-in of turbines of this size (600 kW class).
-CUT_IN_WIND_SPEED = 3.0
+#: Largest damping ratio of a pole placement.  Beyond about 2 the pair is
+#: one slow and one fast real pole and the proportional gain grows as
+#: 2 zeta omega_n / b (zeta = 1e6 gave K_p = 2.1e8 deg/(rad/s)); ROSCO's
+#: default is 0.7.
+MAX_ZETA = 10.0
+
+
+def check_zeta(zeta):
+    """Return the damping ratio `zeta` (a float) after checking it is in
+    (0, :data:`MAX_ZETA`].
+
+    Raises
+    ------
+    ValueError
+        If `zeta` is not a number, ≤ 0 or above MAX_ZETA.
+
+    Examples
+    --------
+    >>> check_zeta(1e6)
+    Traceback (most recent call last):
+    ...
+    ValueError: zeta = 1e+06 is above MAX_ZETA = 10: so damped a pole pair is one slow and one fast real pole, with a proportional gain that grows as zeta (2 zeta omega_n / b); the usual choice is 0.5-2 (ROSCO's default 0.7)
+    """
+    zeta = check_positive("zeta", zeta)
+    if zeta > MAX_ZETA:
+        raise ValueError(
+            f"zeta = {zeta:g} is above MAX_ZETA = {MAX_ZETA:g}: so damped a "
+            "pole pair is one slow and one fast real pole, with a "
+            "proportional gain that grows as zeta (2 zeta omega_n / b); the "
+            "usual choice is 0.5-2 (ROSCO's default 0.7)")
+    return zeta
 
 #: The regions (of :func:`windctl.operating_point`) where each loop acts.
 _LOOP_REGIONS = {"torque-speed": ("1.5", "2"),
@@ -573,7 +601,7 @@ def pole_placement_pi(A, b, zeta, omega_n):
     Raises
     ------
     ValueError
-        If b = 0, zeta ≤ 0 or omega_n ≤ 0.
+        If b = 0, zeta ≤ 0 or above :data:`MAX_ZETA`, or omega_n ≤ 0.
 
     Examples
     --------
@@ -583,8 +611,7 @@ def pole_placement_pi(A, b, zeta, omega_n):
     A, b = float(check_finite("A", A)), float(check_finite("b", b))
     if b == 0:
         raise ValueError("b must be nonzero (the input has no effect)")
-    zeta, omega_n = check_positive("zeta", zeta), check_positive(
-        "omega_n", omega_n)
+    zeta, omega_n = check_zeta(zeta), check_positive("omega_n", omega_n)
     return PIDGains((2 * zeta * omega_n + A) / b, omega_n ** 2 / b)
 
 
@@ -925,7 +952,7 @@ def tune_loop(loop, v, method="zn-ultimate", kind="PI", lags="default",
             "sampling/ZOH delay, an actuator lag or a pure delay (--lags "
             "default)" + (", or give tau_c" if method == "simc" else ""))
     analysis = lags.check_analysis(analysis)
-    row = linear_schedule([check_positive("v", v)], p, omega_ref)[0]
+    row = linear_schedule([p.check_wind(v, "V")], p, omega_ref)[0]
     op = row.op
     _check_region(loop, op, p)
     G = plant_transfer_function(loop, op, p)
@@ -960,17 +987,16 @@ def tune_loop(loop, v, method="zn-ultimate", kind="PI", lags="default",
 
 
 def _check_region(loop, op, p):
-    """Refuse a wind speed outside the region where the loop acts."""
-    if op.v < CUT_IN_WIND_SPEED:
-        raise ValueError(
-            f"V = {op.v:g} m/s is below the cut-in wind speed "
-            f"{CUT_IN_WIND_SPEED:g} m/s: no loop is tuned there")
+    """Refuse a wind speed outside the region where the loop acts (the
+    operating envelope is checked before, :meth:`TurbineParams.check_wind`;
+    the rated wind speed to 4 decimals, so that a wind just below it does
+    not read as equal)."""
     if op.region not in _LOOP_REGIONS[loop]:
         v_rated = rated_wind_speed(p)
         where = ("below rated wind, cut-in "
-                 f"{CUT_IN_WIND_SPEED:g} <= V < {v_rated:.4g} m/s"
+                 f"{p.v_cut_in:g} <= V < {v_rated:.4f} m/s"
                  if loop == "torque-speed" else
-                 f"at or above rated wind, V >= {v_rated:.4g} m/s")
+                 f"at or above rated wind, V >= {v_rated:.4f} m/s")
         raise ValueError(
             f"the {loop} loop acts {where}; V = {op.v:g} m/s is in region "
             f"{op.region} ({REGION_NAMES[op.region]})")

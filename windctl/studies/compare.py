@@ -74,7 +74,8 @@ from ..wind.turbulence import WIND_CLASSES
 from . import scenarios
 from .envelope import ENVELOPE_CONTROLLERS, run_envelope, envelope_metrics
 from .runner import run_tasks
-from .sweep import flatten_metrics, sweep, parse_values, resolve_run
+from .sweep import (MAX_RUNS, flatten_metrics, sweep, parse_values,
+                    resolve_run)
 
 __all__ = ["compare", "Comparison", "TURBINES", "DEFAULT_METRICS",
            "paper_comparison",
@@ -145,9 +146,13 @@ def metric_label(metric):
 def _turbine(turbine):
     if turbine is None or isinstance(turbine, TurbineParams):
         return TurbineParams() if turbine is None else turbine
+    if isinstance(turbine, (str, os.PathLike)) and os.fspath(
+            turbine).lower().endswith(".toml"):
+        return load_turbine(turbine)            # a turbine file
     if turbine not in TURBINES:
         raise ValueError(f"unknown turbine {turbine!r}; allowed: "
-                         + ", ".join(TURBINES) + " or a TurbineParams")
+                         + ", ".join(TURBINES)
+                         + ", a .toml turbine file or a TurbineParams")
     return load_turbine(turbine)
 
 
@@ -178,7 +183,12 @@ def _arms(controllers):
 
 def _winds(winds, turbine, envelope=False):
     if isinstance(winds, str):
-        winds = parse_values(winds)
+        spec, winds = winds, parse_values(winds)
+        for w in winds:
+            if isinstance(w, str):
+                raise ValueError(
+                    f"winds {spec!r}: {w!r} is not a number "
+                    "(START:STOP:STEP, STOP included, or a comma list)")
     winds = [float(check_positive("wind", w)) for w in np.atleast_1d(winds)]
     if not winds:
         raise ValueError("compare needs at least one wind speed")
@@ -187,11 +197,8 @@ def _winds(winds, turbine, envelope=False):
     for w in winds:
         if not envelope:
             scenarios.load_case_loop(w, turbine)
-        elif not turbine.v_cut_in <= w <= turbine.v_cut_out:
-            raise ValueError(f"wind = {w:g} m/s must lie within the "
-                             f"turbine's cut-in and cut-out "
-                             f"[{turbine.v_cut_in:g}, "
-                             f"{turbine.v_cut_out:g}] m/s")
+        else:
+            turbine.check_wind(w, "wind")
     return sorted(winds)
 
 
@@ -327,7 +334,8 @@ def run_until_failure(controller, options, params=None, envelope=False,
         T, v = scenarios.load_case_wind("turbulent", o)
         p = o.turbine
         loop = scenarios.load_case_loop(o.wind_mean, p)
-        op = operating_point(v[0], p)   # the run's initial steady point
+        # the run's initial steady point (a sample: not checked)
+        op = operating_point(v[0], p, envelope=False)
         if loop == "low":
             signals = dict(v=v[0], omega=op.omega, omega_ref=op.omega,
                            Tg_cmd=op.Tg, Tg=op.Tg, beta=p.pitch_min)
@@ -608,8 +616,15 @@ class Comparison:
                 f"{int(self.table['error'].notna().sum())} failed>")
 
     def to_csv(self, path):
-        """Write the tidy table (one row per run) as CSV."""
-        self.table.to_csv(path, index=False)
+        """Write the tidy table (one row per run) as CSV, each header
+        ``name (unit)`` as ``windctl run --csv`` (``name`` alone for a
+        label such as ``controller``)."""
+        units = self.table.attrs.get("units", {})
+        names = []
+        for c in self.table.columns:
+            u = units.get(c) or METRIC_UNITS.get(c, "")
+            names.append(f"{c} ({u})" if u else c)
+        self.table.to_csv(path, index=False, header=names)
 
     def format_summary(self, metrics=("omega_mae", "pe_mae_kw",
                                       "pe_mean_kw", "tg_del_knm",
@@ -736,6 +751,12 @@ def compare(controllers=("ip", "pi"), winds=(8.0, 16.0), seeds=6,
         _envelope_arms(arms)
     winds = _winds(winds, p, envelope)
     seeds = _seeds(seeds)
+    n_runs = len(winds) * len(seeds) * len(arms)
+    if n_runs > MAX_RUNS:
+        raise ValueError(
+            f"{len(arms)} controllers x {len(winds)} winds x {len(seeds)} "
+            f"seeds = {n_runs} runs, above MAX_RUNS = {MAX_RUNS}: fewer "
+            "seeds or winds")
     if baseline is None:
         baseline = next((b for b in ("baseline", "pi") if b in arms),
                         next(iter(arms)))
@@ -912,6 +933,22 @@ def _pm(row, digits=4):
     return f"{row['mean']:.{digits}g} ± {h:.2g}"
 
 
+
+def _relative(relative, diff):
+    """The relative difference, or why there is none (a baseline mean of
+    0: "0 of 0" for a zero difference)."""
+    if math.isfinite(relative):
+        return f"{relative:+.1%}"
+    return "0 of a zero baseline" if diff == 0 else "baseline mean 0"
+
+
+def _p_value(p, n):
+    """p, or why there is none: fewer than two pairs, or no spread."""
+    if math.isfinite(p):
+        return f"{p:.2g}"
+    return "n/a (n < 2)" if n < 2 else "n/a (no spread)"
+
+
 def _ci(lo, hi, n, digits=3, sign="+"):
     """[lo, hi], or "[n < 2]" where there is no interval."""
     if n < 2 or not (math.isfinite(lo) and math.isfinite(hi)):
@@ -1006,8 +1043,8 @@ def format_summary(comparison, metrics=("omega_mae", "pe_mae_kw",
                 f"{r['wind']:6g} {r['controller']:14s} {r['metric']:24s} "
                 f"{r['mean_diff']:+.4g} "
                 f"{_ci(r['ci_low'], r['ci_high'], n)} "
-                f"({r['relative']:+.1%}), p = {r['p_value']:.2g}, "
-                f"n = {n}: {tag}")
+                f"({_relative(r['relative'], r['mean_diff'])}), "
+                f"p = {_p_value(r['p_value'], n)}, n = {n}: {tag}")
     if c.paired_failures is not None and len(c.paired_failures):
         pf = c.paired_failures
         pf = pf[(pf["only_controller_failed"] + pf["only_baseline_failed"]
@@ -1272,7 +1309,10 @@ def write_paper_report(comparison, path):
            else "point wind")
         + f"; {n_seeds} seeds (0 … {n_seeds - 1}) per mean wind, each "
         f"{i['duration']:g} s at dt = {i['dt']:g} s; metrics over "
-        f"[{i['window'][0]:g}, {i['window'][1]:g}] s as the paper.  Seed s "
+        f"[{i['window'][0]:g}, {i['window'][1]:g}] s"
+        + (" as the paper" if tuple(i["window"]) == (60.0, 600.0) else
+           " (the run's window; the paper's is [60, 600] s)")
+        + ".  Seed s "
         "at a mean wind is the same record for every controller, so "
         "differences are paired on the seeds; each (mean wind, seed) has "
         "its own random stream, so the wind bins are independent.")

@@ -106,7 +106,7 @@ from .._checks import (check_choice, check_positive, check_bool,
                        check_finite, check_seed, InputTypeError)
 from ._common import check_wind
 
-__all__ = ["TURBULENCE_CLASSES", "WIND_CLASSES", "MAX_SAMPLES",
+__all__ = ["TURBULENCE_CLASSES", "WIND_CLASSES", "MAX_SAMPLES", "MAX_MEAN",
            "ROTOR_FILTERS", "SEED_STREAMS",
            "TurbulenceParams", "ntm_sigma", "etm_sigma", "kaimal_spectrum",
            "iec_coherence", "disc_distance_density", "rotor_admittance",
@@ -121,6 +121,10 @@ WIND_CLASSES = {"I": 50.0, "II": 42.5, "III": 37.5}
 
 #: Largest record generated (samples): 1e7 (≈ 160 MB of float64 in flight).
 MAX_SAMPLES = 10_000_000
+
+#: Highest 10-min mean wind (m/s) of a turbulent record: V_ref of wind
+#: class I, the extreme 10-min mean of IEC 61400-1; no turbine faces more.
+MAX_MEAN = 50.0
 
 #: Rotor filters of :func:`turbulent_wind`: the IEC-coherence disc average
 #: (default) and the first-order low-pass τ = R/V_hub.
@@ -574,9 +578,10 @@ def turbulent_wind(params, duration, dt, seed, rotor_radius=None,
     ValueError
         If `duration`, `dt`, `rotor_radius` or `min_speed` is not a finite
         positive number, ``dt >= duration``, the record would exceed
-        MAX_SAMPLES, `seed` is negative, `rotor_filter` or `stream` is
-        unknown, or V <= 0 somewhere without `min_speed` (a
-        ModelDomainError naming the time).
+        MAX_SAMPLES, the mean is above :data:`MAX_MEAN`, `seed` is
+        negative, `rotor_filter` or `stream` is unknown, or V <= 0
+        somewhere without `min_speed` (a ModelDomainError naming the
+        time).
 
     Examples
     --------
@@ -603,6 +608,12 @@ def turbulent_wind(params, duration, dt, seed, rotor_radius=None,
     >>> V = series_wind(np.arange(0.0, 600.0, 0.01), t, v)
     """
     params = _check_params(params)
+    if params.v_hub > MAX_MEAN:
+        raise ValueError(
+            f"v_hub = {params.v_hub:g} m/s is above MAX_MEAN = "
+            f"{MAX_MEAN:g} m/s, the extreme 10-min mean of IEC 61400-1 "
+            "(V_ref of wind class I): no turbine faces such a turbulent "
+            "mean")
     duration, dt, n = _samples(duration, dt)
     seed = check_seed(seed)
     if rotor_radius is not None:
