@@ -852,8 +852,10 @@ def report_text(results, fig_dir=None):
               "* Over turbulent seeds: `docs/turbulent-comparison.md` "
               "(`windctl compare --paper`) repeats the low- and high-wind "
               "comparisons over 20 IEC turbulent seeds, with confidence "
-              "intervals, paired differences and the open choices measured "
-              "the same way.",
+              "intervals, paired differences, failure rates with exact "
+              "intervals, failed runs counted by the energy they produced, "
+              "a 1 % practical-significance threshold and the open choices "
+              "measured the same way.",
               "* Across the whole envelope, on the paper's turbine and on "
               "NREL 5MW, beside an industry (ROSCO-like) baseline: "
               "`docs/envelope.md` (`windctl envelope`).", ""]
