@@ -57,6 +57,7 @@ def pytest_configure(config):
                      low_wind_pitch="optimal")
         run_scenario("high-wind", "ip", engine="fast", duration=1.0)
         for turbine in ("paper-600kw", "nrel-5mw"):     # analytic, table Cp
-            run_envelope("envelope-ramp", "baseline", turbine)
+            run_envelope("rated-crossing", "baseline", turbine,
+                         engine="fast", duration=20.0)
     except Exception:       # a broken engine: its tests say what is wrong
         pass
