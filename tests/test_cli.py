@@ -150,10 +150,13 @@ def test_run_duration(capsys):
 
 
 def test_reproduce_quick(tmp_path):
+    # on the fast engine: reproduce passes --engine to run_scenario, whose
+    # python-control path tests/test_engine.py checks sample by sample
     report, js = tmp_path / "rep.md", tmp_path / "m.json"
     status, text = run(["reproduce", "--out", str(tmp_path / "out"),
                         "--report", str(report), "--json", str(js),
-                        "--no-extras", "--duration", "30", "--jobs", "2"])
+                        "--no-extras", "--duration", "30", "--jobs", "2",
+                        "--engine", "fast"])
     assert status == 0
     assert "Table VI (" in text and "Table IX (" in text
     data = json.loads(js.read_text())
