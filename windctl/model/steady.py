@@ -421,7 +421,8 @@ def _feathering_pitch(t, omega, v):
     def f(b):
         return _pe(t, omega, v, b) - t.power_rated
     grid = np.linspace(t.pitch_min, t.pitch_max, 361)
-    vals = np.array([f(b) for b in grid])
+    vals = _pe(t, np.full_like(grid, omega), np.full_like(grid, v),
+               grid) - t.power_rated
     above = np.flatnonzero(vals >= 0)
     if above.size == 0:
         return None

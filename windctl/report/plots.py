@@ -764,8 +764,11 @@ def save_figure(fig, path, dpi=150, **kwargs):
     dpi : int, optional
         Resolution of a PNG (default 150).
     **kwargs
-        Passed to :meth:`matplotlib.figure.Figure.savefig` (default
-        ``bbox_inches="tight"``, so that nothing is clipped).
+        Passed to :meth:`matplotlib.figure.Figure.savefig`.  A figure
+        without a layout engine is saved with ``bbox_inches="tight"`` by
+        default, so that nothing is clipped; one with a layout engine
+        (``layout="constrained"``, as every windctl figure) already fits
+        its canvas and is drawn once.
 
     Returns
     -------
@@ -798,6 +801,7 @@ def save_figure(fig, path, dpi=150, **kwargs):
                         f"{type(fig).__name__}")
     folder = os.path.dirname(os.path.abspath(path))
     os.makedirs(folder, exist_ok=True)
-    kwargs.setdefault("bbox_inches", "tight")
+    if figure.get_layout_engine() is None:
+        kwargs.setdefault("bbox_inches", "tight")
     figure.savefig(path, format=FIGURE_FORMATS[ext], dpi=dpi, **kwargs)
     return path
