@@ -14,6 +14,21 @@ def _doctest_namespace(doctest_namespace):
     doctest_namespace.update(windctl=windctl, np=np)
 
 
+@pytest.fixture(scope="session")
+def dask_cluster():
+    """A local Dask cluster of two worker processes, shared by the tests
+    of the studies on Dask (they are one xdist group, so one worker
+    starts it once)."""
+    distributed = pytest.importorskip("distributed")
+    cluster = distributed.LocalCluster(n_workers=2, threads_per_worker=1,
+                                       processes=True,
+                                       dashboard_address=None)
+    try:
+        yield cluster
+    finally:
+        cluster.close()
+
+
 #: Tests of many seconds each (a notebook, a README block, a reproduce
 #: run): collected first, so that under pytest-xdist they start first and
 #: the short tests fill the other workers; the workers then end together.

@@ -20,9 +20,10 @@ from windctl.studies.compare import (compare, paper_comparison,
 from windctl.report.comparison import plot_comparison, save_comparison_figures
 from windctl.studies.scenarios import ScenarioOptions, run_scenario
 
-# the module fixtures (tiny, nrel: compare runs) are computed once: one
-# worker for the module
-pytestmark = pytest.mark.xdist_group("compare")
+# the module fixtures (tiny, nrel: compare runs) and the session's
+# dask_cluster (conftest) are computed once: one worker for the studies'
+# modules
+pytestmark = pytest.mark.xdist_group("studies")
 
 TINY = dict(controllers=("ip", "pi"), winds=(8.0, 16.0), seeds=2,
             duration=20.0, progress=False)
@@ -84,21 +85,16 @@ def test_summary_paired_and_aep_by_hand(tiny):
     assert row["aep_mwh"] == pytest.approx(aep, rel=1e-9)
 
 
-def test_dask_local_cluster_gives_the_same_numbers(tiny, tmp_path, capsys):
-    distributed = pytest.importorskip("distributed")
-    cluster = distributed.LocalCluster(n_workers=2, threads_per_worker=1,
-                                       processes=True,
-                                       dashboard_address=None)
+def test_dask_local_cluster_gives_the_same_numbers(tiny, tmp_path, capsys,
+                                                   dask_cluster):
+    from distributed import Client
     csv = tmp_path / "dask.csv"
-    try:
-        with distributed.Client(cluster) as client:
-            dask = compare(executor=client.get_executor(), **TINY)
-        # the command line on the same cluster, by its address
-        assert main(["compare", "--winds", "8,16", "--seeds", "2",
-                     "--duration", "20", "--scheduler",
-                     cluster.scheduler_address, "--out", str(csv)]) == 0
-    finally:
-        cluster.close()
+    with Client(dask_cluster) as client:
+        dask = compare(executor=client.get_executor(), **TINY)
+    # the command line on the same cluster, by its address
+    assert main(["compare", "--winds", "8,16", "--seeds", "2",
+                 "--duration", "20", "--scheduler",
+                 dask_cluster.scheduler_address, "--out", str(csv)]) == 0
     pd.testing.assert_frame_equal(dask.table, tiny.table)
     pd.testing.assert_frame_equal(dask.summary, tiny.summary)
     pd.testing.assert_frame_equal(dask.paired, tiny.paired)

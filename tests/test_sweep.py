@@ -21,9 +21,9 @@ from windctl.cli import main  # noqa: E402
 from windctl.studies.sweep import (parse_values, parse_vary, grid, resolve_run,  # noqa: E402
                            preset_values, parameter_unit, sweep)
 
-# the module fixtures (small_grid, dask_cluster) are computed once: one
-# worker for the module
-pytestmark = pytest.mark.xdist_group("sweep")
+# the module fixture small_grid and the session's dask_cluster (conftest)
+# are computed once: one worker for the studies' modules
+pytestmark = pytest.mark.xdist_group("studies")
 
 #: short runs keep the suite quick; the metrics are over the whole run.
 #: run_scenario by hand gets the sweep's engine.
@@ -318,18 +318,6 @@ def test_thread_pool_gives_the_same_numbers(small_grid):
     pd.testing.assert_frame_equal(threads, df)
 
 
-@pytest.fixture(scope="module")
-def dask_cluster():
-    distributed = pytest.importorskip("distributed")
-    cluster = distributed.LocalCluster(n_workers=2, threads_per_worker=1,
-                                       processes=True,
-                                       dashboard_address=":0")
-    try:
-        yield cluster
-    finally:
-        cluster.close()
-
-
 def test_dask_local_cluster_gives_the_same_numbers(small_grid, dask_cluster):
     from distributed import Client
     axes, df = small_grid
@@ -466,7 +454,9 @@ def test_ctrl_c_stops_the_sweep_and_its_workers(tmp_path):
     lines = [x for x in err.replace("\r", "\n").splitlines()
              if x.strip() and not x.startswith("runs:")]
     assert lines == ["windctl sweep: error: interrupted"]
-    assert err.endswith("\nwindctl sweep: error: interrupted\n")
+    # the message on a line of its own (after the progress, if any)
+    assert err == "windctl sweep: error: interrupted\n" or err.endswith(
+        "\nwindctl sweep: error: interrupted\n")
     assert not out.exists()
     time.sleep(0.5)
     with pytest.raises(ProcessLookupError):     # no process left

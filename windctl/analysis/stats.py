@@ -273,6 +273,11 @@ def paired_differences(df, metric, baseline, by="wind", pair_on="seed",
         raise ValueError(
             f"baseline {baseline!r} is not in the table; controllers: "
             + ", ".join(map(str, sorted(set(df[controller_column])))))
+    # the columns needed, without the table's attrs (pandas deep-copies
+    # attrs at every operation)
+    cols = list(dict.fromkeys(by + [pair_on, controller_column, metric]))
+    df = df[cols + (["error"] if "error" in df.columns else [])]
+    df.attrs = {}
     ok = df[~failed_mask(df)].copy()
     ok[metric] = ok[metric].astype(float).where(
         np.isfinite(ok[metric].astype(float)))      # NaN/inf: no pair
