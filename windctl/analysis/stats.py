@@ -145,6 +145,7 @@ def summarize(df, metrics, by=("wind", "controller"), confidence=0.95):
     by = [by] if isinstance(by, str) else list(by)
     _check_frame(df, by + metrics)
     conf = _confidence(confidence)
+    df = _bare(df, by + metrics)
     failed = failed_mask(df)
     rows = []
     for keys, group in df.groupby(by, sort=True):
@@ -168,6 +169,17 @@ def summarize(df, metrics, by=("wind", "controller"), confidence=0.95):
                          "ci_low": mean - h, "ci_high": mean + h})
     out = pd.DataFrame(rows)
     out.attrs["confidence"] = conf
+    return out
+
+
+def _bare(df, columns):
+    """The `columns` of `df` (and ``error`` if it has one) without the
+    table's attrs: pandas deep-copies attrs at every operation, which on a
+    comparison's table (its units map) costs more than the statistics."""
+    cols = list(dict.fromkeys(columns))
+    out = df[cols + (["error"] if "error" in df.columns
+                     and "error" not in cols else [])]
+    out.attrs = {}
     return out
 
 
@@ -273,11 +285,7 @@ def paired_differences(df, metric, baseline, by="wind", pair_on="seed",
         raise ValueError(
             f"baseline {baseline!r} is not in the table; controllers: "
             + ", ".join(map(str, sorted(set(df[controller_column])))))
-    # the columns needed, without the table's attrs (pandas deep-copies
-    # attrs at every operation)
-    cols = list(dict.fromkeys(by + [pair_on, controller_column, metric]))
-    df = df[cols + (["error"] if "error" in df.columns else [])]
-    df.attrs = {}
+    df = _bare(df, by + [pair_on, controller_column, metric])
     ok = df[~failed_mask(df)].copy()
     ok[metric] = ok[metric].astype(float).where(
         np.isfinite(ok[metric].astype(float)))      # NaN/inf: no pair
@@ -607,6 +615,7 @@ def failure_rates(df, by=("wind", "controller"), confidence=0.95):
     by = [by] if isinstance(by, str) else list(by)
     _check_frame(df, by)
     conf = _confidence(confidence)
+    df = _bare(df, by)
     failed = failed_mask(df)
     rows = []
     for keys, group in df.groupby(by, sort=True):
