@@ -72,7 +72,8 @@ from ..sim.fast import low_wind_response, high_wind_response
 from ..sim.result import METRIC_NAMES, METRIC_UNITS
 from ..wind.turbulence import WIND_CLASSES
 from . import scenarios
-from .envelope import ENVELOPE_CONTROLLERS, run_envelope, envelope_metrics
+from .envelope import (ENVELOPE_CONTROLLERS, envelope_control, envelope_metrics,
+                       run_envelope)
 from .runner import run_tasks
 from .sweep import (MAX_RUNS, flatten_metrics, sweep, parse_values,
                     resolve_run)
@@ -217,7 +218,7 @@ def _envelope_arms(arms):
                 "paper turbine's load-case loop only")
 
 
-def turbulent_envelope_run(controller, options, engine="fast"):
+def turbulent_envelope_run(controller, options, engine="fast", control=None):
     """Metrics of one turbulent run of the full-envelope loop.
 
     The wind is :func:`windctl.studies.scenarios.load_case_wind` ``("turbulent",
@@ -231,6 +232,10 @@ def turbulent_envelope_run(controller, options, engine="fast"):
         ``"baseline"``, ``"ip"`` or ``"pi"``.
     options : ScenarioOptions
     engine : {"fast", "control"}
+    control : EnvelopeControl, optional
+        The controller's design for ``options.turbine``, made once for
+        many runs (default: designed here, ``envelope_control(controller,
+        options.turbine)``).
 
     Returns
     -------
@@ -256,7 +261,7 @@ def turbulent_envelope_run(controller, options, engine="fast"):
     T, v = scenarios.load_case_wind("turbulent", o)
     r = run_envelope("turbulent", controller, o.turbine, engine=engine,
                      dt=o.dt, duration=o.duration, substeps=o.substeps,
-                     wind=v)
+                     wind=v, control=control)
     p, sig = r.turbine, r.signals
     mask = window_mask(T, o.window)
     m = envelope_metrics(T[mask], v[mask],
@@ -480,11 +485,11 @@ def _envelope_chunk(task):
     """Worker: [(index, row), ...] of turbulent envelope runs."""
     engine, items = task
     out = []
-    for i, (controller, o) in items:
+    for i, (controller, o, control) in items:
         try:
             row = {"seed": o.seed}
             row.update(flatten_metrics(
-                turbulent_envelope_run(controller, o, engine)))
+                turbulent_envelope_run(controller, o, engine, control)))
             row["error"] = None
         except Exception as err:       # recorded, the comparison goes on
             row = {"seed": o.seed, "error": f"{type(err).__name__}: {err}"}
@@ -521,12 +526,22 @@ def _envelope_table(arms, winds, seeds, base, engine, executor, jobs,
                     progress):
     """The tidy table of the envelope comparison (the sweep's executor)."""
     import pandas as pd
+    # each controller designed once (the same design for every wind and
+    # seed); ROSCO's library is loaded by each run; a design that fails is
+    # tried again, and recorded, by each of its runs
+    designs = {}
+    for preset, _ in arms.values():
+        if preset != "rosco" and preset not in designs:
+            try:
+                designs[preset] = envelope_control(preset, base.turbine)
+            except Exception:
+                designs[preset] = None
     runs, keys = [], []
     for w in winds:
         o_w = [replace(base, wind_mean=w, seed=s) for s in seeds]
         for o in o_w:
             for label, (preset, _) in arms.items():
-                runs.append((preset, o))
+                runs.append((preset, o, designs.get(preset)))
                 keys.append((w, o.seed, label, preset))
     tasks = [(engine, [(i, run)]) for i, run in enumerate(runs)]
     rows = dict(run_tasks(tasks, _envelope_chunk, executor, jobs,
