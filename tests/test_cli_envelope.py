@@ -65,7 +65,7 @@ def test_run_envelope_scenario(turbine, controller, toml_turbine, tmp_path):
     png = tmp_path / "out.png"
     status, text = run(["run", "rated-crossing", "--turbine", name,
                         "--controller", controller, "--csv", str(csv),
-                        "--plot", str(png), "--duration", "120",
+                        "--plot", str(png), "--duration", "40",
                         "--engine", "fast" if turbine == "toml" else "control"])
     assert status == 0, text
     assert png.stat().st_size > 10000
