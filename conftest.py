@@ -22,7 +22,7 @@ def dask_cluster():
     distributed = pytest.importorskip("distributed")
     cluster = distributed.LocalCluster(n_workers=2, threads_per_worker=1,
                                        processes=True,
-                                       dashboard_address=None)
+                                       dashboard_address=":0")
     try:
         yield cluster
     finally:
@@ -36,7 +36,6 @@ _LONG_FIRST = (
     "tests/test_readme.py::test_readme_example_runs",
     "tests/test_notebooks.py::test_notebook_runs_without_error",
     "tests/test_report.py::test_reproduce_writes_only_under_out",
-    "tests/test_cli.py::test_reproduce_quick",
     "tests/test_cli.py::test_broken_pipe_is_silent",
 )
 

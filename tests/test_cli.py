@@ -149,29 +149,6 @@ def test_run_duration(capsys):
     assert "(dt = 0.1 s, metrics over t in [0, 20] s)" in text
 
 
-def test_reproduce_quick(tmp_path):
-    # on the fast engine: reproduce passes --engine to run_scenario, whose
-    # python-control path tests/test_engine.py checks sample by sample
-    report, js = tmp_path / "rep.md", tmp_path / "m.json"
-    status, text = run(["reproduce", "--out", str(tmp_path / "out"),
-                        "--report", str(report), "--json", str(js),
-                        "--no-extras", "--duration", "30", "--jobs", "2",
-                        "--engine", "fast"])
-    assert status == 0
-    assert "Table VI (" in text and "Table IX (" in text
-    data = json.loads(js.read_text())
-    for scen in ("low-wind", "high-wind", "fault-efficiency", "fault-bias"):
-        assert set(data[scen]) == {"ip", "pi", "pi-zn"}
-        assert {"omega_mae", "omega_std", "pt_mean_kw"} <= set(
-            data[scen]["ip"])
-    assert {"pe_mae_kw", "pe_std_kw"} <= set(data["high-wind"]["pi"])
-    assert "before" in data["fault-bias"]["ip"]
-    figs = sorted(p.name for p in (tmp_path / "out" / "figures").iterdir())
-    assert len(figs) == 12 and "low-wind_ip.png" in figs
-    md = report.read_text()
-    assert "## Conventions and why" in md and "Ziegler" in md
-
-
 # ---- bad input: one line on stderr, an exit status, never a traceback ------
 
 def one_error_line(capsys):

@@ -1,5 +1,6 @@
 """The reproduction tables and report, and ``windctl reproduce``."""
 
+import json
 import os
 import signal
 import subprocess
@@ -147,15 +148,29 @@ def test_reproduce_writes_only_under_out_with_progress(tmp_path,
     from windctl.cli import main
     monkeypatch.chdir(tmp_path)
     stdout = io.StringIO()
+    # on the fast engine: reproduce passes --engine to run_scenario, whose
+    # python-control path tests/test_engine.py checks sample by sample
     status = main(["reproduce", "--no-extras", "--duration", "20",
-                   "--engine", "fast"], out=stdout)
+                   "--engine", "fast", "--json", "m.json"], out=stdout)
     out, err = stdout.getvalue(), capsys.readouterr().err
     assert status == 0, err
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["windctl-out"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["m.json",
+                                                          "windctl-out"]
     out_dir = tmp_path / "windctl-out"
     assert sorted(p.name for p in out_dir.iterdir()) == [
-        "figures", "reproduction.md", "results.json"]
-    assert len(list((out_dir / "figures").iterdir())) == 12
+        "figures", "reproduction.md"]
+    figs = sorted(p.name for p in (out_dir / "figures").iterdir())
+    assert len(figs) == 12 and "low-wind_ip.png" in figs
+    assert "Table VI (" in out and "Table IX (" in out
+    data = json.loads((tmp_path / "m.json").read_text())
+    for scen in ("low-wind", "high-wind", "fault-efficiency", "fault-bias"):
+        assert set(data[scen]) == {"ip", "pi", "pi-zn"}
+        assert {"omega_mae", "omega_std", "pt_mean_kw"} <= set(
+            data[scen]["ip"])
+    assert {"pe_mae_kw", "pe_std_kw"} <= set(data["high-wind"]["pi"])
+    assert "before" in data["fault-bias"]["ip"]
+    md = (out_dir / "reproduction.md").read_text()
+    assert "## Conventions and why" in md and "Ziegler" in md
     lines = err.splitlines()
     # a first line at once (the first run takes ~50 s on python-control),
     # then one per finished run; no warning
