@@ -31,7 +31,11 @@ CASES = ([(s, c, ()) for s in SCENARIOS for c in ("ip", "pi", "pi-zn")]
             ("low-wind", "ip", (("reference_filter", 2.0),)),
             ("low-wind", "pi", (("reference_filter", 2.0),))]
          + [("low-wind", c, (("low_wind_pitch", "optimal"),))
-            for c in ("ip", "pi")])
+            for c in ("ip", "pi")]
+         # the controllers rate limited at the turbine's actuator limits
+         + [(s, c, (("actuators", "realisable"),))
+            for s in ("low-wind", "high-wind", "fault-bias")
+            for c in ("ip", "pi", "pi-zn")])
 
 
 @functools.lru_cache(maxsize=None)
@@ -80,9 +84,15 @@ def test_parity(monkeypatch, jit, scenario, controller, options):
     a = _control(scenario, controller, options)
     b = _fast(monkeypatch, jit, scenario, controller, options)
     _assert_parity(a, b)
-    for key in ("omega_mae", "omega_std", "pt_mean_kw"):
+    for key in ("omega_mae", "omega_std", "pt_mean_kw",
+                "pitch_rate_limited", "torque_rate_limited",
+                "actuators_realisable"):
         np.testing.assert_allclose(b.metrics[key], a.metrics[key],
-                                   rtol=1e-9)
+                                   rtol=1e-9, err_msg=key)
+    # a rate is a difference of samples that agree to 1e-6 (beta, Tg_cmd)
+    for key in ("pitch_rate_demand_max", "torque_rate_demand_max_knm"):
+        np.testing.assert_allclose(b.metrics[key], a.metrics[key],
+                                   rtol=1e-6, err_msg=key)
 
 
 @pytest.mark.parametrize("jit", JITS)

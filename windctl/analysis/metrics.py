@@ -23,10 +23,23 @@ import numpy as np
 from .._checks import check_finite, check_time_grid
 
 __all__ = ["error_stats", "saturation_fraction", "travel", "window_mask",
-           "rate_rms", "run_metrics", "METRIC_WINDOW"]
+           "rate_rms", "run_metrics", "METRIC_WINDOW", "actuator_metrics",
+           "RATE_LIMITED_MAX", "RATE_TOLERANCE"]
 
 #: The paper's evaluation window (s).
 METRIC_WINDOW = (60.0, 600.0)
+
+#: Largest fraction of the metric window an actuator may spend at its rate
+#: limit in a run called realisable (:func:`actuator_metrics`): 10 %.  A
+#: pitch system rides its rate limit in gusts and in the transients of a
+#: step; a controller that keeps it there for more than a tenth of the
+#: time asks for a faster actuator than the turbine has, and its tracking
+#: is the rate limit's, not the controller's.
+RATE_LIMITED_MAX = 0.10
+
+#: Relative tolerance of "at the rate limit": a sample's rate |Δu|/dt
+#: counts as limited when it is at least (1 − RATE_TOLERANCE) × the limit.
+RATE_TOLERANCE = 1e-6
 
 
 def error_stats(e):
@@ -166,4 +179,99 @@ def run_metrics(t, signals, omega_ref, power_ref=None, torque_max=162e3,
     tw = np.asarray(t, dtype=float)[m]
     out["omega_rate_rms"] = rate_rms(tw, sig("omega"))
     out["pe_rate_rms_kw"] = rate_rms(tw, sig("Pe")) / 1e3
+    return out
+
+
+def actuator_metrics(t, pitch, torque, pitch_rate_max, torque_rate_max,
+                     window=METRIC_WINDOW, rate_limited_max=None):
+    """What a run asks of its actuators, against what they can do.
+
+    The demanded rate of an actuator is the backward-difference rate
+    |Δu|/Δt of its command over the window: the pitch command β (deg) and
+    the generator-torque command T_g,cmd (N·m).  An unlimited controller
+    (the paper's reading) may demand more than the limit; a rate-limited
+    one demands at most the limit, and its fraction of time *at* the limit
+    says how often the limit decides instead of the controller.
+
+    Parameters
+    ----------
+    t : array_like
+        Time grid (s).
+    pitch, torque : array_like
+        Pitch command (deg) and torque command (N·m) on `t`.
+    pitch_rate_max, torque_rate_max : float
+        The turbine's limits (deg/s, N·m/s), > 0; inf: none (never
+        exceeded, never at the limit).
+    window : (float, float)
+        Evaluation window (s); the rates are those of the samples in it
+        (the first sample's rate from the sample before it, if any).
+    rate_limited_max : float or None
+        Largest fraction of time at a limit of a realisable run, in
+        [0, 1]; default None: :data:`RATE_LIMITED_MAX` (0.10).
+
+    Returns
+    -------
+    metrics : dict
+        ``pitch_rate_demand_max`` (deg/s) and ``torque_rate_demand_max_knm``
+        (kN·m/s), the largest demanded rates; ``pitch_rate_limited`` and
+        ``torque_rate_limited``, the fractions of the window's samples
+        whose rate is at or above the limit (within
+        :data:`RATE_TOLERANCE`); ``actuators_realisable``, 1.0 when, for
+        both actuators, the largest demand is within the limit (to
+        :data:`RATE_TOLERANCE`) and the fraction at the limit is at most
+        `rate_limited_max`, else 0.0.
+
+    Raises
+    ------
+    ValueError
+        If a limit is not > 0, `rate_limited_max` is outside [0, 1], a
+        signal is not finite, or the window holds fewer than 2 samples.
+
+    Examples
+    --------
+    A pitch that steps by 4 deg in one sample of 0.05 s demands 80 deg/s:
+
+    >>> t = np.arange(0.0, 1.0, 0.05)
+    >>> beta = np.where(t < 0.5, 0.0, 4.0)
+    >>> m = actuator_metrics(t, beta, np.zeros_like(t), 10.0, 1e5,
+    ...                      window=(0.0, 1.0))
+    >>> round(m["pitch_rate_demand_max"], 6), m["actuators_realisable"]
+    (80.0, 0.0)
+    """
+    t = check_time_grid(t)
+    limits = {}
+    for name, value in (("pitch_rate_max", pitch_rate_max),
+                        ("torque_rate_max", torque_rate_max)):
+        value = float(value)
+        if not value > 0:                 # NaN too
+            raise ValueError(f"{name} must be > 0 (inf: no limit), got "
+                             f"{value!r}")
+        limits[name] = value
+    frac = RATE_LIMITED_MAX if rate_limited_max is None \
+        else float(rate_limited_max)
+    if not 0.0 <= frac <= 1.0:
+        raise ValueError(f"rate_limited_max must be in [0, 1], got "
+                         f"{rate_limited_max!r}")
+    m = window_mask(t, window)
+    first = int(np.argmax(m))
+    m[max(first - 1, 0)] = True           # the rate of the first sample
+    if m.sum() < 2:
+        raise ValueError(f"actuator rates need at least 2 samples in the "
+                         f"window {tuple(window)}")
+    tw = t[m]
+    out, ok = {}, True
+    for key, u, limit, scale in (
+            ("pitch", pitch, limits["pitch_rate_max"], 1.0),
+            ("torque", torque, limits["torque_rate_max"], 1e3)):
+        u = check_finite(key, u)[m]
+        rate = np.abs(np.diff(u)) / np.diff(tw)
+        demand = float(rate.max())
+        at_limit = float(np.mean(rate >= (1 - RATE_TOLERANCE) * limit))
+        name = "pitch_rate_demand_max" if key == "pitch" \
+            else "torque_rate_demand_max_knm"
+        out[name] = demand / scale
+        out[f"{key}_rate_limited"] = at_limit
+        ok = ok and demand <= (1 + RATE_TOLERANCE) * limit \
+            and at_limit <= frac
+    out["actuators_realisable"] = 1.0 if ok else 0.0
     return out

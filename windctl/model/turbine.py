@@ -52,7 +52,25 @@ from .turbines import PRESETS, preset, read_turbine_file
 __all__ = ["TurbineParams", "load_turbine", "turbine_system", "turbine_rhs",
            "aero_state", "domain_error",
            "turbine_outputs", "turbine_step", "aero_power", "aero_torque",
-           "TURBINE_INPUTS", "TURBINE_OUTPUTS", "OVERSPEED_FACTOR"]
+           "TURBINE_INPUTS", "TURBINE_OUTPUTS", "OVERSPEED_FACTOR",
+           "PAPER_PITCH_RATE_MAX", "PAPER_TORQUE_RATE_MAX"]
+
+#: Pitch-rate limit (deg/s) of the paper's 600 kW turbine, which the
+#: paper does not give: 10 deg/s, the rate of NREL 5MW's pitch system in
+#: ROSCO's ``DISCON.IN`` (``PC_MaxRat`` = 0.1745 rad/s; NREL/TP-500-38060
+#: Sec. 7 states 8 deg/s) and the rate ECN's control algorithms allow a
+#: pitch system in emergency stops (4 deg/s in normal operation).  A
+#: 21.65 m blade pitches no slower than a 63 m one, so the value is on the
+#: generous side for a 600 kW machine.
+PAPER_PITCH_RATE_MAX = 10.0
+
+#: Generator-torque-rate limit (N·m/s, rotor shaft) of the paper's 600 kW
+#: turbine, which the paper does not give: NREL 5MW's ratio in ROSCO's
+#: ``DISCON.IN``, ``VS_MaxRat`` / ``VS_RtTq`` = 40,000 / 43,094 = 0.93 of
+#: the rated torque per second (NREL/TP-500-38060: 15,000 N·m/s, 0.35 per
+#: second), times this turbine's rated torque P_rated / ω_rated =
+#: 130.4 kN·m: 121 kN·m/s, rounded to 120 kN·m/s.
+PAPER_TORQUE_RATE_MAX = 120e3
 
 #: Default overspeed bound ω_max as a multiple of ω_rated (see
 #: :class:`TurbineParams`).
@@ -118,10 +136,16 @@ class TurbineParams:
     omega_min : float
         Minimum rotor speed (rad/s) of region 1.5, default 0 (none).
     torque_rate_max : float
-        Largest generator-torque rate on the rotor shaft (N·m/s), default
-        inf; enforced by the envelope controllers.
+        Largest generator-torque rate on the rotor shaft (N·m/s), > 0 or
+        inf (none).  Default :data:`PAPER_TORQUE_RATE_MAX` (120 kN·m/s),
+        the value of the paper turbine's class of machine (the paper gives
+        none).  Enforced by the envelope controllers, and by the paper's
+        controllers in the ``"realisable"`` actuator reading
+        (:attr:`windctl.studies.scenarios.ScenarioOptions.actuators`).
     pitch_rate_max : float
-        Largest pitch rate (deg/s), default inf.
+        Largest pitch rate (deg/s), > 0 or inf (none).  Default
+        :data:`PAPER_PITCH_RATE_MAX` (10 deg/s), the value of the paper
+        turbine's class of machine; enforced as `torque_rate_max`.
     v_cut_in, v_cut_out : float
         Cut-in and cut-out wind speeds (m/s), default 4 and 24 (the
         ``paper-600kw`` preset; the paper gives none).
@@ -172,8 +196,8 @@ class TurbineParams:
     generator_efficiency: float = 1.0
     gearbox_ratio: float = 1.0
     omega_min: float = 0.0
-    torque_rate_max: float = np.inf
-    pitch_rate_max: float = np.inf
+    torque_rate_max: float = PAPER_TORQUE_RATE_MAX
+    pitch_rate_max: float = PAPER_PITCH_RATE_MAX
     v_cut_in: float = 4.0
     v_cut_out: float = 24.0
     name: str = field(default="paper-600kw", compare=False)

@@ -89,6 +89,18 @@ METRIC_NAMES.update(energy_mwh="energy", omega_max="highest ω",
                     pitch_rate_max="largest |dβ/dt|",
                     torque_rate_max="largest |dT_g/dt|")
 
+# what a run asks of its actuators (windctl.analysis.metrics.actuator_metrics)
+METRIC_UNITS.update(pitch_rate_demand_max="deg/s",
+                    torque_rate_demand_max_knm="kN*m/s",
+                    pitch_rate_limited="", torque_rate_limited="",
+                    actuators_realisable="")
+METRIC_NAMES.update(pitch_rate_demand_max="largest demanded |dβ/dt|",
+                    torque_rate_demand_max_knm="largest demanded |dT_g/dt|",
+                    pitch_rate_limited="β at its rate limit (fraction)",
+                    torque_rate_limited="T_g at its rate limit (fraction)",
+                    actuators_realisable="actuator demands realisable "
+                    "(1.0 / 0.0)")
+
 # metrics shown in the repr, by loop
 _HEADLINE = {"low": ("omega_mae", "omega_std", "pt_mean_kw"),
              "high": ("omega_mae", "omega_std", "pe_mae_kw", "pe_std_kw"),

@@ -37,7 +37,7 @@ error in region 3, time in each region, actuator travel and peak rates.
 import numpy as np
 
 from .._checks import check_choice, check_positive
-from ..analysis.metrics import error_stats, travel
+from ..analysis.metrics import actuator_metrics, error_stats, travel
 from ..design.baseline import baseline_control
 from ..design.discon_in import rosco_envelope_control
 from ..design.envelope import ip_envelope_control, pi_envelope_control
@@ -214,7 +214,12 @@ def envelope_metrics(T, v, signals, turbine):
         wind is above rated), ``pe_max_kw``, ``time_region`` (s per region
         of :func:`operating_region`), ``pitch_travel_deg``,
         ``torque_travel_mnm`` (Σ|ΔT_g|, MN·m, rotor shaft),
-        ``pitch_rate_max`` (deg/s), ``torque_rate_max`` (N·m/s).
+        ``pitch_rate_max`` (deg/s), ``torque_rate_max`` (N·m/s); and
+        what the run asks of its actuators against the turbine's rate
+        limits, :func:`windctl.analysis.metrics.actuator_metrics` of β and
+        T_g (``pitch_rate_demand_max``, ``torque_rate_demand_max_knm``,
+        ``pitch_rate_limited``, ``torque_rate_limited``,
+        ``actuators_realisable``).
     """
     p = load_turbine(turbine)
     dt = float(T[1] - T[0])
@@ -222,6 +227,9 @@ def envelope_metrics(T, v, signals, turbine):
     mae, std, rms = error_stats(e)
     r3 = v > rated_wind_speed(p)
     regions = operating_region(p, signals)
+    demands = actuator_metrics(T, signals["beta"], signals["Tg"],
+                               p.pitch_rate_max, p.torque_rate_max,
+                               window=(float(T[0]), float(T[-1])))
     return dict(
         energy_mwh=float(np.trapezoid(signals["Pe"], T) / 3.6e9),
         omega_mae=mae, omega_std=std, omega_rms=rms,
@@ -234,7 +242,8 @@ def envelope_metrics(T, v, signals, turbine):
         pitch_travel_deg=travel(signals["beta"]),
         torque_travel_mnm=travel(signals["Tg"]) / 1e6,
         pitch_rate_max=float(np.max(np.abs(np.diff(signals["beta"]))) / dt),
-        torque_rate_max=float(np.max(np.abs(np.diff(signals["Tg"]))) / dt))
+        torque_rate_max=float(np.max(np.abs(np.diff(signals["Tg"]))) / dt),
+        **demands)
 
 
 def run_envelope(scenario, controller="baseline", turbine="paper-600kw",

@@ -81,6 +81,7 @@ steps, ≈ 2–4.5 s through python-control (``benchmarks/``).  The
 reproduction shows dt = 0.1 s as an extra row.
 """
 
+import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
 
@@ -89,8 +90,8 @@ import numpy as np
 from .._checks import (check_choice, check_positive, check_real, check_bool,
                        check_int, check_instance, check_seed, InputTypeError)
 from ..analysis.loads import run_cost_metrics
-from ..analysis.metrics import run_metrics, METRIC_WINDOW
-from ..config import ENGINES, default
+from ..analysis.metrics import run_metrics, actuator_metrics, METRIC_WINDOW
+from ..config import ENGINES, ACTUATOR_READINGS, default
 from ..control import IPParams, PIParams
 from ..control.faults import efficiency_fault, bias_fault
 from ..design.lags import parse_lags
@@ -114,7 +115,7 @@ __all__ = ["SCENARIOS", "CONTROLLERS", "ScenarioOptions", "ScenarioResult",
            "RATED_BAND", "MIN_WIND", "load_case_loop",
            "load_case_wind", "eog_wind_speeds", "loop_kind", "ZN_LOOPS",
            "LOOP_NAMES", "unregister_controller",
-           "zn_loop_lags"]
+           "zn_loop_lags", "actuator_reading", "rate_limits"]
 
 #: The paper's scenarios (:func:`windctl.report.reproduction.reproduce` runs them).
 SCENARIOS = ("low-wind", "high-wind", "fault-efficiency", "fault-bias")
@@ -263,6 +264,20 @@ class ScenarioOptions:
         (T = k T_cmd) or the bias b (N·m) of ``fault-bias`` (T = T_cmd −
         b); default None: the paper's k = 0.85, b = 50 kN·m
         (:mod:`windctl.control.faults`).
+    actuators : str or None
+        The actuators the preset controllers (``ip``, ``pi``, ``pi-zn``)
+        drive (:data:`windctl.config.ACTUATOR_READINGS`): ``"paper"`` (the
+        paper's literal reading: no rate limit, a command may jump by any
+        amount in one sample) or ``"realisable"`` (the pitch command rate
+        limited at ``turbine.pitch_rate_max``, the torque command at
+        ``turbine.torque_rate_max``, inside the controller, so that the
+        iP's estimator and the PI's anti-windup see the applied command).
+        Default None: ``windctl.config.defaults["paper.actuators"]``
+        ("paper") for the paper's :data:`SCENARIOS`,
+        ``defaults["study.actuators"]`` ("realisable") for the
+        :data:`LOAD_CASES` (:func:`actuator_reading`).  Every run's
+        metrics say whether its demands are realisable
+        (:func:`windctl.analysis.metrics.actuator_metrics`).
 
     Raises
     ------
@@ -300,6 +315,7 @@ class ScenarioOptions:
     rotor_filter: bool = True
     gust_time: float = None
     fault_value: float = None
+    actuators: str = None
 
     def __post_init__(self):
         def put(name, value):
@@ -374,6 +390,8 @@ class ScenarioOptions:
         check_choice("wind_class", self.wind_class, tuple(WIND_CLASSES))
         object.__setattr__(self, "seed", check_seed(self.seed))
         put("rotor_filter", check_bool("rotor_filter", self.rotor_filter))
+        if self.actuators is not None:
+            check_choice("actuators", self.actuators, ACTUATOR_READINGS)
         if self.gust_time is not None:
             g = check_real("gust_time", self.gust_time)
             if not (lo <= g and g + EOG_PERIOD <= hi):
@@ -528,6 +546,47 @@ def loop_kind(scenario, options=None):
     return "low" if scenario == "low-wind" else "high"
 
 
+def actuator_reading(scenario, options=None):
+    """The actuator reading a scenario runs with: ``options.actuators``,
+    or its default (:attr:`ScenarioOptions.actuators`).
+
+    Examples
+    --------
+    >>> actuator_reading("high-wind"), actuator_reading("turbulent")
+    ('paper', 'realisable')
+    >>> actuator_reading("high-wind", ScenarioOptions(actuators="realisable"))
+    'realisable'
+    """
+    check_choice("scenario", scenario, ALL_SCENARIOS)
+    o = _options(options)
+    if o.actuators is not None:
+        return o.actuators
+    return default("paper.actuators" if scenario in SCENARIOS
+                   else "study.actuators")
+
+
+def rate_limits(scenario, options=None):
+    """The rate limits of the preset controllers by loop name:
+    ``{"pitch": deg/s, "torque": N·m/s}``, the turbine's
+    ``pitch_rate_max`` and ``torque_rate_max`` in the ``"realisable"``
+    reading (:func:`actuator_reading`), None (no limit) in the
+    ``"paper"`` reading or where the turbine has none (inf).
+
+    Examples
+    --------
+    >>> rate_limits("high-wind")
+    {'pitch': None, 'torque': None}
+    >>> rate_limits("high-wind", ScenarioOptions(actuators="realisable"))
+    {'pitch': 10.0, 'torque': 120000.0}
+    """
+    o = _options(options)
+    t = o.turbine
+    if actuator_reading(scenario, o) == "paper":
+        return {"pitch": None, "torque": None}
+    return {name: (None if math.isinf(r) else r) for name, r in
+            (("pitch", t.pitch_rate_max), ("torque", t.torque_rate_max))}
+
+
 def paper_ip_params(scenario, options=None):
     """The paper's iP gains (Tables IV and VII) converted to windctl's SI
     convention.
@@ -570,14 +629,17 @@ def paper_ip_params(scenario, options=None):
                     window=window(gains["tau"]))
 
     g = PAPER_GAINS["ip"]
-    torque_limits = dict(u_min=0.0, u_max=t.torque_max)
+    rates = rate_limits(scenario, o)
+    torque_limits = dict(u_min=0.0, u_max=t.torque_max,
+                         rate_limit=rates["torque"])
     if loop_kind(scenario, o) == "low":
         return {"torque": IPParams(**convert(g["low-wind"]["torque"], -1,
                                              1 / KNM),
                                    **torque_limits, **common)}
     return {
         "pitch": IPParams(**convert(g["high-wind"]["pitch"], -1, 1.0),
-                          u_min=t.pitch_min, u_max=t.pitch_max, **common),
+                          u_min=t.pitch_min, u_max=t.pitch_max,
+                          rate_limit=rates["pitch"], **common),
         "torque": IPParams(**convert(g["high-wind"]["torque"], +1, 1.0),
                            **torque_limits, **common),
     }
@@ -601,7 +663,9 @@ def paper_pi_params(scenario, options=None):
     o = _options(options)
     t = o.turbine
     g = PAPER_GAINS["pi"]
-    torque_limits = dict(u_min=0.0, u_max=t.torque_max)
+    rates = rate_limits(scenario, o)
+    torque_limits = dict(u_min=0.0, u_max=t.torque_max,
+                         rate_limit=rates["torque"])
     if loop_kind(scenario, o) == "low":
         scale = KNM if o.pi_torque_unit == "kN*m" else 1.0
         lw = g["low-wind"]["torque"]
@@ -609,7 +673,7 @@ def paper_pi_params(scenario, options=None):
                                    **torque_limits)}
     hp, ht = g["high-wind"]["pitch"], g["high-wind"]["torque"]
     return {"pitch": PIParams(Kp=hp["Kp"], Ki=hp["Ki"], u_min=t.pitch_min,
-                              u_max=t.pitch_max),
+                              u_max=t.pitch_max, rate_limit=rates["pitch"]),
             # kN*m per kW is N*m per W: the same numbers in SI
             "torque": PIParams(Kp=ht["Kp"], Ki=ht["Ki"], **torque_limits)}
 
@@ -672,8 +736,11 @@ def zn_pi_params(scenario, options=None):
     """
     o = _options(options)
     t = o.turbine
-    limits = {"torque": dict(u_min=0.0, u_max=t.torque_max),
-              "pitch": dict(u_min=t.pitch_min, u_max=t.pitch_max)}
+    rates = rate_limits(scenario, o)
+    limits = {"torque": dict(u_min=0.0, u_max=t.torque_max,
+                             rate_limit=rates["torque"]),
+              "pitch": dict(u_min=t.pitch_min, u_max=t.pitch_max,
+                            rate_limit=rates["pitch"])}
     return {name: PIParams(Kp=r.gains.Kp, Ki=r.gains.Ki, **limits[name])
             for name, r in zn_tuning(scenario, o).items()}
 
@@ -865,6 +932,9 @@ def run_scenario(scenario, controller="ip", options=None, controllers=None,
     metrics.update(run_cost_metrics(
         T, resp.outputs["Tg"], sig["beta"], sig["Pe"], (0.0, p.torque_max),
         (p.pitch_min, p.pitch_max), window=o.window))
+    metrics.update(actuator_metrics(
+        T, sig["beta"], sig["Tg_cmd"], p.pitch_rate_max, p.torque_rate_max,
+        window=o.window))
     metrics["window"] = list(o.window)
     if fault is not None:
         lo, hi = o.window

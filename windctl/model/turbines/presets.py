@@ -35,8 +35,12 @@ def data_file(name):
 def _paper_600kw():
     """The paper's 600 kW turbine: the :class:`windctl.TurbineParams`
     defaults (Table I), the analytic Cp (Table II), gearbox folded into
-    J_t and K_t (N = 1, η = 1), no rate limits.  The paper gives no cut-in
-    or cut-out: 4 and 24 m/s are the ``operating-points`` defaults."""
+    J_t and K_t (N = 1, η = 1).  The paper gives no rate limits: the
+    turbine's are those of its class of machine (the defaults of
+    ``pitch_rate_max``, ``torque_rate_max``: 10 deg/s, 120 kN·m/s, with
+    their sources in :mod:`windctl.model.turbine`).  The paper gives no
+    cut-in or cut-out: 4 and 24 m/s are the ``operating-points``
+    defaults."""
     return dict(
         name="paper-600kw", rotor=AnalyticSurface(), radius=21.65,
         inertia=3.89e5, power_rated=600e3, omega_rated=4.6,
@@ -48,7 +52,11 @@ def _nrel_5mw():
     """The NREL 5 MW reference turbine (NREL/TP-500-38060 and ROSCO's
     ``NREL5MW.yaml`` / ``DISCON.IN``), with ROSCO's Cp_Ct_Cq table.
 
-    On the rotor shaft: T_max = 97 × 47,403 N·m, torque rate 97 × 40 kN·m/s.
+    On the rotor shaft: T_max = 97 × 47,403 N·m, torque rate 97 × 40 kN·m/s
+    (ROSCO's ``DISCON.IN``: ``VS_MaxTq`` 47,403 N·m, ``VS_MaxRat``
+    40,000 N·m/s on the generator shaft; NREL/TP-500-38060 Sec. 7 states
+    15,000 N·m/s).  Pitch rate 0.1745 rad/s = 9.998 deg/s (``PC_MaxRat``;
+    TP-500-38060: 8 deg/s).
     Minimum speed: ROSCO's VS_MinOMSpd 34.643 rad/s on the generator, i.e.
     λ_opt V_cut-in / R (TP-500-38060's 6.9 rpm would put λ = 15.2 at
     cut-in, outside the table's 2…14.5).  pitch_max = 30° is the table's
