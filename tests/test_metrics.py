@@ -87,3 +87,70 @@ def test_rate_rms_needs_two_samples():
     from windctl.analysis.metrics import rate_rms
     with pytest.raises(ValueError, match="at least 2 samples"):
         rate_rms([0.0], [1.0])
+
+
+# --- actuator demands ---------------------------------------------------
+
+def test_actuator_metrics_sinusoid_closed_form():
+    """β = A sin(w t): the largest rate is A w (sampled finely), and the
+    fraction of time with |A w cos(w t)| >= L is (2/π) arccos(L / (A w))."""
+    from windctl.analysis.metrics import actuator_metrics
+    dt, a, w, lim = 1e-3, 5.0, 4.0, 10.0           # A w = 20 deg/s
+    t = np.arange(0.0, 100.0 * np.pi / w + dt / 2, dt)
+    m = actuator_metrics(t, a * np.sin(w * t), np.zeros_like(t), lim, 1e5,
+                         window=(0.0, t[-1]))
+    np.testing.assert_allclose(m["pitch_rate_demand_max"], a * w, rtol=1e-6)
+    np.testing.assert_allclose(m["pitch_rate_limited"],
+                               2 / np.pi * np.arccos(lim / (a * w)),
+                               atol=2e-4)
+    assert m["torque_rate_demand_max_knm"] == 0.0 == m["torque_rate_limited"]
+    assert m["actuators_realisable"] == 0.0        # 20 > 10 deg/s
+
+
+def test_actuator_metrics_rate_limited_ramp_and_threshold():
+    """A torque ramp at exactly its limit for 30 % of the window: within
+    the limit, at the limit 30 % of the time; realisable only when the
+    threshold allows 30 %."""
+    from windctl.analysis.metrics import actuator_metrics, RATE_LIMITED_MAX
+    t = np.arange(0.0, 10.05, 0.1)                 # 101 samples
+    tg = np.where(t < 3.0 - 1e-9, 120e3 * t, 360e3)
+    m = actuator_metrics(t, np.zeros_like(t), tg, 10.0, 120e3,
+                         window=(0.0, 10.0))
+    np.testing.assert_allclose(m["torque_rate_demand_max_knm"], 120.0)
+    # 30 rates of 100 (the first sample's from the sample itself: none)
+    np.testing.assert_allclose(m["torque_rate_limited"], 30 / 100)
+    assert RATE_LIMITED_MAX == 0.10 and m["actuators_realisable"] == 0.0
+    m = actuator_metrics(t, np.zeros_like(t), tg, 10.0, 120e3,
+                         window=(0.0, 10.0), rate_limited_max=0.3)
+    assert m["actuators_realisable"] == 1.0
+    m = actuator_metrics(t, np.zeros_like(t), tg, 10.0, np.inf,
+                         window=(0.0, 10.0))
+    assert m["torque_rate_limited"] == 0.0 and m["actuators_realisable"] == 1.0
+
+
+def test_actuator_metrics_window_takes_the_rate_into_its_first_sample():
+    from windctl.analysis.metrics import actuator_metrics
+    t = np.arange(0.0, 11.0)
+    beta = np.where(t < 5, 0.0, 3.0)               # a 3 deg step at t = 5
+    m = actuator_metrics(t, beta, 0 * t, 10.0, 1.0, window=(5.0, 10.0))
+    assert m["pitch_rate_demand_max"] == 3.0
+    m = actuator_metrics(t, beta, 0 * t, 10.0, 1.0, window=(6.0, 10.0))
+    assert m["pitch_rate_demand_max"] == 0.0
+
+
+@pytest.mark.parametrize("kw, match", [
+    (dict(pitch_rate_max=0.0), r"pitch_rate_max must be > 0 \(inf: no "
+     r"limit\), got 0.0"),
+    (dict(torque_rate_max=float("nan")), "torque_rate_max must be > 0"),
+    (dict(rate_limited_max=1.5), r"rate_limited_max must be in \[0, 1\], "
+     "got 1.5"),
+    (dict(window=(9.5, 10.0)), "at least 2 samples|no samples"),
+])
+def test_actuator_metrics_refuses_bad_input(kw, match):
+    from windctl.analysis.metrics import actuator_metrics
+    t = np.arange(0.0, 10.0)
+    args = dict(pitch_rate_max=10.0, torque_rate_max=1e5,
+                window=(0.0, 9.0))
+    args.update(kw)
+    with pytest.raises(ValueError, match=match):
+        actuator_metrics(t, 0 * t, 0 * t, **args)

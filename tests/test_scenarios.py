@@ -237,3 +237,47 @@ def test_a_preset_without_a_loop_is_named(monkeypatch):
     assert "torque-only" not in reg.CONTROLLERS
     with pytest.raises(ValueError, match="one of windctl's own presets"):
         reg.unregister_controller("ip")
+
+
+# --- actuator readings ------------------------------------------------
+
+def test_actuator_reading_defaults_and_choice():
+    from windctl import config
+    from windctl.studies.scenarios import actuator_reading, ScenarioOptions
+    assert [actuator_reading(s) for s in ("low-wind", "fault-bias",
+                                          "turbulent", "eog")] == [
+        "paper", "paper", "realisable", "realisable"]
+    config.set_defaults(**{"paper.actuators": "realisable"})
+    try:
+        assert actuator_reading("high-wind") == "realisable"
+    finally:
+        config.reset_defaults()
+    with pytest.raises(ValueError, match="actuators"):
+        ScenarioOptions(actuators="ideal")
+    with pytest.raises(ValueError, match="paper.actuators must be one of"):
+        config.set_defaults(**{"paper.actuators": "fast"})
+
+
+@pytest.mark.parametrize("controller", ["ip", "pi", "pi-zn"])
+def test_realisable_reading_keeps_the_commands_within_the_rates(controller):
+    """Every sample's |Δβ| and |ΔT_g,cmd| within rate × dt; the paper's
+    reading of the same run exceeds a limit (pi-zn: the pitch; ip, pi: the
+    low-wind torque)."""
+    from windctl.studies.scenarios import run_scenario
+    p = windctl.TurbineParams()
+    for scen in ("low-wind", "high-wind"):
+        r = run_scenario(scen, controller, engine="fast", duration=120.0,
+                         actuators="realisable")
+        dt = r.options.dt
+        assert np.abs(np.diff(r.signal("beta"))).max() <= \
+            p.pitch_rate_max * dt * (1 + 1e-12)
+        assert np.abs(np.diff(r.signal("Tg_cmd"))).max() <= \
+            p.torque_rate_max * dt * (1 + 1e-12)
+        assert r.metrics["pitch_rate_demand_max"] <= p.pitch_rate_max * (
+            1 + 1e-9)
+    literal = run_scenario("high-wind" if controller == "pi-zn"
+                           else "low-wind", controller, engine="fast")
+    assert literal.metrics["actuators_realisable"] == 0.0
+    assert (literal.metrics["pitch_rate_demand_max"] > 10.0
+            if controller == "pi-zn" else
+            literal.metrics["torque_rate_demand_max_knm"] > 120.0)

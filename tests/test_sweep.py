@@ -26,11 +26,12 @@ from windctl.studies.sweep import (parse_values, parse_vary, grid, resolve_run, 
 pytestmark = pytest.mark.xdist_group("sweep")
 
 #: short runs keep the suite quick; the metrics are over the whole run.
-#: run_scenario by hand gets the sweep's engine.
+#: run_scenario by hand gets the sweep's engine and actuator reading.
 SHORT = dict(duration=10.0)
 
 
 def _run(*args, **kwargs):
+    kwargs.setdefault("actuators", "realisable")
     return scenarios.run_scenario(*args, engine="fast", **kwargs)
 METRICS = ("omega_mae", "omega_std", "omega_rms", "pt_mean_kw",
            "pe_mean_kw", "pe_mae_kw", "pe_std_kw", "pe_rms_kw",
@@ -113,13 +114,24 @@ def test_grid_is_the_cartesian_product_last_axis_fastest():
 
 # --- parameter paths --------------------------------------------------
 
+def test_resolve_run_keeps_a_reading_given():
+    _, _, o, ctrl = resolve_run("high-wind", "pi", {"actuators": "paper"})
+    assert o.actuators == "paper"
+    assert ctrl["pitch"].rate_limit is None is ctrl["torque"].rate_limit
+
+
 def test_resolve_run_applies_options_then_presets():
     s, c, o, ctrl = resolve_run(
         "high-wind", "ip", {"window_reading": "samples", "dt": 0.1,
                             "turbine.torque_max": 150e3, "torque.K_P": 2.0})
-    paper = scenarios.paper_ip_params("high-wind")
+    paper = scenarios.paper_ip_params(
+        "high-wind", scenarios.ScenarioOptions(actuators="realisable"))
     assert (s, c, o.dt, o.turbine.torque_max) == ("high-wind", "ip", 0.1,
                                                   150e3)
+    assert o.actuators == "realisable"     # a study's default
+    assert (ctrl["pitch"].rate_limit, ctrl["torque"].rate_limit) == (
+        o.turbine.pitch_rate_max, o.turbine.torque_rate_max) == (10.0,
+                                                                  120e3)
     assert ctrl["pitch"] == replace(paper["pitch"], window=20 * 0.1)
     assert ctrl["torque"] == replace(paper["torque"], window=20 * 0.1,
                                      K_P=2.0, u_max=150e3)
@@ -384,7 +396,8 @@ def test_cli_sweep_on_a_dask_scheduler(tmp_path, dask_cluster):
                          "--out", str(path)])
     assert status == 0 and "Dask scheduler tcp://" in text
     rows = list(csv.DictReader(io.StringIO(path.read_text())))
-    pi = scenarios.paper_pi_params("low-wind")["torque"]
+    pi = scenarios.paper_pi_params("low-wind", scenarios.ScenarioOptions(
+        actuators="realisable"))["torque"]
     m = _run("low-wind", "pi", controllers={
         "torque": replace(pi, Kp=4e5)}, **SHORT).metrics
     assert float(rows[0]["omega_mae (rad/s)"]) == m["omega_mae"]

@@ -333,6 +333,10 @@ def resolve_run(scenario, controller, params, options=None):
     -------
     scenario, controller : str
     options : ScenarioOptions
+        With ``actuators`` set: the base options' reading, or by default
+        ``windctl.config.defaults["study.actuators"]`` ("realisable"),
+        for the paper's scenarios too (a sweep is a study beyond the
+        paper).
     controllers : dict
         Controller parameters by loop, to pass to
         :func:`~windctl.studies.scenarios.run_scenario` as ``controllers``.
@@ -362,6 +366,8 @@ def resolve_run(scenario, controller, params, options=None):
     tree = _tree({k: v for k, v in params.items() if on_options(k)
                   and k not in _RUN_KEYS})
     o = _replace(base, tree)
+    if o.actuators is None:       # a study: realisable actuators by default
+        o = replace(o, actuators=default("study.actuators"))
     # the preset once, for the run's own options (a pi-zn preset is tuned)
     ctrl = dict(scenarios.controller_params(scenario, controller, o))
     for path in params:
