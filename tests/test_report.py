@@ -160,9 +160,10 @@ def test_reproduce_writes_only_under_out_with_progress(tmp_path,
     # a first line at once (the first run takes ~50 s on python-control),
     # then one per finished run; no warning
     assert lines[0] == ("windctl reproduce: starting on 2 worker process(es), "
-                        "engine fast; one line per finished run")
-    assert len(lines) == 13
-    assert lines[-1].startswith("windctl reproduce: [12/12] ")
+                        "engine fast (the realisable reading on fast); one "
+                        "line per finished run")
+    assert len(lines) == 25        # 12 runs in each actuator reading
+    assert lines[-1].startswith("windctl reproduce: [24/24] ")
     assert all(x.endswith(" s") for x in lines[1:])
     assert "Not comparable with the paper: runs of 20 s" in out
 

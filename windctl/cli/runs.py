@@ -13,7 +13,8 @@ from ..config import default
 from ..model.turbine import load_turbine
 from ..report.envelope import plot_envelope
 from ..report.plots import FIGURE_FORMATS, plot_result, save_figure
-from ..report.reproduction import reproduce, format_tables, write_report
+from ..report.reproduction import (reproduce, format_tables, write_report,
+                                   REALISABLE_ENGINE)
 from ..sim.result import METRIC_UNITS
 from ..studies.envelope import (run_envelope, ENVELOPE_SCENARIOS,
                                 ENVELOPE_CONTROLLERS)
@@ -162,13 +163,16 @@ def cmd_reproduce(args, out):
     the figures, report and JSON under ``--out``."""
     out_dir, report, data = _reproduce_paths(args)
     # at once: the first run takes a while on python-control
+    tail = "" if args.no_realisable else \
+        f" (the realisable reading on {REALISABLE_ENGINE})"
     print(f"windctl reproduce: starting on {args.jobs} worker process(es), "
-          f"engine {args.engine or default('run.engine')}; one line per "
-          "finished run", file=sys.stderr, flush=True)
+          f"engine {args.engine or default('run.engine')}{tail}; one line "
+          "per finished run", file=sys.stderr, flush=True)
     t0 = time.perf_counter()
     results = reproduce(out_dir, extras=not args.no_extras, jobs=args.jobs,
                         duration=args.duration, progress=_progress_line,
-                        engine=args.engine)
+                        engine=args.engine,
+                        realisable=not args.no_realisable)
     elapsed = time.perf_counter() - t0
     out.write(format_tables(results) + "\n")
     fig_dir = os.path.join(out_dir, "figures")
@@ -248,6 +252,11 @@ def add_parsers(subparsers):
     add_workers(p, default=2, default_text="2", scheduler=False)
     p.add_argument("--no-extras", action="store_true",
                    help="skip the extra rows of the open choices")
+    p.add_argument("--no-realisable", action="store_true",
+                   help="skip the realisable actuator reading (the runs "
+                        "with the turbine's pitch and torque rate limits, "
+                        "beside the paper's literal reading in Tables VI "
+                        "and IX)")
     add_duration(p, "shorter runs for a quick look, s (default: the "
                     "paper's 600 s; the tables need 600 s)")
     add_engine(p, "run.engine")

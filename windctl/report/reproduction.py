@@ -20,6 +20,7 @@ from dataclasses import dataclass, field
 from .. import config
 from .._checks import check_int, check_choice
 from ..control.faults import bias_fault, efficiency_fault
+from ..analysis.metrics import RATE_LIMITED_MAX
 from ..design.tuning import loop_margins, tune_loop
 from ..model.linear import torque_sensitivities
 from ..model.steady import operating_point
@@ -33,7 +34,8 @@ from ..studies.scenarios import (SCENARIOS, PAPER_GAINS, run_scenario,
 from .plots import plot_result, save_figure
 
 __all__ = ["PAPER_TABLES", "PAPER_TABLE_NUMBERS", "PAPER_WINDOW",
-           "PAPER_DURATION", "EXTRA_ROWS", "Run", "reproduce",
+           "PAPER_DURATION", "EXTRA_ROWS", "Run", "reproduce", "REALISABLE",
+           "REALISABLE_ENGINE", "UNREALISABLE_MARK",
            "format_tables", "write_report", "report_text"]
 
 #: The paper's metric tables, VI (low wind) and IX (high wind), by metric:
@@ -65,9 +67,29 @@ _ROW_NAMES = {"omega_mae": "ω MAE (rad/s)", "omega_std": "ω std (rad/s)",
               "beta_travel_deg": "β travel (deg)",
               "tg_cmd_range": "T_g cmd range (kN·m)",
               "tg_range": "applied T_g range (kN·m)",
-              "beta_mean_deg": "mean β (deg)"}
+              "beta_mean_deg": "mean β (deg)",
+              "pitch_rate_demand_max": "largest β rate (deg/s)",
+              "torque_rate_demand_max_knm": "largest T_g rate (kN·m/s)",
+              "rate_limited": "at a rate limit (β / T_g)",
+              "actuators_realisable": "actuators realisable"}
 #: for each metric: does a larger value win?
 _HIGHER_WINS = {"pt_mean_kw": True}
+
+#: Label of the main runs in the realisable actuator reading (the
+#: controllers rate limited at the turbine's ``pitch_rate_max`` and
+#: ``torque_rate_max``: :attr:`windctl.studies.scenarios.ScenarioOptions.
+#: actuators`), shown beside the paper's literal reading in Tables VI
+#: and IX.
+REALISABLE = "realisable"
+#: Engine of the realisable runs: the fast engine, which gives the
+#: python-control path's samples to round-off (``tests/test_engine.py``
+#: checks the realisable reading on both), so that the twelve extra runs
+#: add a second instead of a fifth of the reproduction's time.
+REALISABLE_ENGINE = "fast"
+#: The mark of a run whose actuator demands are not realisable
+#: (``actuators_realisable`` = 0.0,
+#: :func:`windctl.analysis.metrics.actuator_metrics`) in the tables.
+UNREALISABLE_MARK = "†"
 
 #: A run's T_g command counts as saturating when it is at a limit at
 #: least this fraction of the time.
@@ -84,6 +106,7 @@ class Run:
     controller: str
     label: str = ""
     overrides: dict = field(default_factory=dict)
+    engine: str = None
 
     @property
     def key(self):
@@ -143,6 +166,11 @@ def _main_runs(controllers):
     return [Run(s, c) for s in SCENARIOS for c in controllers]
 
 
+def _realisable_runs(controllers, engine):
+    return [Run(s, c, REALISABLE, {"actuators": "realisable"}, engine)
+            for s in SCENARIOS for c in controllers]
+
+
 def _extra_runs(controllers):
     return [Run(s, c, label, dict(ov))
             for label, _, ov, pairs in EXTRA_ROWS for s, c in pairs
@@ -156,6 +184,8 @@ def _cost(run):
         per_step *= 1.5
     if run.overrides.get("low_wind_pitch") == "optimal":
         per_step *= 3.0
+    if run.engine == "fast":         # ≈ 300× faster (config's study.engine)
+        per_step /= 300.0
     dt = run.overrides.get("dt", 0.05)
     return per_step * run.overrides.get("duration", PAPER_DURATION) / dt
 
@@ -163,8 +193,8 @@ def _cost(run):
 def _execute(run, fig_dir, engine="control"):
     """Worker: run one scenario, draw its figure, return its metrics."""
     t0 = time.perf_counter()
-    res = run_scenario(run.scenario, run.controller, engine=engine,
-                       **run.overrides)
+    res = run_scenario(run.scenario, run.controller,
+                       engine=run.engine or engine, **run.overrides)
     elapsed = time.perf_counter() - t0
     fig_path = None
     if fig_dir is not None and not run.label:
@@ -186,7 +216,7 @@ def _execute_task(task):
 
 def reproduce(out_dir="windctl-out", controllers=None, extras=True,
               jobs=None, figures=True, duration=None, progress=None,
-              engine=None):
+              engine=None, realisable=True, realisable_engine=None):
     """Run every scenario with every controller (and the extra rows).
 
     Parameters
@@ -216,11 +246,20 @@ def reproduce(out_dir="windctl-out", controllers=None, extras=True,
         (:mod:`windctl.sim.fast`); see :func:`windctl.studies.scenarios.run_scenario`.
         Default None: ``windctl.config.defaults["run.engine"]``
         ("control").
+    realisable : bool
+        Also run every scenario and controller in the realisable actuator
+        reading (default True), for the columns beside the paper's
+        literal reading in Tables VI and IX.
+    realisable_engine : str, optional
+        Engine of those runs; default None: :data:`REALISABLE_ENGINE`
+        ("fast").
 
     Returns
     -------
     results : dict
-        ``{scenario: {controller: metrics}}``, plus ``"extra-rows"`` (a list
+        ``{scenario: {controller: metrics}}`` (the paper's literal
+        reading: no actuator rate limits), ``"realisable"`` (the same in
+        the realisable reading, with `realisable`), plus ``"extra-rows"`` (a list
         of ``{"label", "scenario", "controller", "overrides", "metrics"}``),
         ``"settings"`` (``duration``, ``fault_time``, ``window`` in s) and
         ``"runs"`` (key, seconds, figure path of every run).
@@ -241,8 +280,13 @@ def reproduce(out_dir="windctl-out", controllers=None, extras=True,
                              + ", ".join(scenarios.CONTROLLERS))
     if isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1:
         raise ValueError(f"jobs must be an integer >= 1, got {jobs!r}")
-    runs = _main_runs(controllers) + (_extra_runs(controllers) if extras
-                                      else [])
+    r_engine = check_choice("realisable_engine",
+                            REALISABLE_ENGINE if realisable_engine is None
+                            else realisable_engine, config.ENGINES)
+    runs = (_main_runs(controllers)
+            + (_realisable_runs(controllers, r_engine) if realisable
+               else [])
+            + (_extra_runs(controllers) if extras else []))
     defaults = scenarios.ScenarioOptions()
     settings = dict(duration=defaults.duration,
                     fault_time=defaults.fault_time,
@@ -253,7 +297,7 @@ def reproduce(out_dir="windctl-out", controllers=None, extras=True,
                      metric_window=(0.1 * d, d))
         settings = dict(duration=d, fault_time=d / 2, window=[0.1 * d, d])
         runs = [Run(r.scenario, r.controller, r.label,
-                    {**r.overrides, **short}) for r in runs]
+                    {**r.overrides, **short}, r.engine) for r in runs]
     fig_dir = None
     if figures:
         fig_dir = os.path.join(out_dir, "figures")
@@ -273,10 +317,14 @@ def reproduce(out_dir="windctl-out", controllers=None, extras=True,
     run_tasks(tasks, _execute_task, jobs=jobs, progress=False,
               callback=lambda item: finished(*item))
     results = {s: {} for s in SCENARIOS}
+    if realisable:
+        results[REALISABLE] = {s: {} for s in SCENARIOS}
     results["extra-rows"], results["runs"] = [], []
     results["settings"] = settings
     for run, metrics, elapsed, fig in done:
-        if run.label:
+        if run.label == REALISABLE:
+            results[REALISABLE][run.scenario][run.controller] = metrics
+        elif run.label:
             results["extra-rows"].append(dict(
                 label=run.label, scenario=run.scenario,
                 controller=run.controller, overrides=run.overrides,
@@ -354,26 +402,177 @@ def format_tables(results, markdown=False):
     note = not_comparable_note(results)
     if note:
         lines += [f"**{note}**" if markdown else note, ""]
+    real = results.get(REALISABLE, {})
+    flagged = False
     for scen in ("low-wind", "high-wind"):
         table = PAPER_TABLE_NUMBERS[scen]["metrics"]
-        rows = [("metric", "paper iP", "windctl iP", "paper PI",
-                 "windctl PI", *(["windctl PI-ZN"] if "pi-zn" in
-                                 results[scen] else []),
-                 "better (windctl iP vs PI)")]
-        for metric, (p_ip, p_pi) in PAPER_TABLES[scen].items():
-            ip = results[scen].get("ip", {}).get(metric)
-            pi = results[scen].get("pi", {}).get(metric)
-            row = [_ROW_NAMES[metric], _fmt(p_ip), _fmt(ip), _fmt(p_pi),
-                   _fmt(pi)]
-            if "pi-zn" in results[scen]:
-                row.append(_fmt(results[scen]["pi-zn"].get(metric)))
-            row.append(_winner(metric, ip, pi))
+        # (column, metrics of the run) in order: the paper's literal
+        # reading, each controller followed by its realisable reading
+        cols = []
+        for ctrl, name in (("ip", "iP"), ("pi", "PI"), ("pi-zn", "PI-ZN")):
+            if ctrl == "pi-zn" and ctrl not in results[scen]:
+                continue
+            cols.append((f"windctl {name}", results[scen].get(ctrl, {})))
+            if ctrl in real.get(scen, {}):
+                cols.append((f"{name} realisable", real[scen][ctrl]))
+        paper_col = {"windctl iP": 0, "windctl PI": 1}
+        head = ["metric"]
+        for col, _ in cols:
+            if col in paper_col:
+                head.append("paper " + col.split()[1])
+            head.append(col)
+        head.append("better (windctl iP vs PI)")
+        if real.get(scen, {}).keys() >= {"ip", "pi"}:
+            head.append("better, realisable")
+        rows = [tuple(head)]
+        for metric, paper in PAPER_TABLES[scen].items():
+            row = [_ROW_NAMES[metric]]
+            for col, m in cols:
+                if col in paper_col:
+                    row.append(_fmt(paper[paper_col[col]]))
+                row.append(_flagged(m, _fmt(m.get(metric))))
+            row.append(_winner_flagged(metric, results[scen]))
+            if len(head) > len(row):
+                row.append(_winner_flagged(metric, real[scen]))
             rows.append(tuple(row))
+        for metric in _DEMAND_ROWS:
+            row = [_ROW_NAMES[metric]]
+            for col, m in cols:
+                if col in paper_col:
+                    row.append("–")
+                row.append(_demand_cell(m, metric))
+            row += [""] * (len(head) - len(row))
+            rows.append(tuple(row))
+        flagged = flagged or any(m.get("actuators_realisable") == 0.0
+                                 for _, m in cols)
         title = (f"Table {table} ({scen}; windctl {_span(window)}, paper "
                  f"{_span(PAPER_WINDOW)})")
         lines += ([f"### {title}", ""] if markdown else [title])
         lines += _table(rows, markdown) + [""]
+    if flagged:
+        lines += [_unrealisable_note(), ""]
     return "\n".join(lines)
+
+
+#: The rows of Tables VI and IX below the paper's metrics: what each run
+#: asks of its actuators.
+_DEMAND_ROWS = ("pitch_rate_demand_max", "torque_rate_demand_max_knm",
+                "rate_limited", "actuators_realisable")
+
+
+def _flagged(metrics, text):
+    """`text`, marked when the run's actuator demands are unrealisable."""
+    if metrics.get("actuators_realisable") == 0.0 and text != "–":
+        return text + UNREALISABLE_MARK
+    return text
+
+
+def _winner_flagged(metric, runs):
+    """The better of the iP and the PI, marked if its run is unrealisable."""
+    ip, pi = runs.get("ip", {}), runs.get("pi", {})
+    w = _winner(metric, ip.get(metric), pi.get(metric))
+    return _flagged({"iP": ip, "PI": pi}.get(w, {}), w)
+
+
+def _demand_cell(m, metric):
+    if not m or "actuators_realisable" not in m:
+        return "–"
+    if metric == "rate_limited":
+        return (f"{_pct(m['pitch_rate_limited'])} / "
+                f"{_pct(m['torque_rate_limited'])}")
+    if metric == "actuators_realisable":
+        return "yes" if m[metric] == 1.0 else "no" + UNREALISABLE_MARK
+    return _fmt(m[metric])
+
+
+def _actuator_section(results):
+    """The two actuator readings of every main run side by side, and what
+    the realisable limits cost each controller (from the runs)."""
+    real = results.get(REALISABLE)
+    if not real:
+        return []
+    t = TurbineParams()
+    out = ["## Realisable actuators: the paper's literal reading and the "
+           "realisable one", "",
+           "The paper's controllers have no rate limits and its turbine "
+           "none either: a command may jump from one limit to the other in "
+           "one sample. windctl gives the paper turbine the rate limits of "
+           f"its class of machine, {t.pitch_rate_max:g} deg/s for the pitch "
+           f"and {t.torque_rate_max / 1e3:g} kN·m/s for the generator "
+           "torque (`windctl.model.turbine.PAPER_PITCH_RATE_MAX`, "
+           "`PAPER_TORQUE_RATE_MAX`, with their sources), and runs every "
+           "scenario twice: in the paper's literal reading (no limits) and "
+           "in the realisable one (each controller's output rate limited "
+           "at those limits, inside the controller, so that the iP's "
+           "estimator and the PI's anti-windup see the applied command; "
+           f"`actuators=\"realisable\"`, on the {REALISABLE_ENGINE} "
+           "engine). A run is *realisable* when no demanded rate exceeds a "
+           "limit and neither actuator sits at its rate limit more than "
+           f"{100 * RATE_LIMITED_MAX:g} % of the time "
+           "(`windctl.analysis.metrics.actuator_metrics`).", "",
+           "**Which reading heads the tables.** The paper's literal "
+           "reading heads Tables VI and IX: it is the only one in which "
+           "windctl's numbers can be set against the paper's (its "
+           "simulations have no rate limits), and a reproduction compares "
+           "like with like. The realisable reading stands beside it, "
+           f"column by column, and every number of a run whose demands no "
+           f"turbine could meet is marked {UNREALISABLE_MARK}, in both "
+           "readings: a controller that is better only on unrealisable "
+           "actuators is not better. Every study beyond the paper "
+           "(load cases, sweeps, `compare`, the envelope) runs with the "
+           "realisable limits by default.", ""]
+    rows = [("scenario", "controller", "reading", "ω MAE (rad/s)",
+             "P_e MAE (kW)", "mean P_t (kW)", "largest β rate (deg/s)",
+             "largest T_g rate (kN·m/s)", "at a rate limit (β / T_g)",
+             "realisable")]
+    for scen in SCENARIOS:
+        for ctrl in results[scen]:
+            for reading, m in (("paper", results[scen][ctrl]),
+                               (REALISABLE, real[scen].get(ctrl))):
+                if not m:
+                    continue
+                rows.append((scen, ctrl, reading,
+                             _fmt(m.get("omega_mae")),
+                             _fmt(m.get("pe_mae_kw")),
+                             _fmt(m.get("pt_mean_kw")),
+                             _demand_cell(m, "pitch_rate_demand_max"),
+                             _demand_cell(m, "torque_rate_demand_max_knm"),
+                             _demand_cell(m, "rate_limited"),
+                             _demand_cell(m, "actuators_realisable")))
+    out += _table(rows, True) + [""]
+    # what the limits cost, run by run (ω MAE, from the two readings)
+    costs = []
+    for scen in SCENARIOS:
+        for ctrl, m in results[scen].items():
+            r = real[scen].get(ctrl)
+            if not r or not m.get("omega_mae"):
+                continue
+            change = r["omega_mae"] / m["omega_mae"] - 1
+            costs.append(f"{scen} `{ctrl}` {100 * change:+.0f} %")
+    def count(runs):
+        ms = [m for scen in SCENARIOS for m in runs[scen].values()]
+        return sum(m.get("actuators_realisable") == 1.0 for m in ms), len(ms)
+
+    (n_lit, n_all), (n_real, n_rall) = count(results), count(real)
+    out += [f"**What the limits cost.** Change of the ω MAE from the "
+            f"literal to the realisable reading: "
+            f"{', '.join(costs).replace('-', '−')}. Realisable: "
+            f"{n_lit} of the {n_all} runs of the literal reading, "
+            f"{n_real} of the {n_rall} of the realisable one.", ""]
+    return out
+
+
+def _unrealisable_note():
+    t = TurbineParams()
+    return (f"{UNREALISABLE_MARK} the run's actuator demands are not "
+            "realisable (`actuators_realisable` = 0): it demands a rate "
+            f"above the turbine's limit ({t.pitch_rate_max:g} deg/s pitch, "
+            f"{t.torque_rate_max / 1e3:g} kN·m/s torque, those of a 600 kW "
+            "machine; the paper gives none), or sits at a rate limit more "
+            f"than {100 * RATE_LIMITED_MAX:g} % of the time. *windctl* "
+            "columns: the paper's literal reading (no rate limits); "
+            "*realisable*: the controllers rate limited at the turbine's "
+            f"limits (run on the {REALISABLE_ENGINE} engine).")
 
 
 def _table(rows, markdown):
@@ -806,6 +1005,26 @@ def report_text(results, fig_dir=None):
         "(last column). The differences between the two controllers "
         "are often smaller than the differences between the readings of "
         "the open choices below.", ""]
+    real = results.get(REALISABLE, {})
+    if all(real.get(s, {}).keys() >= {"ip", "pi"}
+           for s in ("low-wind", "high-wind")):
+        r_verdict = [_winner(metric, real[scen]["ip"].get(metric),
+                             real[scen]["pi"].get(metric))
+                     for scen in ("low-wind", "high-wind")
+                     for metric in PAPER_TABLES[scen]]
+        flagged = sorted({f"{scen} `{ctrl}`"
+                          for scen in ("low-wind", "high-wind")
+                          for ctrl in ("ip", "pi")
+                          if results[scen].get(ctrl, {}).get(
+                              "actuators_realisable") == 0.0
+                          or real[scen][ctrl].get(
+                              "actuators_realisable") == 0.0})
+        parts += [
+            f"With realisable actuators the iP is better on "
+            f"{r_verdict.count('iP')} of {len(r_verdict)} rows. Runs whose "
+            f"actuator demands are not realisable ({UNREALISABLE_MARK}): "
+            + (", ".join(flagged) if flagged else "none")
+            + " (see *Realisable actuators* below).", ""]
     parts += _torque_loop_note(results, turbine)
     if all(results[s] for s in _FAULTS):
         parts += _fault_section(results, turbine)
@@ -816,6 +1035,7 @@ def report_text(results, fig_dir=None):
             "beta_travel_deg")
     entries = [("main", s, c, m) for s in SCENARIOS
                for c, m in results[s].items()]
+    parts += _actuator_section(results)
     parts += ["## Every metric of the main runs", "",
               "Saturation is the fraction of time at a limit; travel is "
               "Σ|Δu| (kN·m, deg); ranges are min–max over the metric "
