@@ -9,6 +9,7 @@ import gc
 import io
 import math
 import os
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -122,7 +123,7 @@ def test_the_tuning_and_the_torque_law_are_written(tmp_path):
 
 
 @needs_rosco
-def test_the_analytic_surface_is_tabulated_and_rates_unlimited(tmp_path):
+def test_the_analytic_surface_is_tabulated_and_rates_written(tmp_path):
     v = read_discon_in(write_discon_in(PAPER, tmp_path / "DISCON.IN"))
     table = read_rotor_table(tmp_path / v["PerfFileName"])
     lam, beta = np.meshgrid(table.tsr, table.pitch, indexing="ij")
@@ -130,8 +131,14 @@ def test_the_analytic_surface_is_tabulated_and_rates_unlimited(tmp_path):
                                rtol=0, atol=1e-15)
     np.testing.assert_allclose(table.cq, table.cp / lam, atol=1e-15)
     assert table.pitch[0] == 0.0 and table.pitch[-1] == 45.0
-    assert v["VS_MaxRat"] == UNLIMITED_RATE == v["PC_MaxRat"]
+    # the paper turbine's rate limits (N = 1): 120 kN*m/s, 10 deg/s
+    np.testing.assert_allclose([v["VS_MaxRat"], v["PC_MaxRat"]],
+                               [120e3, math.radians(10.0)], rtol=1e-9)
     assert v["VS_MinOMSpd"] == 0.0 and v["WE_GearboxRatio"] == 1.0
+    unlimited = replace(PAPER, pitch_rate_max=math.inf,
+                        torque_rate_max=math.inf)
+    v = read_discon_in(write_discon_in(unlimited, tmp_path / "U.IN"))
+    assert v["VS_MaxRat"] == UNLIMITED_RATE == v["PC_MaxRat"]
 
 
 @needs_rosco

@@ -252,7 +252,8 @@ def test_actuator_reading_defaults_and_choice():
         assert actuator_reading("high-wind") == "realisable"
     finally:
         config.reset_defaults()
-    with pytest.raises(ValueError, match="actuators"):
+    with pytest.raises(ValueError, match=r"unknown actuators 'ideal'; "
+                       r"allowed: 'paper', 'realisable'"):
         ScenarioOptions(actuators="ideal")
     with pytest.raises(ValueError, match="paper.actuators must be one of"):
         config.set_defaults(**{"paper.actuators": "fast"})

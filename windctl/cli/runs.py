@@ -9,7 +9,7 @@ import os
 import sys
 import time
 
-from ..config import default
+from ..config import ACTUATOR_READINGS, default
 from ..model.turbine import load_turbine
 from ..report.envelope import plot_envelope
 from ..report.plots import FIGURE_FORMATS, plot_result, save_figure
@@ -105,7 +105,8 @@ def cmd_run(args, out):
     options.update((k, v) for k, v in (("wind_mean", args.wind_mean),
                                        ("seed", args.seed),
                                        ("turbulence_class",
-                                        args.turbulence_class))
+                                        args.turbulence_class),
+                                       ("actuators", args.actuators))
                    if v is not None)
     res = run_scenario(args.scenario, args.controller,
                        engine=args.engine, **options)
@@ -134,7 +135,7 @@ def cmd_run(args, out):
 def _write_metrics(m, out, indent=""):
     for key, unit in METRIC_UNITS.items():
         if key in m:
-            out.write(f"{indent}  {key:22s} {m[key]:12.4f}  {unit}\n")
+            out.write(f"{indent}  {key:26s} {m[key]:12.4f}  {unit}\n")
 
 
 def _reproduce_paths(args):
@@ -224,6 +225,13 @@ def add_parsers(subparsers):
                    help="write a paper-style figure (.png or .pdf)")
     p.add_argument("--wind-mean", type=positive_float, default=None,
                    help="turbulent, eog: mean wind, m/s (default 8)")
+    p.add_argument("--actuators", choices=ACTUATOR_READINGS, default=None,
+                   help="the paper's scenarios and load cases: paper (no "
+                        "rate limits, the paper's literal controllers) or "
+                        "realisable (the controllers rate limited at the "
+                        "turbine's pitch_rate_max, torque_rate_max); "
+                        "default paper for the paper's scenarios, "
+                        "realisable for turbulent and eog")
     add_seed(p, "turbulent: wind seed (default 0)")
     add_turbulence_class(p, "turbulent, eog: IEC turbulence class A+, A, B "
                             "(default), C")
