@@ -270,3 +270,19 @@ def test_cli_run_load_case_errors(capsys):
     assert "seed must be an integer >= 0" in capsys.readouterr().err
     assert main(["run", "eog", "--class", "Q"]) == 2
     assert "turbulence_class" in capsys.readouterr().err
+
+
+def test_load_cases_run_with_realisable_actuators_by_default():
+    """A study beyond the paper: the preset controllers are rate limited
+    at the turbine's limits, and the run's demands stay within them."""
+    r = run_scenario("turbulent", "pi-zn", engine="fast", wind_mean=16.0,
+                     duration=120.0)
+    assert r.controllers["pitch"].rate_limit == 10.0
+    assert r.controllers["torque"].rate_limit == 120e3
+    assert r.metrics["pitch_rate_demand_max"] <= 10.0 * (1 + 1e-9)
+    literal = run_scenario("turbulent", "pi-zn", engine="fast",
+                           wind_mean=16.0, duration=120.0,
+                           actuators="paper")
+    assert literal.controllers["pitch"].rate_limit is None
+    assert literal.metrics["pitch_rate_demand_max"] > 10.0
+    assert literal.metrics["actuators_realisable"] == 0.0

@@ -281,3 +281,56 @@ def test_reproduce_refuses_bad_jobs(jobs, error, match, tmp_path):
     with pytest.raises(error, match=match):
         reproduce(str(tmp_path), jobs=jobs)
     assert not any(tmp_path.iterdir())          # refused before any work
+
+
+def _with_realisable(res):
+    """fake_results with a realisable reading: the PI of the literal
+    reading demands 40 deg/s (unrealisable), the realisable PI 10 deg/s
+    at its limit 5 % of the time (realisable), with a 10 % worse ω MAE."""
+    ok = dict(pitch_rate_demand_max=1.0, torque_rate_demand_max_knm=2.0,
+              pitch_rate_limited=0.0, torque_rate_limited=0.0,
+              actuators_realisable=1.0)
+    bad = dict(ok, pitch_rate_demand_max=40.0, pitch_rate_limited=0.3,
+               actuators_realisable=0.0)
+    limited = dict(ok, pitch_rate_demand_max=10.0, pitch_rate_limited=0.05)
+    res["realisable"] = {}
+    for s in ("low-wind", "high-wind", "fault-efficiency", "fault-bias"):
+        res[s]["ip"].update(ok)
+        res[s]["pi"].update(bad)
+        res["realisable"][s] = {
+            "ip": dict(res[s]["ip"]),
+            "pi": dict(res[s]["pi"], **limited,
+                       omega_mae=1.1 * res[s]["pi"]["omega_mae"])}
+    return res
+
+
+def test_tables_flag_unrealisable_runs_beside_the_realisable_reading():
+    text = format_tables(_with_realisable(fake_results()))
+    lines = text.splitlines()
+    assert lines[1].split() == [
+        "metric", "paper", "iP", "windctl", "iP", "iP", "realisable",
+        "paper", "PI", "windctl", "PI", "PI", "realisable", "better",
+        "(windctl", "iP", "vs", "PI)", "better,", "realisable"]
+    row = next(x for x in lines if x.startswith("ω MAE") and "0.430" in x)
+    # the literal PI (0.600) is marked, its realisable run (0.660) is not
+    assert row.split()[4:10] == ["0.300", "0.300", "0.610", "0.600†",
+                                 "0.660", "iP"]
+    demand = next(x for x in lines if x.startswith("largest β rate"))
+    assert demand.split()[4:] == ["–", "1.000", "1.000", "–", "40.0",
+                                  "10.0"]
+    flag = next(x for x in lines if x.startswith("actuators realisable"))
+    assert flag.split()[2:] == ["–", "yes", "yes", "–", "no†", "yes"]
+    limited = next(x for x in lines if x.startswith("at a rate limit"))
+    assert "30 % / 0 %" in limited and "5 % / 0 %" in limited
+    assert text.rstrip().splitlines()[-1].startswith(
+        "† the run's actuator demands are not realisable")
+    assert "10 deg/s pitch, 120 kN·m/s torque" in text
+
+
+def test_report_gives_what_the_limits_cost():
+    text = report_text(_with_realisable(fake_results()))
+    assert "low-wind `pi` +10 %" in text and "low-wind `ip` +0 %" in text
+    assert ("Realisable: 4 of the 8 runs of the literal reading, 8 of the 8 "
+            "of the realisable one.") in text
+    assert "heads Tables VI and IX" in text
+    assert "| high-wind | pi | paper | 0.600 |" in text

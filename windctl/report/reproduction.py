@@ -548,7 +548,8 @@ def _actuator_section(results):
             if not r or not m.get("omega_mae"):
                 continue
             change = r["omega_mae"] / m["omega_mae"] - 1
-            costs.append(f"{scen} `{ctrl}` {100 * change:+.0f} %")
+            costs.append(f"{scen} `{ctrl}` "
+                         + f"{100 * change:+.0f} %".replace("-", "−"))
     def count(runs):
         ms = [m for scen in SCENARIOS for m in runs[scen].values()]
         return sum(m.get("actuators_realisable") == 1.0 for m in ms), len(ms)
@@ -556,7 +557,7 @@ def _actuator_section(results):
     (n_lit, n_all), (n_real, n_rall) = count(results), count(real)
     out += [f"**What the limits cost.** Change of the ω MAE from the "
             f"literal to the realisable reading: "
-            f"{', '.join(costs).replace('-', '−')}. Realisable: "
+            f"{', '.join(costs)}. Realisable: "
             f"{n_lit} of the {n_all} runs of the literal reading, "
             f"{n_real} of the {n_rall} of the realisable one.", ""]
     return out
@@ -1002,7 +1003,7 @@ def report_text(results, fig_dir=None):
         f"**The paper's claim, checked.** The paper says the iP beats the PI "
         f"on every row. With the paper's gains, windctl finds the iP better "
         f"on {n_ip} of {len(verdict)} rows of Tables {low} and {high} "
-        "(last column). The differences between the two controllers "
+        "(column *better (windctl iP vs PI)*). The differences between the two controllers "
         "are often smaller than the differences between the readings of "
         "the open choices below.", ""]
     real = results.get(REALISABLE, {})
