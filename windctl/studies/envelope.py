@@ -295,7 +295,9 @@ def run_envelope(scenario, controller="baseline", turbine="paper-600kw",
     --------
     >>> r = run_envelope("gust-step", "baseline", "nrel-5mw", duration=100)
     >>> sorted(r.metrics)[:3]
-    ['energy_mwh', 'omega_mae', 'omega_max']
+    ['actuators_realisable', 'energy_mwh', 'omega_mae']
+    >>> r.metrics["actuators_realisable"]      # within NREL 5MW's rates
+    1.0
     """
     if wind is None or duration is None:
         check_choice("scenario", scenario, ENVELOPE_SCENARIOS)
