@@ -823,7 +823,10 @@ def compare(controllers=("ip", "pi"), winds=(8.0, 16.0), seeds=6,
                 practical_threshold=threshold, window=tuple(base.window),
                 v_rated=scenarios.rated_wind_speed(p),
                 turbine=turbine if isinstance(turbine, str) else "custom",
-                loop="envelope" if envelope else "load-case")
+                loop="envelope" if envelope else "load-case",
+                actuators=("realisable" if envelope
+                           else base.actuators
+                           or default("study.actuators")))
     return Comparison(table=df, summary=summary, paired=paired, aep=aep,
                       baseline=baseline, metrics=tuple(present), info=info,
                       failures=failures, paired_failures=pfail)
@@ -1329,7 +1332,12 @@ def write_paper_report(comparison, path):
         "choices as extra arms: τ = 20 read as samples (`ip tau=20 "
         "samples`, 1 s at dt = 0.05 s), the mean estimator of F (`ip mean "
         "estimator`), the PI's low-wind gains read in N·m (`pi gains in "
-        "N*m`).")
+        "N*m`)."
+        + (f" Actuators realisable: every controller's output rate limited "
+           f"at the turbine's {p.pitch_rate_max:g} deg/s (pitch) and "
+           f"{p.torque_rate_max / 1e3:g} kN·m/s (torque)."
+           if i.get("actuators") == "realisable" else
+           " Actuators as the paper's: no rate limits."))
     L.append(
         f"* Statistics: means with {conf:.0%} Student-t intervals over the "
         f"seeds; paired differences (same seeds) with {conf:.0%} intervals "
