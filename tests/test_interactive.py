@@ -14,12 +14,14 @@ SHORT = dict(duration=20.0)
 
 
 def _by_hand(scenario, controller, **gains):
-    """run_scenario with the gains replaced by hand: loop -> {field: v}."""
-    ctrl = dict(scenarios.controller_params(scenario, controller))
+    """run_scenario with the gains replaced by hand: loop -> {field: v};
+    realisable actuators, as every study's (the tuner is a sweep)."""
+    o = scenarios.ScenarioOptions(actuators="realisable", **SHORT)
+    ctrl = dict(scenarios.controller_params(scenario, controller, o))
     for loop, changes in gains.items():
         ctrl[loop] = replace(ctrl[loop], **changes)
-    return scenarios.run_scenario(scenario, controller, controllers=ctrl,
-                                  engine="fast", **SHORT)
+    return scenarios.run_scenario(scenario, controller, o, controllers=ctrl,
+                                  engine="fast")
 
 
 @pytest.fixture

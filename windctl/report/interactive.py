@@ -83,6 +83,9 @@ class LiveTuner:
         The preset the sliders start from (``"ip"``, ``"pi"``,
         ``"pi-zn"``).
     options : ScenarioOptions, optional
+        As a sweep's (:func:`windctl.studies.sweep.resolve_run`): without
+        ``actuators``, the runs have realisable actuators
+        (``windctl.config.defaults["study.actuators"]``).
     engine : str, optional
         Engine of the runs; default None:
         ``windctl.config.defaults["study.engine"]`` (the fast engine).
