@@ -141,7 +141,9 @@ def test_actuator_metrics_window_takes_the_rate_into_its_first_sample():
 @pytest.mark.parametrize("kw, match", [
     (dict(pitch_rate_max=0.0), r"pitch_rate_max must be > 0 \(inf: no "
      r"limit\), got 0.0"),
-    (dict(torque_rate_max=float("nan")), "torque_rate_max must be > 0"),
+    (dict(torque_rate_max=float("nan")), "torque_rate_max must not be NaN"),
+    (dict(pitch_rate_max="10"), r"pitch_rate_max must be a real number, "
+     r"got '10' \(str\)"),
     (dict(rate_limited_max=1.5), r"rate_limited_max must be in \[0, 1\], "
      "got 1.5"),
     (dict(window=(9.5, 10.0)), "at least 2 samples|no samples"),

@@ -20,7 +20,7 @@ All functions are pure functions of arrays.
 
 import numpy as np
 
-from .._checks import check_finite, check_time_grid
+from .._checks import check_finite, check_real, check_time_grid
 
 __all__ = ["error_stats", "saturation_fraction", "travel", "window_mask",
            "rate_rms", "run_metrics", "METRIC_WINDOW", "actuator_metrics",
@@ -224,8 +224,12 @@ def actuator_metrics(t, pitch, torque, pitch_rate_max, torque_rate_max,
     Raises
     ------
     ValueError
-        If a limit is not > 0, `rate_limited_max` is outside [0, 1], a
-        signal is not finite, or the window holds fewer than 2 samples.
+        If a limit is not > 0 (or NaN), `rate_limited_max` is outside
+        [0, 1], a signal is not finite, or the window holds fewer than 2
+        samples.
+    TypeError
+        If a limit or `rate_limited_max` is not a real number
+        (:class:`windctl._checks.InputTypeError`, also a ValueError).
 
     Examples
     --------
@@ -242,13 +246,13 @@ def actuator_metrics(t, pitch, torque, pitch_rate_max, torque_rate_max,
     limits = {}
     for name, value in (("pitch_rate_max", pitch_rate_max),
                         ("torque_rate_max", torque_rate_max)):
-        value = float(value)
-        if not value > 0:                 # NaN too
+        value = check_real(name, value, finite=False)
+        if not value > 0:
             raise ValueError(f"{name} must be > 0 (inf: no limit), got "
                              f"{value!r}")
         limits[name] = value
     frac = RATE_LIMITED_MAX if rate_limited_max is None \
-        else float(rate_limited_max)
+        else check_real("rate_limited_max", rate_limited_max)
     if not 0.0 <= frac <= 1.0:
         raise ValueError(f"rate_limited_max must be in [0, 1], got "
                          f"{rate_limited_max!r}")
