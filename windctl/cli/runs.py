@@ -9,11 +9,12 @@ import os
 import sys
 import time
 
-from ..config import default
+from ..config import ACTUATOR_READINGS, default
 from ..model.turbine import load_turbine
 from ..report.envelope import plot_envelope
 from ..report.plots import FIGURE_FORMATS, plot_result, save_figure
-from ..report.reproduction import reproduce, format_tables, write_report
+from ..report.reproduction import (reproduce, format_tables, write_report,
+                                   REALISABLE_ENGINE)
 from ..sim.result import METRIC_UNITS
 from ..studies.envelope import (run_envelope, ENVELOPE_SCENARIOS,
                                 ENVELOPE_CONTROLLERS)
@@ -104,7 +105,8 @@ def cmd_run(args, out):
     options.update((k, v) for k, v in (("wind_mean", args.wind_mean),
                                        ("seed", args.seed),
                                        ("turbulence_class",
-                                        args.turbulence_class))
+                                        args.turbulence_class),
+                                       ("actuators", args.actuators))
                    if v is not None)
     res = run_scenario(args.scenario, args.controller,
                        engine=args.engine, **options)
@@ -133,7 +135,7 @@ def cmd_run(args, out):
 def _write_metrics(m, out, indent=""):
     for key, unit in METRIC_UNITS.items():
         if key in m:
-            out.write(f"{indent}  {key:22s} {m[key]:12.4f}  {unit}\n")
+            out.write(f"{indent}  {key:26s} {m[key]:12.4f}  {unit}\n")
 
 
 def _reproduce_paths(args):
@@ -162,13 +164,16 @@ def cmd_reproduce(args, out):
     the figures, report and JSON under ``--out``."""
     out_dir, report, data = _reproduce_paths(args)
     # at once: the first run takes a while on python-control
+    tail = "" if args.no_realisable else \
+        f" (the realisable reading on {REALISABLE_ENGINE})"
     print(f"windctl reproduce: starting on {args.jobs} worker process(es), "
-          f"engine {args.engine or default('run.engine')}; one line per "
-          "finished run", file=sys.stderr, flush=True)
+          f"engine {args.engine or default('run.engine')}{tail}; one line "
+          "per finished run", file=sys.stderr, flush=True)
     t0 = time.perf_counter()
     results = reproduce(out_dir, extras=not args.no_extras, jobs=args.jobs,
                         duration=args.duration, progress=_progress_line,
-                        engine=args.engine)
+                        engine=args.engine,
+                        realisable=not args.no_realisable)
     elapsed = time.perf_counter() - t0
     out.write(format_tables(results) + "\n")
     fig_dir = os.path.join(out_dir, "figures")
@@ -220,6 +225,13 @@ def add_parsers(subparsers):
                    help="write a paper-style figure (.png or .pdf)")
     p.add_argument("--wind-mean", type=positive_float, default=None,
                    help="turbulent, eog: mean wind, m/s (default 8)")
+    p.add_argument("--actuators", choices=ACTUATOR_READINGS, default=None,
+                   help="the paper's scenarios and load cases: paper (no "
+                        "rate limits, the paper's literal controllers) or "
+                        "realisable (the controllers rate limited at the "
+                        "turbine's pitch_rate_max, torque_rate_max); "
+                        "default paper for the paper's scenarios, "
+                        "realisable for turbulent and eog")
     add_seed(p, "turbulent: wind seed (default 0)")
     add_turbulence_class(p, "turbulent, eog: IEC turbulence class A+, A, B "
                             "(default), C")
@@ -248,6 +260,11 @@ def add_parsers(subparsers):
     add_workers(p, default=2, default_text="2", scheduler=False)
     p.add_argument("--no-extras", action="store_true",
                    help="skip the extra rows of the open choices")
+    p.add_argument("--no-realisable", action="store_true",
+                   help="skip the realisable actuator reading (the runs "
+                        "with the turbine's pitch and torque rate limits, "
+                        "beside the paper's literal reading in Tables VI "
+                        "and IX)")
     add_duration(p, "shorter runs for a quick look, s (default: the "
                     "paper's 600 s; the tables need 600 s)")
     add_engine(p, "run.engine")
