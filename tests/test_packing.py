@@ -188,7 +188,10 @@ def test_envelope_baseline_packed_by_name():
         if c.torque_law == "constant-power" else kernels.TLAW_TORQUE,
         torque_mode_code=kernels.TQ_BASELINE, torque_kp=kp, torque_ki=ki,
         pitch_kind=kernels.CTRL_PI, torque_kind=kernels.CTRL_PI,
-        alpha_scheduled=0.0))
+        alpha_scheduled=0.0, speed_filter_code=0.0, speed_filter_corner=0.0,
+        speed_filter_damping=0.0, min_pitch_code=0.0,
+        wind_filter_corner=0.20944, smoothing=0.0, smoothing_vs_gain=0.0,
+        smoothing_pc_gain=0.0, smoothing_corner=0.0))
 
 
 def test_envelope_ip_packed_by_name():
@@ -205,7 +208,8 @@ def test_envelope_ip_packed_by_name():
                     controller_arrays(c, dt, 3.0, 5e4, 1.0)))
     assert_slots(kernels.ES_FIELDS, args["es"], dict(
         tg=5e4, beta=1.0, torque_integral=5e4, pitch_integral=1.0,
-        min_speed_integral=5e4))
+        min_speed_integral=5e4,
+        **{name: math.nan for name in kernels.ES_FIELDS[kernels.ES_SX1:]}))
     for prefix, spec, u0 in (("p_", c.pitch_ip, 1.0), ("q_", c.torque_ip,
                                                         5e4)):
         ref = ip_kernel_arrays(spec, dt, 3.0, u0, 3.0)

@@ -61,7 +61,8 @@ __all__ = ["kernel", "compiled", "numba_available", "cp_analytic",
            "pi_law", "pi_integral", "torque_fault", "power_measurement",
            "speed_reference", "filtered_reference", "run_loop",
            "interp_clamped", "limit_rate_last", "pi_saturated",
-           "env_output", "env_update",
+           "env_output", "env_update", "env_filtered", "low_pass_first",
+           "low_pass_second", "smoothing_shift",
            "run_envelope", "pack", "pack_params"]
 
 _JIT_NAME = "windctl._kernels_jit"
@@ -945,12 +946,22 @@ def run_loop(loop_kind, t, v, beta_in, pitch_lo, pitch_hi, omega0, tp,
 # pitch_step the rate limits per sample, K the region-2 gain, speed_gain
 # λ_opt/R of the tracking reference, *_code the TLAW_* / TQ_* codes,
 # torque_kp/ki the torque PI's gains, *_kind the laws' CTRL_* kinds,
-# alpha_scheduled 1.0 when the pitch iP's α is scheduled on (sb, skp)
+# alpha_scheduled 1.0 when the pitch iP's α is scheduled on (sb, skp);
+# ROSCO's options (0 off): speed_filter_code the generator-speed low-pass
+# filter's order (F_LPFType, LPF_* codes) with its corner frequency
+# (rad/s) and damping, min_pitch_code 1.0 for the minimum-pitch table
+# (pw, pb) on the wind low-pass filtered at wind_filter_corner (rad/s),
+# smoothing 1.0 for set-point smoothing with its gains and corner
+# frequency (SS_VSGain, SS_PCGain, F_SSCornerFreq)
 EP_FIELDS = ("dt", "omega_rated", "torque_rated", "torque_max",
              "power_rated", "generator_efficiency", "pitch_min", "pitch_max",
              "torque_step", "pitch_step", "K", "omega_min", "speed_gain",
              "torque_law_code", "torque_mode_code", "torque_kp", "torque_ki",
-             "pitch_kind", "torque_kind", "alpha_scheduled")
+             "pitch_kind", "torque_kind", "alpha_scheduled",
+             "speed_filter_code", "speed_filter_corner",
+             "speed_filter_damping", "min_pitch_code", "wind_filter_corner",
+             "smoothing", "smoothing_vs_gain", "smoothing_pc_gain",
+             "smoothing_corner")
 EP_DT = EP_FIELDS.index("dt")
 EP_WRATED = EP_FIELDS.index("omega_rated")
 EP_TRATED = EP_FIELDS.index("torque_rated")
@@ -971,26 +982,62 @@ EP_QKI = EP_FIELDS.index("torque_ki")
 EP_PKIND = EP_FIELDS.index("pitch_kind")
 EP_QKIND = EP_FIELDS.index("torque_kind")
 EP_PALPHA = EP_FIELDS.index("alpha_scheduled")
+EP_LPF = EP_FIELDS.index("speed_filter_code")
+EP_LPF_W = EP_FIELDS.index("speed_filter_corner")
+EP_LPF_Z = EP_FIELDS.index("speed_filter_damping")
+EP_MINPITCH = EP_FIELDS.index("min_pitch_code")
+EP_WIND_W = EP_FIELDS.index("wind_filter_corner")
+EP_SS = EP_FIELDS.index("smoothing")
+EP_SS_VS = EP_FIELDS.index("smoothing_vs_gain")
+EP_SS_PC = EP_FIELDS.index("smoothing_pc_gain")
+EP_SS_W = EP_FIELDS.index("smoothing_corner")
 EP_SIZE = len(EP_FIELDS)
 TLAW_POWER, TLAW_TORQUE = 0, 1          # region-3 torque law
 TQ_BASELINE, TQ_TRACK = 0, 1            # below-rated torque law
+LPF_NONE, LPF_FIRST, LPF_SECOND = 0, 1, 2   # ROSCO's F_LPFType (0: off)
+#: ROSCO's normalisation of the pitch in set-point smoothing (rad).
+SS_PITCH_SCALE = 0.524
+#: ROSCO's filter of the measured pitch for gain scheduling: corner
+#: frequency a quarter of the speed filter's, damping 0.7.
+PITCH_FILTER_RATIO = 0.25
+PITCH_FILTER_DAMPING = 0.7
 # --- envelope controller state: previous T_g, β; the integrals of the
-# torque PI, the pitch PI and the region-1.5 minimum-speed PI -----------
+# torque PI, the pitch PI and the region-1.5 minimum-speed PI; the last
+# inputs (x1, x2) and outputs (y1, y2) of ROSCO's filters (speed, pitch,
+# wind, set-point shift), NaN before the first update (the filter then
+# starts at its input, as ROSCO's at its first call) ---------------------
 ES_FIELDS = ("tg", "beta", "torque_integral", "pitch_integral",
-             "min_speed_integral")
+             "min_speed_integral",
+             "speed_x1", "speed_x2", "speed_y1", "speed_y2",
+             "pitchf_x1", "pitchf_x2", "pitchf_y1", "pitchf_y2",
+             "wind_x1", "wind_y1", "shift_x1", "shift_y1")
 ES_TG = ES_FIELDS.index("tg")
 ES_BETA = ES_FIELDS.index("beta")
 ES_QI = ES_FIELDS.index("torque_integral")
 ES_PI = ES_FIELDS.index("pitch_integral")
 ES_MI = ES_FIELDS.index("min_speed_integral")
+# (each filter's slots are contiguous: x1, x2, y1, y2 or x1, y1)
+ES_SX1 = ES_FIELDS.index("speed_x1")
+ES_SX2 = ES_FIELDS.index("speed_x2")
+ES_SY1 = ES_FIELDS.index("speed_y1")
+ES_SY2 = ES_FIELDS.index("speed_y2")
+ES_PX1 = ES_FIELDS.index("pitchf_x1")
+ES_PX2 = ES_FIELDS.index("pitchf_x2")
+ES_PY1 = ES_FIELDS.index("pitchf_y1")
+ES_PY2 = ES_FIELDS.index("pitchf_y2")
+ES_WX1 = ES_FIELDS.index("wind_x1")
+ES_WY1 = ES_FIELDS.index("wind_y1")
+ES_DX1 = ES_FIELDS.index("shift_x1")
+ES_DY1 = ES_FIELDS.index("shift_y1")
 ES_SIZE = len(ES_FIELDS)
 #: The controller arguments of :func:`env_output`, :func:`env_update` and
 #: :func:`run_envelope`, in order (built by
 #: :func:`windctl.control.envelope.controller_arrays`): the parameter and
 #: state arrays above, the pitch schedule (sb, skp, ski), and for the
 #: pitch (``p_``) and torque (``q_``) iP its parameter array (IP_FIELDS),
-#: weights a and b, windows of y and u and state (IS_FIELDS).
-ENV_ARGS = ("ep", "sb", "skp", "ski", "es",
+#: weights a and b, windows of y and u and state (IS_FIELDS); (pw, pb)
+#: the minimum-pitch table (wind in m/s, pitch in deg).
+ENV_ARGS = ("ep", "sb", "skp", "ski", "pw", "pb", "es",
             "p_prm", "p_a", "p_b", "p_ybuf", "p_ubuf", "p_st",
             "q_prm", "q_a", "q_b", "q_ybuf", "q_ubuf", "q_st")
 #: The arguments among :data:`ENV_ARGS` that the controller's update
@@ -1033,9 +1080,106 @@ def pi_saturated(integral_prev, u_prev, e, kp, ki, dt, lo, hi, max_step):
 
 
 @kernel
-def env_output(ep, sb, skp, ski, es, p_prm, p_a, p_b, p_ybuf, p_ubuf, p_st,
-               q_prm, q_a, q_b, q_ybuf, q_ubuf, q_st, omega, v, ext_tg,
-               ext_beta):
+def low_pass_first(x, x1, y1, corner, dt):
+    """ROSCO's first-order low-pass filter (``LPFilter``, Filters.f90):
+    H(s) = ω_c/(s + ω_c) by the bilinear transform,
+    y = ((2 − ω_c dt) y1 + ω_c dt (x + x1))/(2 + ω_c dt), from the last
+    input x1 and output y1; at the first call (y1 NaN) y = x."""
+    if y1 != y1:
+        return x
+    wdt = corner * dt
+    return ((2.0 - wdt) * y1 + wdt * (x + x1)) / (2.0 + wdt)
+
+
+@kernel
+def low_pass_second(x, x1, x2, y1, y2, corner, damping, dt):
+    """ROSCO's second-order low-pass filter (``SecLPFilter``):
+    H(s) = ω_c²/(s² + 2ζω_c s + ω_c²) by the bilinear transform, from the
+    last two inputs (x1, x2) and outputs (y1, y2); at the first call (y1
+    NaN) y = x."""
+    if y1 != y1:
+        return x
+    w2 = (dt * corner) * (dt * corner)
+    zw = 4.0 * damping * corner * dt
+    return (w2 * (x + 2.0 * x1 + x2) - (2.0 * w2 - 8.0) * y1
+            - (w2 + 4.0 - zw) * y2) / (w2 + 4.0 + zw)
+
+
+@kernel
+def _filter_at(kind, x, es, i, corner, damping, dt):
+    """The filter of order `kind` (``LPF_*``) whose state starts at
+    ``es[i]`` (x1, x2, y1, y2) at input x."""
+    if kind == LPF_FIRST:
+        return low_pass_first(x, es[i], es[i + 2], corner, dt)
+    if kind == LPF_SECOND:
+        return low_pass_second(x, es[i], es[i + 1], es[i + 2], es[i + 3],
+                               corner, damping, dt)
+    return x
+
+
+@kernel
+def _filter_push(es, i, x, y):
+    """Store input x and output y in the filter state at ``es[i]`` (a
+    first call fills the older samples with x, as ROSCO's reset)."""
+    first = es[i + 2] != es[i + 2]
+    es[i + 1] = x if first else es[i]
+    es[i + 3] = x if first else es[i + 2]
+    es[i] = x
+    es[i + 2] = y
+
+
+@kernel
+def env_filtered(ep, pw, pb, es, omega, v):
+    """The filtered signals of the envelope controller at one sample.
+
+    Returns
+    -------
+    (omega_f, beta_f, v_f, beta_min, shift) : floats
+        The speed for the laws (ω itself without a speed filter), the
+        pitch for the gain schedule (ROSCO's second-order filter of the
+        previous pitch at a quarter of the speed filter's corner, damping
+        0.7, when the speed filter is on; else the previous pitch), the
+        filtered wind of the minimum-pitch table (v without it), the
+        minimum pitch (the larger of fine pitch and the table at v_f; deg)
+        and the set-point shift Δω (rad/s, rotor) filtered at the last
+        update (0 before it).
+    """
+    dt = ep[EP_DT]
+    kind = int(ep[EP_LPF])
+    wf = _filter_at(kind, omega, es, ES_SX1, ep[EP_LPF_W], ep[EP_LPF_Z], dt)
+    if kind == LPF_NONE:
+        bf = es[ES_BETA]
+    else:
+        bf = _filter_at(LPF_SECOND, es[ES_BETA], es, ES_PX1,
+                        PITCH_FILTER_RATIO * ep[EP_LPF_W],
+                        PITCH_FILTER_DAMPING, dt)
+    bmin = ep[EP_BMIN]
+    vf = v
+    if ep[EP_MINPITCH] != 0.0:
+        vf = low_pass_first(v, es[ES_WX1], es[ES_WY1], ep[EP_WIND_W],
+                            dt)
+        bmin = max(bmin, interp_clamped(vf, pw, pb))
+    shift = es[ES_DY1]
+    if shift != shift:
+        shift = 0.0
+    return wf, bf, vf, bmin, shift
+
+
+@kernel
+def smoothing_shift(beta, beta_min, power, ep):
+    """ROSCO's set-point shift before its filter (``SetpointSmoother``):
+    Δω = ((β − β_min)/0.524 rad · SS_VSGain − (P_rated − P)/P_rated ·
+    SS_PCGain) ω_rated (rad/s; β in deg); Δω > 0 lowers the torque loop's
+    reference, Δω < 0 raises the pitch loop's."""
+    return ((beta - beta_min) * (math.pi / 180.0) / SS_PITCH_SCALE
+            * ep[EP_SS_VS] - (ep[EP_PRATED] - power) / ep[EP_PRATED]
+            * ep[EP_SS_PC]) * ep[EP_WRATED]
+
+
+@kernel
+def env_output(ep, sb, skp, ski, pw, pb, es, p_prm, p_a, p_b, p_ybuf,
+               p_ubuf, p_st, q_prm, q_a, q_b, q_ybuf, q_ubuf, q_st, omega,
+               v, ext_tg, ext_beta):
     """Torque and pitch commands of the full-envelope controller at one
     sample (no state change except the iPs' limits in ``*_prm``).
 
@@ -1049,6 +1193,14 @@ def env_output(ep, sb, skp, ski, es, p_prm, p_a, p_b, p_ybuf, p_ubuf, p_st,
     `ext_beta` (pitch) that another block computed, limited and switched
     as the built-in laws.
 
+    ROSCO's options (each off unless set in `ep`): the laws act on the
+    low-pass filtered speed and the gains are looked up on the filtered
+    pitch; β_min is the larger of fine pitch and the minimum-pitch table
+    (pw, pb) at the filtered wind; with set-point smoothing there is no
+    switching: both loops act at every sample, the torque PI between its
+    floor and the region-3 law on ω_rated − max(Δω, 0), the pitch PI on
+    ω_rated − min(Δω, 0) (:func:`env_filtered`, :func:`smoothing_shift`).
+
     Returns
     -------
     (tg, beta, w_ref, q_int, p_int, m_int, mode) : floats
@@ -1060,87 +1212,113 @@ def env_output(ep, sb, skp, ski, es, p_prm, p_a, p_b, p_ybuf, p_ubuf, p_st,
     dt = ep[EP_DT]
     wr = ep[EP_WRATED]
     t_rated = ep[EP_TRATED]
-    bmin = ep[EP_BMIN]
+    wf, bf, vf, bmin, shift = env_filtered(ep, pw, pb, es, omega, v)
     tg_prev = es[ES_TG]
     b_prev = es[ES_BETA]
     pitch_active = b_prev > bmin
-    upper = ep[EP_BMAX] if (pitch_active or tg_prev >= t_rated) else bmin
+    smoothing = ep[EP_SS] != 0.0
+    if smoothing:
+        upper = ep[EP_BMAX]
+        p_ref = wr - min(shift, 0.0)
+    else:
+        upper = ep[EP_BMAX] if (pitch_active or tg_prev >= t_rated) \
+            else bmin
+        p_ref = wr
     # --- pitch -----------------------------------------------------------
     p_int = 0.0
     if int(ep[EP_PKIND]) == CTRL_EXT:
         beta = limit_rate_last(ext_beta, b_prev, bmin, upper, ep[EP_BSTEP])
     elif int(ep[EP_PKIND]) == CTRL_PI:
-        kp = interp_clamped(b_prev, sb, skp)
-        ki = interp_clamped(b_prev, sb, ski)
-        beta, p_int = pi_saturated(es[ES_PI], b_prev, omega - wr, kp, ki,
+        kp = interp_clamped(bf, sb, skp)
+        ki = interp_clamped(bf, sb, ski)
+        beta, p_int = pi_saturated(es[ES_PI], b_prev, wf - p_ref, kp, ki,
                                    dt, bmin, upper, ep[EP_BSTEP])
     else:
         p_prm[IP_UMIN] = bmin
         p_prm[IP_UMAX] = upper
         if ep[EP_PALPHA] != 0.0:     # α scheduled on the pitch (sb, skp)
-            p_prm[IP_ALPHA] = interp_clamped(b_prev, sb, skp)
+            p_prm[IP_ALPHA] = interp_clamped(bf, sb, skp)
         beta = limit_rate_last(_ctrl_output(CTRL_IP, p_prm, p_a, p_b,
-                                            p_ybuf, p_ubuf, p_st, omega,
-                                            wr)[0],
+                                            p_ybuf, p_ubuf, p_st, wf,
+                                            p_ref)[0],
                                b_prev, bmin, upper, ep[EP_BSTEP])
     # --- torque ----------------------------------------------------------
     m_int = es[ES_MI]
     if int(ep[EP_TMODE]) == TQ_BASELINE:
         w_ref = wr
-        lower = ep[EP_K] * omega * omega
+        lower = ep[EP_K] * wf * wf
         if ep[EP_WMIN] > 0.0:
             # region 1.5: a second PI (same gains) on e = ω − ω_min between
             # 0 and K ω² lowers the torque's floor to hold the minimum
             # speed; above ω_min it saturates at K ω² (region 2 unchanged)
             lower, m_int = pi_saturated(es[ES_MI], lower,
-                                        omega - ep[EP_WMIN], ep[EP_QKP],
+                                        wf - ep[EP_WMIN], ep[EP_QKP],
                                         ep[EP_QKI], dt, 0.0, lower,
                                         math.inf)
     else:
         w_ref = min(max(ep[EP_LAMR] * v, ep[EP_WMIN]), wr)
         lower = 0.0
+    if int(ep[EP_TLAW]) == TLAW_TORQUE:
+        law = t_rated
+    elif wf > 0.0:
+        law = ep[EP_PRATED] / (ep[EP_ETA] * wf)
+    else:                            # (python-control probes u = 0)
+        law = ep[EP_TMAX]
+    if smoothing:
+        w_ref = max(w_ref - max(shift, 0.0), ep[EP_WMIN])
+        t_upper = min(law, ep[EP_TMAX])
+    else:
+        t_upper = t_rated
     q_int = es[ES_QI]
-    if pitch_active:
+    if pitch_active and not smoothing:
         m_int = es[ES_MI]
-        if int(ep[EP_TLAW]) == TLAW_TORQUE:
-            law = t_rated
-        elif omega > 0.0:
-            law = ep[EP_PRATED] / (ep[EP_ETA] * omega)
-        else:                        # (python-control probes u = 0)
-            law = ep[EP_TMAX]
         tg = limit_rate_last(law, tg_prev, 0.0, ep[EP_TMAX], ep[EP_TSTEP])
         q_int = tg                   # the torque PI resumes from here
     elif int(ep[EP_QKIND]) == CTRL_EXT:
-        tg = limit_rate_last(ext_tg, tg_prev, lower, t_rated, ep[EP_TSTEP])
+        tg = limit_rate_last(ext_tg, tg_prev, lower, t_upper, ep[EP_TSTEP])
     elif int(ep[EP_QKIND]) == CTRL_PI:
-        tg, q_int = pi_saturated(es[ES_QI], tg_prev, omega - w_ref,
+        tg, q_int = pi_saturated(es[ES_QI], tg_prev, wf - w_ref,
                                  ep[EP_QKP], ep[EP_QKI], dt, lower,
-                                 t_rated, ep[EP_TSTEP])
+                                 t_upper, ep[EP_TSTEP])
     else:
         q_prm[IP_UMIN] = lower
-        q_prm[IP_UMAX] = t_rated
+        q_prm[IP_UMAX] = t_upper
         tg = limit_rate_last(_ctrl_output(CTRL_IP, q_prm, q_a, q_b, q_ybuf,
-                                          q_ubuf, q_st, omega, w_ref)[0],
-                             tg_prev, lower, t_rated, ep[EP_TSTEP])
+                                          q_ubuf, q_st, wf, w_ref)[0],
+                             tg_prev, lower, t_upper, ep[EP_TSTEP])
     return (tg, beta, w_ref, q_int, p_int, m_int,
             1.0 if pitch_active else 0.0)
 
 
 @kernel
-def env_update(ep, sb, skp, ski, es, p_prm, p_a, p_b, p_ybuf, p_ubuf, p_st,
-               q_prm, q_a, q_b, q_ybuf, q_ubuf, q_st, omega, v, ext_tg,
-               ext_beta):
+def env_update(ep, sb, skp, ski, pw, pb, es, p_prm, p_a, p_b, p_ybuf,
+               p_ubuf, p_st, q_prm, q_a, q_b, q_ybuf, q_ubuf, q_st, omega,
+               v, ext_tg, ext_beta):
     """Advance the full-envelope controller past one sample (in place):
     previous commands, PI integrals, the iPs' windows (fed the applied
-    commands)."""
+    commands), the filters of ROSCO's options."""
     tg, beta, w_ref, q_int, p_int, m_int, mode = env_output(
-        ep, sb, skp, ski, es, p_prm, p_a, p_b, p_ybuf, p_ubuf, p_st, q_prm,
-        q_a, q_b, q_ybuf, q_ubuf, q_st, omega, v, ext_tg, ext_beta)
+        ep, sb, skp, ski, pw, pb, es, p_prm, p_a, p_b, p_ybuf, p_ubuf, p_st,
+        q_prm, q_a, q_b, q_ybuf, q_ubuf, q_st, omega, v, ext_tg, ext_beta)
+    wf, bf, vf, bmin, shift = env_filtered(ep, pw, pb, es, omega, v)
     if int(ep[EP_PKIND]) == CTRL_IP:
-        _ctrl_update(CTRL_IP, p_prm, p_ybuf, p_ubuf, p_st, omega,
-                     ep[EP_WRATED], beta)
+        _ctrl_update(CTRL_IP, p_prm, p_ybuf, p_ubuf, p_st, wf,
+                     ep[EP_WRATED] - (min(shift, 0.0) if ep[EP_SS] != 0.0
+                                      else 0.0), beta)
     if int(ep[EP_QKIND]) == CTRL_IP:
-        _ctrl_update(CTRL_IP, q_prm, q_ybuf, q_ubuf, q_st, omega, w_ref, tg)
+        _ctrl_update(CTRL_IP, q_prm, q_ybuf, q_ubuf, q_st, wf, w_ref, tg)
+    if int(ep[EP_LPF]) != LPF_NONE:
+        _filter_push(es, ES_SX1, omega, wf)
+        _filter_push(es, ES_PX1, es[ES_BETA], bf)
+    if ep[EP_MINPITCH] != 0.0:
+        es[ES_WX1] = v
+        es[ES_WY1] = vf
+    if ep[EP_SS] != 0.0:
+        d = smoothing_shift(es[ES_BETA], bmin,
+                            ep[EP_ETA] * es[ES_TG] * omega, ep)
+        es[ES_DY1] = low_pass_first(d, es[ES_DX1], es[ES_DY1],
+                                        ep[EP_SS_W], ep[EP_DT])
+        es[ES_DX1] = d
     es[ES_TG] = tg
     es[ES_BETA] = beta
     es[ES_QI] = q_int
@@ -1165,8 +1343,8 @@ N_EROWS = len(EROW_SIGNALS)
 
 @kernel
 def run_envelope(t, v, omega0, tp, cp_kind, cp_coeffs, substeps, ep, sb,
-                 skp, ski, es, p_prm, p_a, p_b, p_ybuf, p_ubuf, p_st, q_prm,
-                 q_a, q_b, q_ybuf, q_ubuf, q_st, out):
+                 skp, ski, pw, pb, es, p_prm, p_a, p_b, p_ybuf, p_ubuf, p_st,
+                 q_prm, q_a, q_b, q_ybuf, q_ubuf, q_st, out):
     """The full-envelope loop (turbine + :func:`env_output`), in
     python-control's order: outputs at k from the state at k, then the
     updates.  Signals to the rows ``EROW_*`` of `out`.
@@ -1182,9 +1360,9 @@ def run_envelope(t, v, omega0, tp, cp_kind, cp_coeffs, substeps, ep, sb,
     for k in range(t.shape[0]):
         vk = v[k]
         tg, beta, w_ref, q_int, p_int, m_int, mode = env_output(
-            ep, sb, skp, ski, es, p_prm, p_a, p_b, p_ybuf, p_ubuf, p_st,
-            q_prm, q_a, q_b, q_ybuf, q_ubuf, q_st, omega, vk, math.nan,
-            math.nan)
+            ep, sb, skp, ski, pw, pb, es, p_prm, p_a, p_b, p_ybuf, p_ubuf,
+            p_st, q_prm, q_a, q_b, q_ybuf, q_ubuf, q_st, omega, vk,
+            math.nan, math.nan)
         code = turbine_domain(omega, vk, tg, beta, tp)
         if code != DOM_OK:
             return code, k, domain_value(code, omega, vk, tg, beta), 0.0
@@ -1204,9 +1382,9 @@ def run_envelope(t, v, omega0, tp, cp_kind, cp_coeffs, substeps, ep, sb,
             omega, vk, tg, beta, dt, substeps, tp, cp_kind, cp_coeffs)
         if code != DOM_OK:
             return code, k, value, offset
-        env_update(ep, sb, skp, ski, es, p_prm, p_a, p_b, p_ybuf, p_ubuf,
-                   p_st, q_prm, q_a, q_b, q_ybuf, q_ubuf, q_st, omega, vk,
-                   math.nan, math.nan)
+        env_update(ep, sb, skp, ski, pw, pb, es, p_prm, p_a, p_b, p_ybuf,
+                   p_ubuf, p_st, q_prm, q_a, q_b, q_ybuf, q_ubuf, q_st,
+                   omega, vk, math.nan, math.nan)
         omega = omega_next
     return DOM_OK, 0, 0.0, 0.0
 

@@ -60,10 +60,13 @@ from .ip import IPParams, ip_kernel_arrays, ESTIMATOR_FORMS
 from .. import kernels
 
 __all__ = ["EnvelopeControl", "envelope_controller", "controller_arrays",
-           "TORQUE_LAWS", "ENVELOPE_OUTPUTS", "LAW_INPUTS",
+           "TORQUE_LAWS", "SPEED_FILTER_ORDERS", "ENVELOPE_OUTPUTS", "LAW_INPUTS",
            "STATE_POSITIONS"]
 
 TORQUE_LAWS = ("constant-power", "constant-torque")
+
+#: Orders of the speed filter (ROSCO's ``F_LPFType``; 0: off).
+SPEED_FILTER_ORDERS = (0, 1, 2)
 
 #: Outputs of :func:`envelope_controller`.
 ENVELOPE_OUTPUTS = ("Tg", "beta", "omega_ref", "mode")
@@ -107,6 +110,24 @@ class EnvelopeControl:
         ``beta_law`` (deg).  The controller applies it as its own laws:
         the same switching, limits and rate limits.  Its initial state is
         ``block.windctl_x0`` if it has states (else zeros).
+    speed_filter : (int, float, float)
+        ROSCO's generator-speed low-pass filter (``F_LPFType``,
+        ``F_LPFCornerFreq`` in rad/s, ``F_LPFDamping``): order 0 (off,
+        default), 1 or 2; on, the laws act on the filtered speed and the
+        pitch gains are looked up on the filtered pitch
+        (:func:`windctl.kernels.env_filtered`).
+    min_pitch_table : (ndarray, ndarray) or None
+        (wind in m/s, minimum pitch in deg): ROSCO's peak shaving
+        (``PS_WindSpeeds``, ``PS_BldPitchMin``), looked up on the wind
+        low-pass filtered at `wind_filter_corner`; None (default): fine
+        pitch.
+    wind_filter_corner : float
+        Corner frequency (rad/s) of that wind filter, default ROSCO's
+        ``F_WECornerFreq`` 0.20944.
+    smoothing : (float, float, float) or None
+        ROSCO's set-point smoothing (``SS_VSGain``, ``SS_PCGain``,
+        ``F_SSCornerFreq`` in rad/s) in place of the switching rule; None
+        (default): the switching rule.
     """
 
     name: str
@@ -123,6 +144,10 @@ class EnvelopeControl:
     notes: dict = field(default_factory=dict)
     torque_block: object = None
     pitch_block: object = None
+    speed_filter: tuple = (0, 0.0, 0.0)
+    min_pitch_table: tuple = None
+    wind_filter_corner: float = 0.20944
+    smoothing: tuple = None
 
     def __post_init__(self):
         if self.torque_mode not in ("baseline", "track"):
@@ -148,6 +173,18 @@ class EnvelopeControl:
             _check_law_block(name, getattr(self, name), out)
         if self.pitch_alpha_schedule is not None and self.pitch_ip is None:
             raise ValueError("pitch_alpha_schedule needs a pitch iP")
+        order, corner, damping = self.speed_filter
+        check_choice("speed filter order", order, SPEED_FILTER_ORDERS)
+        if order:
+            check_positive("speed filter corner frequency", corner)
+            if order == 2:
+                check_positive("speed filter damping", damping)
+        check_positive("wind_filter_corner", self.wind_filter_corner)
+        if self.smoothing is not None:
+            vs, pc, w = self.smoothing
+            check_positive("smoothing gain SS_VSGain", vs, allow_zero=True)
+            check_positive("smoothing gain SS_PCGain", pc, allow_zero=True)
+            check_positive("smoothing corner frequency", w)
 
     def parameter_array(self, dt):
         """The :data:`windctl.kernels.EP_FIELDS` float array of the kernels
@@ -156,6 +193,9 @@ class EnvelopeControl:
         p = self.turbine
         kp, ki = (0.0, 0.0) if self.torque_gains is None \
             else self.torque_gains
+        order, corner, damping = self.speed_filter
+        vs, pc, w_ss = (0.0, 0.0, 0.0) if self.smoothing is None \
+            else self.smoothing
         return kernels.pack_params(
             p, kernels.EP_FIELDS, dt=dt,
             torque_step=p.torque_rate_max * dt,
@@ -169,7 +209,13 @@ class EnvelopeControl:
             torque_kp=kp, torque_ki=ki,
             pitch_kind=_law_kind(self.pitch_block, self.pitch_ip),
             torque_kind=_law_kind(self.torque_block, self.torque_ip),
-            alpha_scheduled=self.pitch_alpha_schedule is not None)
+            alpha_scheduled=self.pitch_alpha_schedule is not None,
+            speed_filter_code=order, speed_filter_corner=corner,
+            speed_filter_damping=damping,
+            min_pitch_code=self.min_pitch_table is not None,
+            wind_filter_corner=self.wind_filter_corner,
+            smoothing=self.smoothing is not None, smoothing_vs_gain=vs,
+            smoothing_pc_gain=pc, smoothing_corner=w_ss)
 
 
 def _law_kind(block, ip):
@@ -242,10 +288,17 @@ def controller_arrays(control, dt, omega0, tg0, beta0,
         ski = np.zeros_like(skp)
     else:
         sb = skp = ski = np.zeros(1)
+    if control.min_pitch_table is not None:
+        pw, pb = (np.array(a, dtype=float).ravel()
+                  for a in control.min_pitch_table)
+    else:
+        pw = pb = np.zeros(1)
+    filters = {name: None for name in kernels.ES_FIELDS[kernels.ES_SX1:]}
     args = dict(ep=control.parameter_array(dt), sb=sb, skp=skp, ski=ski,
+                pw=pw, pb=pb,
                 es=kernels.pack(kernels.ES_FIELDS, tg=tg0, beta=beta0,
                                 torque_integral=tg0, pitch_integral=beta0,
-                                min_speed_integral=tg0),
+                                min_speed_integral=tg0, **filters),
                 **_ip_args("p_", control.pitch_ip, dt, omega0, beta0,
                            estimator_form),
                 **_ip_args("q_", control.torque_ip, dt, omega0, tg0,
