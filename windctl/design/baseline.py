@@ -19,14 +19,43 @@
 * Minimum-pitch saturation at fine pitch, torque and pitch rate limits of
   the turbine, anti-windup by integrator saturation, and the switching
   rule "fine pitch ⇒ torque loop" of :mod:`windctl.control.envelope`.
+
+The pitch schedule is ROSCO's (``schedule="rosco"``, default): the
+toolbox's 30 winds ``linspace(V_rated, V_cut-out, 31)[1:]`` with A and B
+fitted by straight lines over them (``Controller.tune_controller``,
+``linearize=True``), so that the gains near fine pitch come from the fit,
+not from the near-zero pitch sensitivity just above rated;
+``schedule="points"`` keeps exact A, B at rated + 0.01 m/s and at every
+integer wind above.
+
+ROSCO's features, each a named option (:class:`BaselineParams`), off by
+default; :meth:`BaselineParams.rosco` turns on all of them with the values
+of ROSCO's NREL-5MW DISCON.IN:
+
+* ``speed_filter`` (``F_LPFType``, ``F_LPFCornerFreq``,
+  ``F_LPFDamping``): the laws act on the low-pass filtered speed, the
+  gains are looked up on the filtered pitch (ROSCO's ``BlPitchCMeasF``);
+* ``peak_shaving`` (``PS_Mode = 1``, ``ps_percent``): the minimum pitch
+  of :func:`peak_shaving_table` (thrust capped at that fraction of the
+  unshaved peak, from the rotor table's Ct), looked up on the hub wind
+  low-pass filtered at ``wind_filter_corner`` (ROSCO's ``F_WECornerFreq``;
+  ROSCO looks it up on its wind-speed estimate, which in steady wind is
+  the wind: windctl's block takes the measured hub wind instead of an
+  estimator);
+* ``smoothing`` (``SS_Mode = 1``, ``SS_VSGain``, ``SS_PCGain``,
+  ``F_SSCornerFreq``): set-point smoothing in place of the switching
+  rule;
+* ``gearbox_efficiency`` (``GBoxEff``): the region-2 gain
+  K = ½ ρ π R⁵ Cp_max η_gb / λ_opt³, as ROSCO's ``VS_Rgn2K``.
 """
 
 from dataclasses import dataclass
 
 import numpy as np
 
-from .._checks import check_positive, check_choice
-from ..control.envelope import EnvelopeControl, TORQUE_LAWS
+from .._checks import check_positive, check_choice, check_bool
+from ..control.envelope import (EnvelopeControl, TORQUE_LAWS,
+                                SPEED_FILTER_ORDERS)
 from ..model.linear import plant_damping
 from ..model.steady import (operating_point, optimal_tip_speed_ratio,
                             rated_wind_speed, region2_gain)
@@ -34,7 +63,15 @@ from ..model.turbine import load_turbine
 from .schedule import pitch_gain_schedule
 from .tuning import pole_placement_pi
 
-__all__ = ["BaselineParams", "baseline_control", "torque_pi_gains"]
+__all__ = ["BaselineParams", "baseline_control", "torque_pi_gains",
+           "peak_shaving_table", "rosco_schedule_winds", "SCHEDULES",
+           "ROSCO_SCHEDULE_POINTS"]
+
+#: The baseline's pitch schedules: ROSCO's fit, or exact points.
+SCHEDULES = ("rosco", "points")
+
+#: ROSCO's ``PC_GS_n``: points of its pitch schedule above rated.
+ROSCO_SCHEDULE_POINTS = 30
 
 
 @dataclass(frozen=True)
@@ -50,11 +87,44 @@ class BaselineParams:
         Region-2.5 torque PI, default 0.7 and 0.15 rad/s.
     torque_law : {"constant-power", "constant-torque"}
         Region-3 torque law, default constant power.
+    schedule : {"rosco", "points"}
+        The pitch schedule (see the module), default ROSCO's.
+    speed_filter : {0, 1, 2}
+        Order of ROSCO's generator-speed low-pass filter, default 0 (off;
+        ROSCO's NREL-5MW: 1).
+    filter_corner, filter_damping : float
+        Its corner frequency (rad/s) and damping (second order only),
+        default 1.5708 (ROSCO's NREL-5MW ``F_LPFCornerFreq``) and 0.7
+        (ROSCO's toolbox for a second-order filter).
+    peak_shaving : float or None
+        ROSCO's ``ps_percent`` (fraction of the unshaved peak thrust), in
+        (0, 1]; default None (off; ROSCO: 0.8).
+    wind_filter_corner : float
+        Corner frequency (rad/s) of the wind filter of the minimum-pitch
+        lookup, default 0.20944 (ROSCO's ``F_WECornerFreq``).
+    smoothing : bool
+        ROSCO's set-point smoothing in place of the switching rule,
+        default False (ROSCO's NREL-5MW: on).
+    smoothing_vs_gain, smoothing_pc_gain, smoothing_corner : float
+        ``SS_VSGain``, ``SS_PCGain`` and ``F_SSCornerFreq`` (rad/s),
+        default ROSCO's 1.0, 0.05 and 0.6283.
+    gearbox_efficiency : float
+        In (0, 1], default 1 (ROSCO's NREL-5MW ``GBoxEff`` 100 %).
+    rated_wind : float or None
+        The rated wind speed (m/s) of ROSCO's grids (the schedule's winds
+        and the peak-shaving table's): ROSCO's toolbox takes it as an
+        input (``v_rated``, 11.4 m/s for the NREL 5MW); default None:
+        windctl's :func:`~windctl.model.steady.rated_wind_speed`.
 
     Raises
     ------
     ValueError
-        If a number is not positive or the law is unknown.
+        If a number is out of its range or a choice is unknown.
+
+    Examples
+    --------
+    >>> BaselineParams().schedule, BaselineParams.rosco().speed_filter
+    ('rosco', 1)
     """
 
     zeta: float = 0.7
@@ -62,12 +132,54 @@ class BaselineParams:
     torque_zeta: float = 0.7
     torque_omega_n: float = 0.15
     torque_law: str = "constant-power"
+    schedule: str = "rosco"
+    speed_filter: int = 0
+    filter_corner: float = 1.5708
+    filter_damping: float = 0.7
+    peak_shaving: float = None
+    wind_filter_corner: float = 0.20944
+    smoothing: bool = False
+    smoothing_vs_gain: float = 1.0
+    smoothing_pc_gain: float = 0.05
+    smoothing_corner: float = 0.6283
+    gearbox_efficiency: float = 1.0
+    rated_wind: float = None
 
     def __post_init__(self):
-        for name in ("zeta", "omega_n", "torque_zeta", "torque_omega_n"):
+        for name in ("zeta", "omega_n", "torque_zeta", "torque_omega_n",
+                     "filter_corner", "filter_damping", "wind_filter_corner",
+                     "smoothing_corner"):
             object.__setattr__(self, name,
                                check_positive(name, getattr(self, name)))
+        for name in ("smoothing_vs_gain", "smoothing_pc_gain"):
+            object.__setattr__(self, name, check_positive(
+                name, getattr(self, name), allow_zero=True))
         check_choice("torque_law", self.torque_law, TORQUE_LAWS)
+        check_choice("schedule", self.schedule, SCHEDULES)
+        check_choice("speed_filter", self.speed_filter, SPEED_FILTER_ORDERS)
+        object.__setattr__(self, "smoothing",
+                           check_bool("smoothing", self.smoothing))
+        for name in ("peak_shaving", "gearbox_efficiency"):
+            value = getattr(self, name)
+            if value is None and name == "peak_shaving":
+                continue
+            value = check_positive(name, value)
+            if value > 1.0:
+                raise ValueError(f"{name} = {value!r} must be in (0, 1]")
+            object.__setattr__(self, name, value)
+        if self.rated_wind is not None:
+            object.__setattr__(self, "rated_wind", check_positive(
+                "rated_wind", self.rated_wind))
+
+    @classmethod
+    def rosco(cls, **changes):
+        """ROSCO's NREL-5MW settings: first-order speed filter at 1.5708
+        rad/s, peak shaving at 80 %, set-point smoothing (1.0, 0.05,
+        0.6283 rad/s), ROSCO's schedule; `changes` override fields (e.g.
+        ``rated_wind=11.4``, ROSCO's input for the NREL 5MW)."""
+        values = dict(speed_filter=1, peak_shaving=0.8, smoothing=True)
+        values.update(changes)
+        return cls(**values)
 
 
 def torque_pi_gains(p, zeta, omega_n):
@@ -126,15 +238,114 @@ def baseline_control(turbine=None, params=None):
         raise TypeError(f"params must be BaselineParams, got "
                         f"{type(b).__name__}")
     v_r = _v_rated(p)
-    near = [v_r + d for d in (0.01, 0.1, 0.25, 0.5)]
-    near = [v for v in near if operating_point(v, p).region == "3"]
-    winds = np.concatenate([near[:1], np.arange(np.floor(v_r) + 1.0,
-                                                p.v_cut_out + 1e-9)])
-    sched = pitch_gain_schedule(p, v=winds, zeta=b.zeta,
-                                omega_n=b.omega_n, torque_law=b.torque_law)
+    if b.schedule == "rosco":
+        sched = pitch_gain_schedule(p, v=rosco_schedule_winds(
+                                        p, b.rated_wind),
+                                    zeta=b.zeta, omega_n=b.omega_n,
+                                    torque_law=b.torque_law, fit="linear")
+    else:
+        near = [v_r + d for d in (0.01, 0.1, 0.25, 0.5)]
+        near = [v for v in near if operating_point(v, p).region == "3"]
+        winds = np.concatenate([near[:1], np.arange(np.floor(v_r) + 1.0,
+                                                    p.v_cut_out + 1e-9)])
+        sched = pitch_gain_schedule(p, v=winds, zeta=b.zeta,
+                                    omega_n=b.omega_n,
+                                    torque_law=b.torque_law)
+    table = (None if b.peak_shaving is None
+             else peak_shaving_table(p, b.peak_shaving, b.rated_wind))
     return EnvelopeControl(
         name="baseline", turbine=p, torque_mode="baseline",
-        torque_law=b.torque_law, K=region2_gain(p),
+        torque_law=b.torque_law, K=region2_gain(p) * b.gearbox_efficiency,
         torque_gains=torque_pi_gains(p, b.torque_zeta, b.torque_omega_n),
         pitch_schedule=(sched.beta, sched.Kp, sched.Ki),
-        notes=dict(schedule=sched, params=b))
+        speed_filter=(b.speed_filter, b.filter_corner, b.filter_damping),
+        min_pitch_table=table, wind_filter_corner=b.wind_filter_corner,
+        smoothing=((b.smoothing_vs_gain, b.smoothing_pc_gain,
+                    b.smoothing_corner) if b.smoothing else None),
+        notes=dict(schedule=sched, params=b, min_pitch_table=table))
+
+
+def rosco_schedule_winds(turbine=None, rated_wind=None):
+    """The winds (m/s) of ROSCO's pitch schedule: its toolbox's
+    ``linspace(V_rated, V_cut-out, PC_GS_n + 1)[1:]``, PC_GS_n = 30,
+    V_rated `rated_wind` or windctl's (default).
+
+    Examples
+    --------
+    >>> v = rosco_schedule_winds("nrel-5mw")
+    >>> v.size, round(float(v[0]), 3), float(v[-1])
+    (30, 11.872, 25.0)
+    """
+    p = load_turbine(turbine)
+    v_r = _v_rated(p) if rated_wind is None else rated_wind
+    return np.linspace(v_r, p.v_cut_out,
+                       ROSCO_SCHEDULE_POINTS + 1)[1:]
+
+
+def peak_shaving_table(turbine=None, percent=0.8, rated_wind=None):
+    """ROSCO's minimum-pitch table for peak shaving (its toolbox's
+    ``ControllerBlocks.peak_shaving``) from the rotor table's thrust
+    coefficient.
+
+    At ROSCO's 60 winds (29 from cut-in to rated, 31 from rated to
+    cut-out) the unshaved steady states (:func:`operating_point`) give the
+    thrust T = ½ ρ π R² V² Ct(λ, β); where T exceeds ``percent`` × its
+    peak, Ct is capped at the value that gives that thrust; elsewhere at
+    the largest Ct over the table's pitch grid at that λ.  The minimum
+    pitch is the pitch at which Ct(λ, ·) on the grid reaches the cap
+    (linear between the grid points), never below fine pitch.
+
+    Parameters
+    ----------
+    turbine : TurbineParams or str
+        A turbine with a rotor table (Ct).
+    percent : float
+        ROSCO's ``ps_percent``, in (0, 1], default 0.8.
+    rated_wind : float, optional
+        V_rated of the grid (m/s), default windctl's.
+
+    Returns
+    -------
+    v, beta_min : ndarray
+        Wind speeds (m/s) and minimum pitch (deg).
+
+    Raises
+    ------
+    ValueError
+        If `percent` is not in (0, 1] or the turbine has no Ct table.
+
+    Examples
+    --------
+    >>> v, b = peak_shaving_table("nrel-5mw")
+    >>> v.size, round(float(np.interp(11.0, v, b)), 2)
+    (60, 2.44)
+    """
+    p = load_turbine(turbine)
+    percent = check_positive("percent", percent)
+    if percent > 1.0:
+        raise ValueError(f"percent = {percent!r} must be in (0, 1]")
+    rotor = p.rotor
+    if rotor is None or not hasattr(rotor, "ct"):
+        raise ValueError(f"peak shaving needs a rotor table with Ct; "
+                         f"turbine {p.name!r} has none")
+    v_r = _v_rated(p) if rated_wind is None else rated_wind
+    v = np.concatenate([
+        np.linspace(p.v_cut_in, v_r, ROSCO_SCHEDULE_POINTS)[:-1],
+        np.linspace(v_r, p.v_cut_out, ROSCO_SCHEDULE_POINTS + 1)])
+    ops = [operating_point(float(x), p, envelope=False) for x in v]
+    lam = np.array([op.lam for op in ops])
+    ct_op = np.array([rotor.ct(op.lam, op.beta) for op in ops])
+    area = 0.5 * p.rho * np.pi * p.radius ** 2
+    thrust = area * v ** 2 * ct_op
+    t_max = percent * thrust.max()
+    grid = np.asarray(rotor.table.pitch, dtype=float)
+    beta_min = np.empty(v.size)
+    for i in range(v.size):
+        ct_grid = np.asarray(rotor.ct(np.full(grid.size, lam[i]), grid))
+        cap = t_max / (area * v[i] ** 2)
+        if thrust[i] <= t_max:
+            cap = min(ct_grid.max(), cap)
+        order = np.argsort(ct_grid, kind="stable")
+        beta_min[i] = max(p.pitch_min, float(np.interp(
+            cap, ct_grid[order], grid[order])))
+    return v, beta_min
