@@ -116,16 +116,17 @@ def _iea15_file(folder):
 
 
 def test_the_iea15mw_gust_step_runs_with_roscos_tuning(tmp_path, capsys):
-    # issue 16, defect 4: NREL 5MW's tuning stalls it (lambda 1.99 at
-    # t = 214.85 s); ROSCO's (zeta 1, omega_n 0.2, constant torque) runs
+    # with NREL 5MW's tuning and the exact-point schedule it stalls
+    # (lambda 1.99 at t = 214.85 s); with ROSCO's schedule fit (the
+    # default) it runs, and so it does with ROSCO's tuning (zeta 1,
+    # omega_n 0.2, constant torque)
     path = _iea15_file(tmp_path)
     if path is None:
         pytest.skip("the rosco package is not installed")
     argv = ["run", "gust-step", "--turbine", path, "--controller",
             "baseline", "--engine", "fast"]
-    status, _ = cli(argv)
-    err = capsys.readouterr().err
-    assert status == 2 and "lambda = 1.99" in err and "214.85 s" in err
+    status, text = cli(argv)
+    assert status == 0 and "energy_mwh" in text
     status, text = cli(argv + ["--zeta", "1.0", "--omega-n", "0.2",
                                "--torque-law", "constant-torque"])
     assert status == 0 and "energy_mwh" in text

@@ -9,7 +9,9 @@ import windctl
 from windctl import kernels
 from windctl.control import IPParams, PIParams, ip_design
 from windctl.control.references import optimal_pitch
+from windctl.design.baseline import BaselineParams, baseline_control
 from windctl.sim.fast import low_wind_response, high_wind_response
+from windctl.studies.envelope import envelope_response, envelope_wind
 from windctl.studies.scenarios import run_scenario, SCENARIOS
 
 # the python-control runs of the parity tests are cached (_control) and
@@ -255,3 +257,29 @@ def test_nan_initial_pitch_is_refused_at_the_boundary(engine):
     with pytest.raises(ValueError, match="initial_pitch must be finite"):
         run_scenario("high-wind", "ip", engine=engine, duration=5,
                      initial_pitch=float("nan"))
+
+
+ROSCO_OPTIONS = [
+    pytest.param(dict(), id="rosco-settings"),
+    pytest.param(dict(speed_filter=2), id="second-order-filter"),
+    pytest.param(dict(smoothing=False), id="switching-with-min-pitch"),
+]
+
+
+@pytest.mark.parametrize("jit", JITS)
+@pytest.mark.parametrize("changes", ROSCO_OPTIONS)
+def test_parity_baseline_rosco_options(jit, changes):
+    """The baseline with ROSCO's options (speed and pitch filters, the
+    minimum-pitch table on the filtered wind, set-point smoothing) on the
+    rated crossing, both engines, sample by sample."""
+    if jit and not HAS_NUMBA:
+        pytest.skip("numba not installed")
+    c = baseline_control("nrel-5mw", BaselineParams.rosco(**changes))
+    T = 0.05 * np.arange(801)
+    v = envelope_wind("rated-crossing", T, "nrel-5mw")
+    ref = envelope_response(c, T, v, engine="control")
+    fast = envelope_response(c, T, v, engine="fast", jit=jit)
+    assert np.ptp(ref["beta"]) > 1.0 and np.ptp(ref["Tg"]) > 1e4
+    for name, x in ref.items():
+        np.testing.assert_allclose(fast[name], x, rtol=1e-12, atol=1e-9,
+                                   err_msg=name)

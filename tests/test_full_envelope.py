@@ -88,7 +88,8 @@ def test_baseline_region2_is_k_omega_squared(ramps):
 
 
 def test_baseline_pitch_schedule_is_the_pole_placement_schedule():
-    c = baseline_control("nrel-5mw", BaselineParams(zeta=0.8, omega_n=0.5))
+    c = baseline_control("nrel-5mw", BaselineParams(zeta=0.8, omega_n=0.5,
+                                                    schedule="points"))
     beta, kp, ki = c.pitch_schedule
     s = pitch_gain_schedule("nrel-5mw", v=[14.0, 20.0], zeta=0.8,
                             omega_n=0.5)
