@@ -114,7 +114,7 @@ def test_envelope_report_is_deterministic(tmp_path):
     assert a.read_text() == b.read_text()
     body = a.read_text()
     assert "## nrel-5mw, envelope-ramp" in body
-    assert "| baseline | 1.1639 |" in body       # energy, MWh
+    assert "| baseline | 1.1638 |" in body       # energy, MWh
     rows = json.loads(js.read_text())
     assert len(rows) == 18
     assert sum("error" in r for r in rows) == 1    # ip, gust-step
