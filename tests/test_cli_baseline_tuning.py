@@ -130,3 +130,28 @@ def test_the_iea15mw_gust_step_runs_with_roscos_tuning(tmp_path, capsys):
     status, text = cli(argv + ["--zeta", "1.0", "--omega-n", "0.2",
                                "--torque-law", "constant-torque"])
     assert status == 0 and "energy_mwh" in text
+
+
+@pytest.mark.parametrize("flags, params", [
+    (["--rosco-features"], BaselineParams.rosco()),
+    (["--schedule", "points"], BaselineParams(schedule="points")),
+    (["--rosco-features", "--zeta", "1.0"], BaselineParams.rosco(zeta=1.0)),
+])
+def test_rosco_features_and_schedule_reach_the_baseline(flags, params):
+    argv = ["run", "gust-step", "--turbine", "nrel-5mw", "--engine", "fast",
+            "--duration", "100", "--controller", "baseline"]
+    status, text = cli(argv + flags)
+    assert status == 0
+    api = run_envelope("gust-step", "baseline", "nrel-5mw", engine="fast",
+                       duration=100, params=params)
+    key = "pitch_travel_deg"
+    assert _metric(text, key) == pytest.approx(api.metrics[key], rel=1e-5)
+
+
+def test_rosco_features_need_the_baseline(capsys):
+    status, _ = cli(["run", "gust-step", "--controller", "pi",
+                     "--rosco-features"])
+    assert status == 2
+    assert capsys.readouterr().err.strip().splitlines()[-1] == (
+        "windctl run: error: --rosco-features sets the baseline's options: "
+        "it needs --controller baseline, not 'pi'")

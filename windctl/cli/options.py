@@ -35,7 +35,7 @@ import tempfile
 
 from .. import config
 from ..config import ENGINES
-from ..design.baseline import BaselineParams
+from ..design.baseline import BaselineParams, SCHEDULES
 from ..design.schedule import TORQUE_LAWS
 from ..model.steady import MAX_WIND_SPEED
 from ..model.turbines import PRESETS
@@ -341,7 +341,8 @@ def add_table_format(parser, csv_help, json_help):
 BASELINE_TUNING = (("--zeta", "zeta"), ("--omega-n", "omega_n"),
                    ("--torque-law", "torque_law"),
                    ("--torque-zeta", "torque_zeta"),
-                   ("--torque-omega-n", "torque_omega_n"))
+                   ("--torque-omega-n", "torque_omega_n"),
+                   ("--schedule", "schedule"))
 
 
 def add_baseline_tuning(parser):
@@ -375,6 +376,15 @@ def add_baseline_tuning(parser):
                        help=f"region-2.5 torque PI: closed-loop natural "
                             f"frequency, rad/s (default "
                             f"{d.torque_omega_n:g})")
+    group.add_argument("--schedule", choices=SCHEDULES, default=None,
+                       help=f"pitch gain schedule: ROSCO's (its winds, a "
+                            f"straight-line fit) or exact points (default "
+                            f"{d.schedule})")
+    group.add_argument("--rosco-features", action="store_true",
+                       help="--controller baseline: ROSCO's speed filter, "
+                            "peak shaving and set-point smoothing with the "
+                            "values of its NREL-5MW DISCON.IN "
+                            "(BaselineParams.rosco)")
 
 
 def baseline_params(args, controller):
@@ -396,6 +406,13 @@ def baseline_params(args, controller):
     given = {field: getattr(args, field.replace("-", "_"))
              for _, field in BASELINE_TUNING}
     given = {k: v for k, v in given.items() if v is not None}
+    features = getattr(args, "rosco_features", False)
+    if features and controller != "baseline":
+        raise ValueError(f"--rosco-features sets the baseline's options: "
+                         f"it needs --controller baseline, not "
+                         f"{controller!r}")
+    if features:
+        return BaselineParams.rosco(**given)
     if not given:
         return None
     if controller not in ("baseline", "rosco"):
