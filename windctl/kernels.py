@@ -233,9 +233,9 @@ def pack(layout, **values):
 
     Examples
     --------
-    >>> pack(ES_FIELDS, tg=1.0, beta=2.0, torque_integral=1.0,
-    ...      pitch_integral=2.0, min_speed_integral=1.0).tolist()
-    [1.0, 2.0, 1.0, 2.0, 1.0]
+    >>> pack(PI_FIELDS, Kp=1.0, Ki=2.0, dt=0.05, u_min=0.0, u_max=None,
+    ...      max_step=1.0, anti_windup_code=0, tracking_time=1.0).tolist()
+    [1.0, 2.0, 0.05, 0.0, nan, 1.0, 0.0, 1.0]
     """
     _check_keywords(layout, values)
     missing = [k for k in layout if k not in values]

@@ -27,6 +27,15 @@ The price: between "torque reaches rated" and "pitch leaves fine pitch"
 the speed overshoots ω_rated a little (the pitch loop must first see a
 positive speed error); set-point smoothing would start pitching earlier.
 
+ROSCO's set-point smoothing is an option (``smoothing``): both loops then
+act at every sample, the torque PI between its floor and the region-3 law
+on ω_rated − max(Δω, 0), the pitch PI on ω_rated − min(Δω, 0), Δω ROSCO's
+filtered shift (:func:`windctl.kernels.smoothing_shift`).  So are ROSCO's
+generator-speed low-pass filter (``speed_filter``) and a minimum-pitch
+table on the filtered wind (``min_pitch_table``, peak shaving); with a
+moving minimum pitch use set-point smoothing: the switching rule hands the
+torque to the region-3 law as soon as the pitch is above the minimum.
+
 Each command is rate limited (the turbine's ``torque_rate_max``,
 ``pitch_rate_max``) and saturated (torque in [lower, T_rated] in the
 torque loop, [0, T_max] in region 3; pitch in [β_min, β_max]).

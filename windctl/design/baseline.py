@@ -274,7 +274,9 @@ def rosco_schedule_winds(turbine=None, rated_wind=None):
     --------
     >>> v = rosco_schedule_winds("nrel-5mw")
     >>> v.size, round(float(v[0]), 3), float(v[-1])
-    (30, 11.872, 25.0)
+    (30, 11.903, 25.0)
+    >>> round(float(rosco_schedule_winds("nrel-5mw", 11.4)[0]), 3)
+    11.853
     """
     p = load_turbine(turbine)
     v_r = _v_rated(p) if rated_wind is None else rated_wind
@@ -316,9 +318,9 @@ def peak_shaving_table(turbine=None, percent=0.8, rated_wind=None):
 
     Examples
     --------
-    >>> v, b = peak_shaving_table("nrel-5mw")
-    >>> v.size, round(float(np.interp(11.0, v, b)), 2)
-    (60, 2.44)
+    >>> v, b = peak_shaving_table("nrel-5mw", rated_wind=11.4)
+    >>> v.size, round(float(np.interp(11.0, v, b)), 2)    # ROSCO's: 2.41
+    (60, 2.39)
     """
     p = load_turbine(turbine)
     percent = check_positive("percent", percent)
