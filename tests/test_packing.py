@@ -188,8 +188,9 @@ def test_envelope_baseline_packed_by_name():
         if c.torque_law == "constant-power" else kernels.TLAW_TORQUE,
         torque_mode_code=kernels.TQ_BASELINE, torque_kp=kp, torque_ki=ki,
         pitch_kind=kernels.CTRL_PI, torque_kind=kernels.CTRL_PI,
-        alpha_scheduled=0.0, speed_filter_code=0.0, speed_filter_corner=0.0,
-        speed_filter_damping=0.0, min_pitch_code=0.0,
+        alpha_scheduled=0.0, speed_filter_code=0.0,
+        speed_filter_corner=1.5708, speed_filter_damping=0.7,
+        min_pitch_code=0.0,
         wind_filter_corner=0.20944, smoothing=0.0, smoothing_vs_gain=0.0,
         smoothing_pc_gain=0.0, smoothing_corner=0.0))
 
