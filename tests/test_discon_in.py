@@ -122,6 +122,43 @@ def test_the_tuning_and_the_torque_law_are_written(tmp_path):
 
 
 @needs_rosco
+def test_the_rosco_options_are_written(tmp_path):
+    b = BaselineParams.rosco(speed_filter=2, rated_wind=11.4)
+    v = read_discon_in(write_discon_in(NREL, tmp_path / "DISCON.IN", b))
+    c = baseline_control(NREL, b)
+    wind, beta = c.min_pitch_table
+    assert (v["F_LPFType"], v["SS_Mode"], v["PS_Mode"], v["WE_Mode"]) == (
+        2, 1, 1, 0)
+    assert (v["F_LPFCornerFreq"], v["F_LPFDamping"]) == (1.5708, 0.7)
+    assert (v["SS_VSGain"], v["SS_PCGain"], v["F_SSCornerFreq"]) == (
+        1.0, 0.05, 0.6283)
+    assert v["PS_BldPitchMin_N"] == wind.size == 60
+    np.testing.assert_array_equal(v["PS_WindSpeeds"], wind)
+    np.testing.assert_array_equal(v["PS_BldPitchMin"], np.radians(beta))
+    # off (the default): ROSCO's modes 0, its filter kept from the template
+    d = read_discon_in(write_discon_in(NREL, tmp_path / "D2.IN"))
+    assert (d["F_LPFType"], d["SS_Mode"], d["PS_Mode"]) == (1, 0, 0)
+
+
+@needs_rosco
+def test_rosco_with_the_written_options_holds_the_baselines_steady_state():
+    """ROSCO's library on the file written from BaselineParams.rosco():
+    at 11 m/s (shaved) the baseline's pitch and power to 0.005 deg, 0.01 %
+    (ROSCO looks the same table up on the filtered hub wind, WE_Mode 0)."""
+    b = BaselineParams.rosco(rated_wind=11.4)
+    w = np.full(2401, 11.0)
+    base, lib = (run_envelope("steady", turbine=NREL, control=c,
+                              engine="fast", duration=120.0,
+                              wind=w).signals
+                 for c in (baseline_control(NREL, b),
+                           rosco_envelope_control(NREL, params=b,
+                                                  write=True)))
+    assert base["beta"][-1] > 2.3
+    assert abs(lib["beta"][-1] - base["beta"][-1]) < 0.005
+    assert lib["Pe"][-1] == pytest.approx(base["Pe"][-1], rel=1e-4)
+
+
+@needs_rosco
 def test_the_analytic_surface_is_tabulated_and_rates_unlimited(tmp_path):
     v = read_discon_in(write_discon_in(PAPER, tmp_path / "DISCON.IN"))
     table = read_rotor_table(tmp_path / v["PerfFileName"])

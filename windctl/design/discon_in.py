@@ -40,9 +40,20 @@ entries                            windctl's value
 ``PC_MaxPit``, ``PC_MinPit``,      pitch_max, pitch_min, pitch_min (rad)
 ``PC_FinePit``
 ``PC_MaxRat``, ``PC_MinRat``       ± the pitch rate limit (rad/s)
-``SS_Mode``, ``PS_Mode``,          0: the baseline has no set-point smoothing
-``WE_Mode``                        (its switching rule instead), no peak
-                                   shaving, no wind-speed estimator
+``SS_Mode``, ``PS_Mode``,          0: by default the baseline has no set-point
+``WE_Mode``                        smoothing (its switching rule instead), no
+                                   peak shaving, no wind-speed estimator
+``SS_Mode``, ``SS_VSGain``,        with ``BaselineParams.smoothing``: 1 and
+``SS_PCGain``, ``F_SSCornerFreq``  its gains and corner frequency
+``PS_Mode``, ``PS_BldPitchMin_N``, with ``BaselineParams.peak_shaving``: 1,
+``PS_WindSpeeds``,                 the table of
+``PS_BldPitchMin``,                :func:`~windctl.design.baseline.peak_shaving_table`
+``F_WECornerFreq``                 (rad) and the wind filter (``WE_Mode`` 0:
+                                   ROSCO looks it up on the filtered hub wind,
+                                   as the baseline)
+``F_LPFType``,                      with ``BaselineParams.speed_filter``: the
+``F_LPFCornerFreq``,               filter's order, corner and damping
+``F_LPFDamping``
 ``WE_BladeRadius``,                R, N, J (the whole drivetrain on the
 ``WE_GearboxRatio``, ``WE_Jtot``,  rotor shaft), ρ
 ``WE_RhoAir``
@@ -57,8 +68,8 @@ entries                            windctl's value
 
 A rate limit that the turbine does not have (``inf``) is written as
 :data:`UNLIMITED_RATE` (ROSCO needs a number).  Kept from the template,
-among others: the generator-speed low-pass filter (``F_LPFType``,
-``F_LPFCornerFreq``: windctl's baseline has none, ROSCO always filters),
+among others: the generator-speed low-pass filter when the baseline's is
+off (``F_LPFType``, ``F_LPFCornerFreq``: ROSCO always filters),
 ``PC_Switch``, the set-point smoother's gains, the estimator's and peak
 shaving's tables (unused with their modes 0), start-up, shutdown,
 ``LoggingLevel``.
@@ -160,7 +171,7 @@ def discon_in_values(turbine, params=None):
     tkp, tki = c.torque_gains
     rated_tq = p.torque_rated / n
     table = _rotor_table(p)
-    return {
+    values = {
         "VS_ControlMode": 1,
         "VS_ConstPower": int(b.torque_law == "constant-power"),
         "SS_Mode": 0, "WE_Mode": 0, "PS_Mode": 0,
@@ -196,6 +207,28 @@ def discon_in_values(turbine, params=None):
         "WE_RhoAir": p.rho,
         "PerfTableSize": np.array([table.pitch.size, table.tsr.size]),
     }
+    values.update(_rosco_options(b, c))
+    return values
+
+
+def _rosco_options(b, c):
+    """The entries of the baseline's ROSCO options that are on."""
+    out = {}
+    if b.speed_filter:
+        out.update(F_LPFType=b.speed_filter, F_LPFCornerFreq=b.filter_corner,
+                   F_LPFDamping=(b.filter_damping if b.speed_filter == 2
+                                 else 0.0))
+    if b.smoothing:
+        out.update(SS_Mode=1, SS_VSGain=b.smoothing_vs_gain,
+                   SS_PCGain=b.smoothing_pc_gain,
+                   F_SSCornerFreq=b.smoothing_corner)
+    if c.min_pitch_table is not None:
+        v, beta = c.min_pitch_table
+        out.update(PS_Mode=1, PS_BldPitchMin_N=int(v.size),
+                   PS_WindSpeeds=np.asarray(v, dtype=float),
+                   PS_BldPitchMin=np.radians(beta),
+                   F_WECornerFreq=b.wind_filter_corner)
+    return out
 
 
 def _template_path(template):
