@@ -21,8 +21,7 @@ from windctl.design.baseline import (BaselineParams, baseline_control,
 from windctl.model.turbine import load_turbine
 from windctl.studies import scenarios
 from windctl.model.steady import operating_point
-from windctl.studies.envelope import (envelope_response, envelope_wind,
-                                      run_envelope)
+from windctl.studies.envelope import run_envelope
 
 
 def _have_rosco():

@@ -69,8 +69,8 @@ from .ip import IPParams, ip_kernel_arrays, ESTIMATOR_FORMS
 from .. import kernels
 
 __all__ = ["EnvelopeControl", "envelope_controller", "controller_arrays",
-           "TORQUE_LAWS", "SPEED_FILTER_ORDERS", "ENVELOPE_OUTPUTS", "LAW_INPUTS",
-           "STATE_POSITIONS"]
+           "TORQUE_LAWS", "SPEED_FILTER_ORDERS", "ENVELOPE_OUTPUTS",
+           "LAW_INPUTS", "STATE_POSITIONS"]
 
 TORQUE_LAWS = ("constant-power", "constant-torque")
 
