@@ -112,8 +112,10 @@ def envelope_markdown(rows):
         "- **baseline**: ROSCO-like, T_g = K w^2 (K = 1/2 rho pi R^5 "
         "Cp_max / lambda_opt^3) up to a region-2.5 torque PI on rated "
         "speed, constant power in region 3, pitch PI scheduled on the "
-        "pitch from pole placement (zeta 0.7, omega_n 0.6 rad/s), rate "
-        "limits, integrator saturation;",
+        "pitch from pole placement (zeta 0.7, omega_n 0.6 rad/s) on "
+        "ROSCO's 30 winds above rated with its straight-line fit, rate "
+        "limits, integrator saturation (ROSCO's speed filter, peak "
+        "shaving and set-point smoothing off: docs/rosco.md);",
         "- **ip**: the paper's torque iP (tracking lambda_opt V / R) and "
         "pitch iP (K_P 0.45 and 4 1/s, tau = 20 s, alpha transferred by "
         "the paper's ratio alpha / b); **ip (tau 2 s)** the same with a "
