@@ -116,16 +116,42 @@ def _iea15_file(folder):
 
 
 def test_the_iea15mw_gust_step_runs_with_roscos_tuning(tmp_path, capsys):
-    # issue 16, defect 4: NREL 5MW's tuning stalls it (lambda 1.99 at
-    # t = 214.85 s); ROSCO's (zeta 1, omega_n 0.2, constant torque) runs
+    # with NREL 5MW's tuning and the exact-point schedule it stalls
+    # (lambda 1.99 at t = 214.85 s); with ROSCO's schedule fit (the
+    # default) it runs, and so it does with ROSCO's tuning (zeta 1,
+    # omega_n 0.2, constant torque)
     path = _iea15_file(tmp_path)
     if path is None:
         pytest.skip("the rosco package is not installed")
     argv = ["run", "gust-step", "--turbine", path, "--controller",
             "baseline", "--engine", "fast"]
-    status, _ = cli(argv)
-    err = capsys.readouterr().err
-    assert status == 2 and "lambda = 1.99" in err and "214.85 s" in err
+    status, text = cli(argv)
+    assert status == 0 and "energy_mwh" in text
     status, text = cli(argv + ["--zeta", "1.0", "--omega-n", "0.2",
                                "--torque-law", "constant-torque"])
     assert status == 0 and "energy_mwh" in text
+
+
+@pytest.mark.parametrize("flags, params", [
+    (["--rosco-features"], BaselineParams.rosco()),
+    (["--schedule", "points"], BaselineParams(schedule="points")),
+    (["--rosco-features", "--zeta", "1.0"], BaselineParams.rosco(zeta=1.0)),
+])
+def test_rosco_features_and_schedule_reach_the_baseline(flags, params):
+    argv = ["run", "gust-step", "--turbine", "nrel-5mw", "--engine", "fast",
+            "--duration", "100", "--controller", "baseline"]
+    status, text = cli(argv + flags)
+    assert status == 0
+    api = run_envelope("gust-step", "baseline", "nrel-5mw", engine="fast",
+                       duration=100, params=params)
+    key = "pitch_travel_deg"
+    assert _metric(text, key) == pytest.approx(api.metrics[key], rel=1e-5)
+
+
+def test_rosco_features_need_the_baseline(capsys):
+    status, _ = cli(["run", "gust-step", "--controller", "pi",
+                     "--rosco-features"])
+    assert status == 2
+    assert capsys.readouterr().err.strip().splitlines()[-1] == (
+        "windctl run: error: --rosco-features sets the baseline's options: "
+        "it needs --controller baseline, not 'pi'")
