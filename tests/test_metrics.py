@@ -3,8 +3,10 @@
 import numpy as np
 import pytest
 
+from numpy.testing import assert_allclose
+
 from windctl.analysis.metrics import (error_stats, run_metrics, saturation_fraction,
-                             travel)
+                             travel, overspeed_metrics)
 
 
 def test_error_stats_by_hand():
@@ -87,3 +89,43 @@ def test_rate_rms_needs_two_samples():
     from windctl.analysis.metrics import rate_rms
     with pytest.raises(ValueError, match="at least 2 samples"):
         rate_rms([0.0], [1.0])
+
+
+def test_overspeed_metrics_against_a_loop_by_hand():
+    # a sinusoid crossing the limit three times, counted by a plain loop
+    t = np.linspace(0.0, 30.0, 3001)
+    w = 1.0 + 0.3 * np.sin(2 * np.pi * t / 10.0)
+    lim = 1.2
+    events, held = 0, 0.0
+    for k in range(len(t)):
+        if w[k] > lim and (k == 0 or w[k - 1] <= lim):
+            events += 1
+        if w[k] > lim and k + 1 < len(t):
+            held += t[k + 1] - t[k]
+    m = overspeed_metrics(t, w, lim, 1.0)
+    assert m["overspeed_events"] == events == 3
+    assert_allclose(m["overspeed_time_s"], held, rtol=1e-12)
+    # the closed form: sin > 2/3 for a fraction 1/2 - asin(2/3)/pi
+    frac = 0.5 - np.arcsin(2.0 / 3.0) / np.pi
+    # to one sample per crossing
+    assert_allclose(m["overspeed_time_s"], 30.0 * frac, atol=3 * (t[1] - t[0]))
+    assert_allclose(m["omega_max_ratio"], 1.3, rtol=1e-6)
+
+
+def test_overspeed_metrics_start_above_and_never():
+    t = np.arange(4.0)
+    m = overspeed_metrics(t, [2.0, 2.0, 1.0, 1.0], 1.5, 1.0)
+    assert (m["overspeed_events"], m["overspeed_time_s"]) == (1.0, 2.0)
+    m = overspeed_metrics(t, [1.0, 1.5, 1.0, 1.5], 1.5, 1.0)   # at, not above
+    assert (m["overspeed_events"], m["overspeed_time_s"]) == (0.0, 0.0)
+
+
+@pytest.mark.parametrize("args, match", [
+    (([0.0, 1.0], [1.0, np.nan], 1.2, 1.0), "omega"),
+    (([0.0, 1.0], [1.0], 1.2, 1.0), "omega has shape"),
+    (([0.0, 1.0], [1.0, 1.0], -1.2, 1.0), "omega_limit must be positive"),
+    (([0.0, 1.0], [1.0, 1.0], 1.2, 0.0), "omega_rated must be positive"),
+])
+def test_overspeed_metrics_errors(args, match):
+    with pytest.raises(ValueError, match=match):
+        overspeed_metrics(*args)

@@ -8,7 +8,7 @@ import control as ct
 from scipy.integrate import solve_ivp
 
 import windctl
-from windctl.model.turbine import TurbineParams, turbine_step
+from windctl.model.turbine import TurbineParams, turbine_step, OVERSPEED_TRIP_FACTOR
 
 
 def omega_dot_by_hand(omega, v, tg, beta):
@@ -220,3 +220,17 @@ def test_pitch_below_domain_in_a_run():
                        match=r"block 'turbine': beta = -0.9 at t = 0 s .* "
                              r">= -0.5 deg"):
         ct.input_output_response(sys, T, U, X0=[3.0])
+
+
+def test_overspeed_limit_default_and_checks():
+    p = TurbineParams()
+    assert p.overspeed_factor == OVERSPEED_TRIP_FACTOR == 1.2
+    assert p.omega_overspeed == pytest.approx(1.2 * 4.6)
+    assert TurbineParams(overspeed_factor=1.1).omega_overspeed == \
+        pytest.approx(1.1 * 4.6)
+    with pytest.raises(ValueError, match=r"overspeed_factor \(1.0\) must "
+                       "be > 1"):
+        TurbineParams(overspeed_factor=1.0)
+    with pytest.raises(ValueError, match=r"at most omega_limit / "
+                       r"omega_rated = 1.5"):
+        TurbineParams(overspeed_factor=1.6, omega_max=1.5 * 4.6)

@@ -10,6 +10,9 @@ state is established"):
 * the low-wind objective: the mean aerodynamic power P_t (kW) — what the
   paper's Table VI calls "P_t MAE";
 * time in saturation of each actuator, and actuator travel Σ|Δu|;
+* overspeed as a safety event (:func:`overspeed_metrics`, over the whole
+  run): upward crossings of the overspeed limit, the time above it and the
+  peak ω / ω_rated;
 * what the actuators did: the range of the torque command and of the
   applied torque (they differ under an actuator fault), the mean command
   and pitch, and the RMS rates of ω and P_e (the size of dy/dt that the
@@ -20,13 +23,19 @@ All functions are pure functions of arrays.
 
 import numpy as np
 
-from .._checks import check_finite, check_time_grid
+from .._checks import check_finite, check_positive, check_time_grid
 
 __all__ = ["error_stats", "saturation_fraction", "travel", "window_mask",
-           "rate_rms", "run_metrics", "METRIC_WINDOW"]
+           "rate_rms", "run_metrics", "overspeed_metrics",
+           "OVERSPEED_METRICS", "METRIC_WINDOW"]
 
 #: The paper's evaluation window (s).
 METRIC_WINDOW = (60.0, 600.0)
+
+#: The metrics of :func:`overspeed_metrics` and their units.
+OVERSPEED_METRICS = {"overspeed_events": "count",
+                     "overspeed_time_s": "s",
+                     "omega_max_ratio": "-"}
 
 
 def error_stats(e):
@@ -167,3 +176,56 @@ def run_metrics(t, signals, omega_ref, power_ref=None, torque_max=162e3,
     out["omega_rate_rms"] = rate_rms(tw, sig("omega"))
     out["pe_rate_rms_kw"] = rate_rms(tw, sig("Pe")) / 1e3
     return out
+
+
+def overspeed_metrics(t, omega, omega_limit, omega_rated):
+    """Overspeed as a safety event: crossings of the overspeed limit.
+
+    Parameters
+    ----------
+    t : array_like
+        Time grid (s), increasing.
+    omega : array_like
+        Rotor speed (rad/s) on `t`.
+    omega_limit : float
+        The overspeed safety limit (rad/s), e.g.
+        :attr:`windctl.TurbineParams.omega_overspeed`.
+    omega_rated : float
+        Rated rotor speed (rad/s), the ratio's denominator.
+
+    Returns
+    -------
+    metrics : dict
+        ``overspeed_events``: upward crossings of the limit (a sample
+        above it after one at or below it; a run that starts above it
+        counts one), the number of times a protection system that trips
+        on the raw speed would act (float, for the tables);
+        ``overspeed_time_s``: the time (s) above the limit, each sample
+        above it held until the next; ``omega_max_ratio``: max ω /
+        `omega_rated`.
+
+    Raises
+    ------
+    ValueError
+        If `omega` is not finite or its length differs from `t`'s, or a
+        limit is not finite and positive.
+
+    Examples
+    --------
+    >>> m = windctl.analysis.metrics.overspeed_metrics(
+    ...     [0.0, 1.0, 2.0, 3.0, 4.0], [1.0, 1.3, 1.1, 1.25, 1.0], 1.2, 1.0)
+    >>> m["overspeed_events"], m["overspeed_time_s"], m["omega_max_ratio"]
+    (2.0, 2.0, 1.3)
+    """
+    t = np.asarray(t, dtype=float)
+    w = check_finite("omega", omega)
+    if w.shape != t.shape or w.ndim != 1 or w.size < 1:
+        raise ValueError(f"omega has shape {w.shape}; t has {t.shape}")
+    lim = check_positive("omega_limit", omega_limit)
+    rated = check_positive("omega_rated", omega_rated)
+    above = w > lim
+    events = int(above[0]) + int(np.sum(above[1:] & ~above[:-1]))
+    held = np.diff(t)[above[:-1]]
+    return {"overspeed_events": float(events),
+            "overspeed_time_s": float(np.sum(held)),
+            "omega_max_ratio": float(np.max(w) / rated)}

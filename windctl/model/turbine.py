@@ -52,11 +52,21 @@ from .turbines import PRESETS, preset, read_turbine_file
 __all__ = ["TurbineParams", "load_turbine", "turbine_system", "turbine_rhs",
            "aero_state", "domain_error",
            "turbine_outputs", "turbine_step", "aero_power", "aero_torque",
-           "TURBINE_INPUTS", "TURBINE_OUTPUTS", "OVERSPEED_FACTOR"]
+           "TURBINE_INPUTS", "TURBINE_OUTPUTS", "OVERSPEED_FACTOR",
+           "OVERSPEED_TRIP_FACTOR"]
 
 #: Default overspeed bound ω_max as a multiple of ω_rated (see
 #: :class:`TurbineParams`).
 OVERSPEED_FACTOR = 2.0
+
+#: Default overspeed *safety* limit as a multiple of ω_rated (see
+#: :attr:`TurbineParams.overspeed_factor`): ROSCO's (2.10) default
+#: generator-speed shutdown threshold ``SD_MaxGenSpd``, 1.2 × the highest
+#: scheduled generator speed, "20 % above rated"
+#: (``rosco.toolbox.utilities.DISCON_dict``).  A convention of a reference
+#: controller, not a number of a standard: IEC 61400-1 leaves the
+#: protection system's activation speed to the design.
+OVERSPEED_TRIP_FACTOR = 1.2
 
 TURBINE_INPUTS = ("v", "Tg", "beta")
 TURBINE_OUTPUTS = ("omega", "Pe", "Pt", "Tt", "lambda")
@@ -135,6 +145,13 @@ class TurbineParams:
     v_rated : float or None
         The published rated wind speed (m/s), for information; the steady
         state computes its own (:func:`windctl.model.steady.rated_wind_speed`).
+    overspeed_factor : float
+        The overspeed safety limit :attr:`omega_overspeed` as a multiple
+        of ω_rated, default :data:`OVERSPEED_TRIP_FACTOR` (1.2, ROSCO's
+        shutdown threshold).  Unlike `omega_max`, it does not stop a run:
+        a run above it is a safety event, counted by
+        :func:`windctl.analysis.metrics.overspeed_metrics`.  Must be > 1
+        and leave the limit <= :attr:`omega_limit`.
 
     Generator-side helpers: the gearbox maps ω_g = N ω and T_g,hss = T_g/N
     (:meth:`to_generator_speed`, :meth:`to_rotor_speed`,
@@ -146,7 +163,8 @@ class TurbineParams:
     ValueError
         If a parameter is not finite and positive, the pitch range is
         empty or leaves the surface's domain (below −0.5° for the analytic
-        surface), or omega_max <= omega_rated.
+        surface), omega_max <= omega_rated, or overspeed_factor <= 1 or
+        above omega_limit / omega_rated.
     TypeError
         If `rotor` is not a rotor surface the kernels can evaluate.
 
@@ -179,6 +197,7 @@ class TurbineParams:
     name: str = field(default="paper-600kw", compare=False)
     generator_inertia: float = 0.0
     v_rated: float = None
+    overspeed_factor: float = OVERSPEED_TRIP_FACTOR
 
     def __post_init__(self):
         if not isinstance(self.name, str) or not self.name:
@@ -263,6 +282,14 @@ class TurbineParams:
                 raise ValueError(f"omega_max ({w!r}) must be > omega_rated "
                                  f"({self.omega_rated!r})")
             object.__setattr__(self, "omega_max", w)
+        k = check_positive("overspeed_factor", self.overspeed_factor)
+        if k <= 1.0 or k * self.omega_rated > self.omega_limit * (1 + 1e-12):
+            raise ValueError(
+                f"overspeed_factor ({k!r}) must be > 1 and at most "
+                f"omega_limit / omega_rated = "
+                f"{self.omega_limit / self.omega_rated:g} (the safety limit "
+                "lies inside the model's domain)")
+        object.__setattr__(self, "overspeed_factor", float(k))
         # the float arrays of the kernels (not fields: no repr, no eq)
         if self.rotor is None:
             lam_lo, lam_hi = 0.0, np.inf
@@ -322,6 +349,18 @@ class TurbineParams:
         :data:`OVERSPEED_FACTOR` × ``omega_rated``."""
         return (OVERSPEED_FACTOR * self.omega_rated if self.omega_max is None
                 else self.omega_max)
+
+    @property
+    def omega_overspeed(self):
+        """The overspeed safety limit (rad/s): ``overspeed_factor`` ×
+        ``omega_rated``.
+
+        Examples
+        --------
+        >>> round(windctl.TurbineParams().omega_overspeed, 6)
+        5.52
+        """
+        return self.overspeed_factor * self.omega_rated
 
     def kernel_params(self):
         """``(tp, cp_kind, cp_coeffs)``: the arguments of the turbine

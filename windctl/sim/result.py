@@ -23,6 +23,7 @@ from dataclasses import dataclass, fields
 import numpy as np
 
 from ..analysis.loads import RUN_COST_UNITS, RUN_COST_NAMES
+from ..analysis.metrics import OVERSPEED_METRICS
 
 __all__ = ["ScenarioResult", "TIMESERIES_COLUMNS", "TIMESERIES_UNITS",
            "METRIC_UNITS", "METRIC_NAMES"]
@@ -88,6 +89,13 @@ METRIC_NAMES.update(energy_mwh="energy", omega_max="highest ω",
                     torque_travel_mnm="T_g travel Σ|ΔT_g|",
                     pitch_rate_max="largest |dβ/dt|",
                     torque_rate_max="largest |dT_g/dt|")
+
+# overspeed as a safety event (windctl.analysis.metrics), every run
+METRIC_UNITS.update(OVERSPEED_METRICS)
+METRIC_NAMES.update(overspeed_events="overspeed events (crossings of "
+                    "the overspeed limit)",
+                    overspeed_time_s="time above the overspeed limit",
+                    omega_max_ratio="highest ω / ω_rated")
 
 # metrics shown in the repr, by loop
 _HEADLINE = {"low": ("omega_mae", "omega_std", "pt_mean_kw"),

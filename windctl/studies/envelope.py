@@ -37,7 +37,7 @@ error in region 3, time in each region, actuator travel and peak rates.
 import numpy as np
 
 from .._checks import check_choice, check_positive
-from ..analysis.metrics import error_stats, travel
+from ..analysis.metrics import error_stats, overspeed_metrics, travel
 from ..design.baseline import baseline_control
 from ..design.discon_in import rosco_envelope_control
 from ..design.envelope import ip_envelope_control, pi_envelope_control
@@ -214,7 +214,10 @@ def envelope_metrics(T, v, signals, turbine):
         wind is above rated), ``pe_max_kw``, ``time_region`` (s per region
         of :func:`operating_region`), ``pitch_travel_deg``,
         ``torque_travel_mnm`` (Σ|ΔT_g|, MN·m, rotor shaft),
-        ``pitch_rate_max`` (deg/s), ``torque_rate_max`` (N·m/s).
+        ``pitch_rate_max`` (deg/s), ``torque_rate_max`` (N·m/s), and
+        the overspeed events of
+        :func:`windctl.analysis.metrics.overspeed_metrics` against the
+        turbine's :attr:`~windctl.TurbineParams.omega_overspeed`.
     """
     p = load_turbine(turbine)
     dt = float(T[1] - T[0])
@@ -234,7 +237,9 @@ def envelope_metrics(T, v, signals, turbine):
         pitch_travel_deg=travel(signals["beta"]),
         torque_travel_mnm=travel(signals["Tg"]) / 1e6,
         pitch_rate_max=float(np.max(np.abs(np.diff(signals["beta"]))) / dt),
-        torque_rate_max=float(np.max(np.abs(np.diff(signals["Tg"]))) / dt))
+        torque_rate_max=float(np.max(np.abs(np.diff(signals["Tg"]))) / dt),
+        **overspeed_metrics(T, signals["omega"], p.omega_overspeed,
+                            p.omega_rated))
 
 
 def run_envelope(scenario, controller="baseline", turbine="paper-600kw",

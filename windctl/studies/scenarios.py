@@ -89,7 +89,7 @@ import numpy as np
 from .._checks import (check_choice, check_positive, check_real, check_bool,
                        check_int, check_instance, check_seed, InputTypeError)
 from ..analysis.loads import run_cost_metrics
-from ..analysis.metrics import run_metrics, METRIC_WINDOW
+from ..analysis.metrics import run_metrics, overspeed_metrics, METRIC_WINDOW
 from ..config import ENGINES, default
 from ..control import IPParams, PIParams
 from ..control.faults import efficiency_fault, bias_fault
@@ -865,6 +865,8 @@ def run_scenario(scenario, controller="ip", options=None, controllers=None,
     metrics.update(run_cost_metrics(
         T, resp.outputs["Tg"], sig["beta"], sig["Pe"], (0.0, p.torque_max),
         (p.pitch_min, p.pitch_max), window=o.window))
+    metrics.update(overspeed_metrics(T, sig["omega"], p.omega_overspeed,
+                                     p.omega_rated))
     metrics["window"] = list(o.window)
     if fault is not None:
         lo, hi = o.window
