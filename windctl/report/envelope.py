@@ -17,7 +17,7 @@ from ..studies.envelope import (run_envelope, envelope_control,
                                 ENVELOPE_SCENARIOS, DEFAULT_DURATIONS)
 
 __all__ = ["VARIANTS", "envelope_comparison", "envelope_markdown",
-           "plot_envelope"]
+           "plot_envelope", "safety_flags"]
 
 #: Controller variants: label -> (controller, factory options).
 VARIANTS = {
@@ -45,12 +45,14 @@ def envelope_comparison(turbines=("paper-600kw", "nrel-5mw"),
     Returns
     -------
     rows : list of dict
-        One per (turbine, scenario, variant): ``turbine``, ``scenario``,
-        ``controller`` (the variant's label), ``duration``, and either
+        One per (turbine, scenario, variant): ``turbine`` (its
+        :attr:`~windctl.TurbineParams.name`), ``scenario``, ``controller``
+        (the variant's label), ``duration`` (s), ``omega_overspeed`` (the
+        turbine's overspeed safety limit, rad/s), and either
         the metrics of :func:`windctl.studies.envelope.envelope_metrics` or
         ``error`` (the message of the ModelDomainError).
     runs : dict, with `return_runs`
-        ``runs[turbine, scenario]`` is a dict of
+        ``runs[turbine name, scenario]`` is a dict of
         :class:`windctl.studies.envelope.EnvelopeResult` by variant label,
         in the order of the rows (a run that left the domain is not in it).
     """
@@ -64,11 +66,12 @@ def envelope_comparison(turbines=("paper-600kw", "nrel-5mw"),
             kind, opts = VARIANTS[label]
             controls[label] = envelope_control(kind, p, **opts)
         for scenario in scenarios:
-            drawn = runs.setdefault((name, scenario), {})
+            drawn = runs.setdefault((p.name, scenario), {})
             for label in labels:
-                row = dict(turbine=name, scenario=scenario,
+                row = dict(turbine=p.name, scenario=scenario,
                            controller=label,
-                           duration=DEFAULT_DURATIONS[scenario])
+                           duration=DEFAULT_DURATIONS[scenario],
+                           omega_overspeed=p.omega_overspeed)
                 try:
                     r = run_envelope(scenario, turbine=p, dt=dt,
                                      control=controls[label], jit=jit,
@@ -86,10 +89,58 @@ _COLUMNS = (
     ("energy_mwh", "energy (MWh)", "{:.4f}", 1.0),
     ("omega_mae", "omega MAE (rad/s)", "{:.4f}", 1.0),
     ("omega_max", "omega max (rad/s)", "{:.3f}", 1.0),
+    ("omega_max_ratio", "omega max / rated (-)", "{:.3f}", 1.0),
     ("pe_r3_mae_kw", "Pe err. above rated (kW)", "{:.1f}", 1.0),
     ("pitch_travel_deg", "pitch travel (deg)", "{:.0f}", 1.0),
     ("torque_travel_mnm", "torque travel (MN m)", "{:.2f}", 1.0),
 )
+
+
+def safety_flags(metrics):
+    """The reasons a run may not be ranked as it stands (list of str).
+
+    A run is flagged when it overspeeds (``overspeed_events`` > 0: its
+    rotor crossed the turbine's overspeed safety limit, where a
+    protection system would have tripped) or when its actuators could not
+    follow its demands (``actuators_realisable`` == 0.0).  Both are read
+    with ``dict.get``: a run without the metric is not flagged for it.
+
+    Examples
+    --------
+    >>> safety_flags({"overspeed_events": 2.0, "overspeed_time_s": 3.5})
+    ['overspeed: 2 events, 3.5 s above the limit']
+    >>> safety_flags({"overspeed_events": 0.0, "actuators_realisable": 0.0})
+    ['actuators unrealisable']
+    >>> safety_flags({})
+    []
+    """
+    out = []
+    n = metrics.get("overspeed_events", 0.0)
+    if n > 0:
+        out.append(f"overspeed: {n:.0f} event{'s' if n != 1 else ''}, "
+                   f"{metrics.get('overspeed_time_s', float('nan')):.1f} s "
+                   "above the limit")
+    if metrics.get("actuators_realisable", 1.0) == 0.0:
+        out.append("actuators unrealisable")
+    return out
+
+
+def _best(ok, key, pick):
+    """The sentence part of the run `pick` (max or min) chooses on `key`
+    among the unflagged runs of `ok`, and the flagged runs that would
+    have beaten it."""
+    clean = [r for r in ok if not safety_flags(r)]
+    top = pick(ok, key=lambda r: r[key])
+    if not clean:
+        return None, f"every run flagged (top: {top['controller']}, " \
+            f"{'; '.join(safety_flags(top))})"
+    best = pick(clean, key=lambda r: r[key])
+    beaten = [r for r in ok if safety_flags(r)
+              and pick(r[key], best[key]) == r[key] and r[key] != best[key]]
+    note = ("; ahead of it but flagged: " + ", ".join(
+        f"{r['controller']} ({'; '.join(safety_flags(r))})"
+        for r in beaten)) if beaten else ""
+    return best, note
 
 
 def _regions(m):
@@ -135,6 +186,17 @@ def envelope_markdown(rows):
         "to overspeed stores and harvests more, so read it with omega max "
         "and the actuator travel.",
         "",
+        "Safety: a run is flagged when its rotor crosses the turbine's "
+        "overspeed safety limit (`TurbineParams.omega_overspeed` = "
+        "`overspeed_factor` x omega_rated, default 1.2: the convention of "
+        "ROSCO's generator-speed shutdown threshold `SD_MaxGenSpd`, 20 % "
+        "above rated; a protection system would have tripped the turbine "
+        "there) or when its actuators could not follow its demands "
+        "(`actuators_realisable` = 0).  Overspeed events count the upward "
+        "crossings of the limit over the whole run.  \"Most energy\" and "
+        "\"least pitch travel\" are picked among the unflagged runs, and "
+        "name the flagged runs that would have beaten them.",
+        "",
     ]
     for turbine in dict.fromkeys(r["turbine"] for r in rows):
         for scenario in dict.fromkeys(r["scenario"] for r in rows):
@@ -143,33 +205,41 @@ def envelope_markdown(rows):
             if not sel:
                 continue
             lines += [f"## {turbine}, {scenario}", "",
+                      f"Overspeed safety limit "
+                      f"{sel[0]['omega_overspeed']:.3f} rad/s.", "",
                       "| controller | " + " | ".join(
                           h for _, h, _, _ in _COLUMNS)
-                      + " | regions (s) |",
-                      "|---" * (len(_COLUMNS) + 2) + "|"]
+                      + " | regions (s) | safety |",
+                      "|---" * (len(_COLUMNS) + 3) + "|"]
             for r in sel:
                 if "error" in r:
                     cells = ["left the model's domain"] + [""] * (
-                        len(_COLUMNS))
+                        len(_COLUMNS) + 1)
                 else:
                     cells = [f.format(r[k] * s) for k, _, f, s in _COLUMNS]
                     cells.append(_regions(r))
+                    cells.append("; ".join(safety_flags(r)) or "ok")
                 lines.append(f"| {r['controller']} | " + " | ".join(cells)
                              + " |")
             errors = [r for r in sel if "error" in r]
             ok = [r for r in sel if "error" not in r]
             lines.append("")
             if ok:
-                best = max(ok, key=lambda r: r["energy_mwh"])
+                best, note = _best(ok, "energy_mwh", max)
                 calm = min(ok, key=lambda r: r["omega_max"])
-                least = min(ok, key=lambda r: r["pitch_travel_deg"])
-                lines += [f"Most energy: {best['controller']} "
-                          f"({best['energy_mwh']:.4f} MWh, omega max "
-                          f"{best['omega_max']:.3f} rad/s); lowest "
-                          f"overspeed: {calm['controller']} "
+                least, lnote = _best(ok, "pitch_travel_deg", min)
+                most = ("none unflagged, " + note if best is None else
+                        f"{best['controller']} ({best['energy_mwh']:.4f} "
+                        f"MWh, omega max {best['omega_max']:.3f} rad/s"
+                        f"{note})")
+                fewest = ("none unflagged, " + lnote if least is None else
+                          f"{least['controller']} "
+                          f"({least['pitch_travel_deg']:.0f} deg{lnote})")
+                lines += [f"Most energy among the unflagged runs: {most}; "
+                          f"lowest overspeed: {calm['controller']} "
                           f"({calm['omega_max']:.3f} rad/s); least pitch "
-                          f"travel: {least['controller']} "
-                          f"({least['pitch_travel_deg']:.0f} deg).", ""]
+                          f"travel among the unflagged runs: {fewest}.",
+                          ""]
             for r in errors:
                 lines += [f"- {r['controller']}: {r['error']}", ""]
     return "\n".join(lines).rstrip() + "\n"

@@ -64,7 +64,7 @@ from .._checks import (check_choice, check_positive, check_seed,
                        InputTypeError, ModelDomainError)
 from ..analysis import stats
 from ..analysis.loads import energy, run_cost_metrics, require_rainflow
-from ..analysis.metrics import window_mask
+from ..analysis.metrics import overspeed_metrics, window_mask
 from ..config import ENGINES, default
 from ..model.steady import operating_point
 from ..model.turbine import TurbineParams, load_turbine
@@ -83,7 +83,7 @@ __all__ = ["compare", "Comparison", "TURBINES", "DEFAULT_METRICS",
            "format_summary", "turbulent_envelope_run", "FAILED_RUNS",
            "ENERGY_METRICS", "METRIC_LABELS", "FAILURE_COLUMNS",
            "run_until_failure", "explain_failure", "metric_label",
-           "MOSTLY_FAILED"]
+           "MOSTLY_FAILED", "safety_events", "safety_note"]
 
 #: Turbines known to :func:`compare` by name (or a TurbineParams).
 TURBINES = ("paper-600kw", "nrel-5mw")
@@ -238,7 +238,8 @@ def turbulent_envelope_run(controller, options, engine="fast"):
         Over ``options.window``:
         :func:`~windctl.studies.envelope.envelope_metrics`, ``pe_mae_kw``
         (= ``pe_r3_mae_kw``), ``pe_mean_kw``, ``pt_mean_kw`` and
-        :func:`windctl.analysis.loads.run_cost_metrics`.
+        :func:`windctl.analysis.loads.run_cost_metrics`; the overspeed
+        metrics over the whole run.
 
     Raises
     ------
@@ -261,6 +262,9 @@ def turbulent_envelope_run(controller, options, engine="fast"):
     mask = window_mask(T, o.window)
     m = envelope_metrics(T[mask], v[mask],
                          {k: x[mask] for k, x in sig.items()}, p)
+    # a safety event counts over the whole run, as in every other run
+    m.update(overspeed_metrics(T, sig["omega"], p.omega_overspeed,
+                               p.omega_rated))
     m["pe_mae_kw"] = m["pe_r3_mae_kw"]
     m["pe_mean_kw"] = float(np.mean(sig["Pe"][mask]) / 1e3)
     m["pt_mean_kw"] = float(np.mean(sig["Pt"][mask]) / 1e3)
@@ -559,6 +563,93 @@ def _seeds(seeds):
     return seeds
 
 
+def safety_events(table):
+    """The safety events of a comparison's runs, per wind and controller.
+
+    A run overspeeds when its ``overspeed_events`` (the upward crossings
+    of the turbine's overspeed safety limit,
+    :func:`windctl.analysis.metrics.overspeed_metrics`) is above 0, and is
+    unrealisable when its ``actuators_realisable`` is 0.0.  A column the
+    table lacks counts no event; a failed run (NaN) counts none either.
+
+    Parameters
+    ----------
+    table : pandas.DataFrame
+        The tidy table of :class:`Comparison` (columns ``wind``,
+        ``controller`` and the run metrics).
+
+    Returns
+    -------
+    safety : pandas.DataFrame
+        Columns ``wind``, ``controller``, ``n_runs``, ``n_overspeed``
+        (runs with an overspeed event), ``overspeed_events`` (their sum),
+        ``omega_max_ratio`` (the highest over the runs, NaN without the
+        column), ``n_unrealisable``.
+
+    Examples
+    --------
+    >>> import pandas as pd
+    >>> t = pd.DataFrame({"wind": [8.0, 8.0], "controller": ["a", "a"],
+    ...                   "overspeed_events": [0.0, 3.0]})
+    >>> s = safety_events(t)
+    >>> int(s["n_overspeed"][0]), int(s["overspeed_events"][0])
+    (1, 3)
+    >>> int(s["n_unrealisable"][0])
+    0
+    """
+    import pandas as pd
+    rows = []
+    for (w, ctrl), g in table.groupby(["wind", "controller"], sort=True):
+        ev = g.get("overspeed_events")
+        ev = (np.zeros(len(g)) if ev is None else
+              np.nan_to_num(ev.to_numpy(dtype=float), nan=0.0))
+        ratio = g.get("omega_max_ratio")
+        ratio = (math.nan if ratio is None or ratio.isna().all()
+                 else float(ratio.max()))
+        real = g.get("actuators_realisable")
+        n_unreal = 0 if real is None else int(
+            (real.to_numpy(dtype=float) == 0.0).sum())
+        rows.append(dict(wind=w, controller=ctrl, n_runs=len(g),
+                         n_overspeed=int((ev > 0).sum()),
+                         overspeed_events=float(ev.sum()),
+                         omega_max_ratio=ratio,
+                         n_unrealisable=n_unreal))
+    return pd.DataFrame(rows, columns=["wind", "controller", "n_runs",
+                                       "n_overspeed", "overspeed_events",
+                                       "omega_max_ratio", "n_unrealisable"])
+
+
+def safety_note(safety, wind, controller):
+    """"" if the runs of `controller` at `wind` had no safety event, else
+    a short flag such as ``"overspeeds in 3/20 runs"``.
+
+    Examples
+    --------
+    >>> import pandas as pd
+    >>> s = pd.DataFrame([dict(wind=8.0, controller="ip", n_runs=20,
+    ...                        n_overspeed=3, overspeed_events=4.0,
+    ...                        omega_max_ratio=1.3, n_unrealisable=0)])
+    >>> safety_note(s, 8.0, "ip")
+    'overspeeds in 3/20 runs'
+    >>> safety_note(s, 8.0, "pi")
+    ''
+    """
+    if safety is None:
+        return ""
+    r = safety[(safety["wind"] == wind) & (safety["controller"] == controller)]
+    if r.empty:
+        return ""
+    r = r.iloc[0]
+    parts = []
+    if r["n_overspeed"]:
+        parts.append(f"overspeeds in {int(r['n_overspeed'])}/"
+                     f"{int(r['n_runs'])} runs")
+    if r["n_unrealisable"]:
+        parts.append(f"actuators unrealisable in {int(r['n_unrealisable'])}"
+                     f"/{int(r['n_runs'])} runs")
+    return ", ".join(parts)
+
+
 def _need_rainflow():
     require_rainflow()     # ImportError naming the extra
 
@@ -595,6 +686,9 @@ class Comparison:
     paired_failures : pandas.DataFrame
         :func:`windctl.analysis.stats.paired_failures` against the
         baseline (exact McNemar test).
+    safety : pandas.DataFrame
+        :func:`safety_events` per wind and controller: overspeeding and
+        unrealisable runs.
     """
 
     table: object
@@ -606,6 +700,7 @@ class Comparison:
     info: dict = field(default_factory=dict)
     failures: object = None
     paired_failures: object = None
+    safety: object = None
 
     def __repr__(self):
         i = self.info
@@ -826,7 +921,8 @@ def compare(controllers=("ip", "pi"), winds=(8.0, 16.0), seeds=6,
                 loop="envelope" if envelope else "load-case")
     return Comparison(table=df, summary=summary, paired=paired, aep=aep,
                       baseline=baseline, metrics=tuple(present), info=info,
-                      failures=failures, paired_failures=pfail)
+                      failures=failures, paired_failures=pfail,
+                      safety=safety_events(df))
 
 
 def _mark_nonfinite(df, metrics):
@@ -1014,6 +1110,19 @@ def format_summary(comparison, metrics=("omega_mae", "pe_mae_kw",
             lines.append(f"{r['wind']:6g} {r['controller']:18s} "
                          f"{_rate(r)}")
         lines.append("")
+    sf = c.safety
+    if sf is not None and len(sf) and (sf["n_overspeed"].any()
+                                       or sf["n_unrealisable"].any()):
+        lines.append("safety events per wind and controller: runs that "
+                     "crossed the overspeed limit / runs (events), highest "
+                     "ω/ω_rated; runs with unrealisable actuators")
+        for _, r in sf.iterrows():
+            lines.append(f"{r['wind']:6g} {r['controller']:18s} "
+                         f"overspeed {int(r['n_overspeed'])} / "
+                         f"{int(r['n_runs'])} ({r['overspeed_events']:.0f}"
+                         f" events), ω max {r['omega_max_ratio']:.3f} × "
+                         f"rated; unrealisable {int(r['n_unrealisable'])}")
+        lines.append("")
     lines.append(f"mean ± {conf:.0%} CI half width over seeds (n runs; "
                  f"failed runs left out; {', '.join(ENERGY_METRICS)}: "
                  f"{_counting(c)})")
@@ -1164,6 +1273,18 @@ def _verdict(r, lower_better, names=("iP", "PI")):
         return "no practical difference"
     good = (r["mean_diff"] < 0) == lower_better
     return f"**{names[0]} better**" if good else f"**{names[1]} better**"
+
+
+def _flag(verdict, safety, w, arms):
+    """`verdict` with the safety notes of both arms when it calls one
+    better and that one has flagged runs (arms: the (first, second) of
+    :func:`_verdict`'s names)."""
+    for i, name in enumerate(("iP", "PI")):
+        if f"{name} better" in verdict and safety_note(safety, w, arms[i]):
+            notes = [f"{a} {safety_note(safety, w, a)}" for a in
+                     (arms[i], arms[1 - i]) if safety_note(safety, w, a)]
+            return f"{verdict} (flagged: {'; '.join(notes)})"
+    return verdict
 
 
 def _fail_cell(rates, w, arm):
@@ -1368,6 +1489,19 @@ def write_paper_report(comparison, path):
         "(β travel rate, β DEL with m = 10) measure the pitch actuator's "
         "travel and duty, not a blade load.\n")
 
+    L.append(
+        f"* Safety: a run *overspeeds* when ω crosses the turbine's "
+        f"overspeed safety limit ({p.omega_overspeed:.3f} rad/s = "
+        f"{p.overspeed_factor:g} × ω_rated, `TurbineParams.overspeed_factor`:"
+        " the convention of ROSCO's generator-speed shutdown threshold "
+        "`SD_MaxGenSpd`, 20 % above rated) at any time of the run, where "
+        "a protection system would have tripped the turbine; the run "
+        "still counts in the means (flagged, not ended). A run whose "
+        "actuators could not follow its demands (`actuators_realisable` "
+        "= 0) is flagged too. No verdict calls a controller better "
+        "without naming its flagged runs.\n")
+
+    safety = safety_events(df)
     fails = df[stats.failed_mask(df)]
     L.append("## Failed runs\n")
     if fails.empty:
@@ -1448,11 +1582,13 @@ def write_paper_report(comparison, path):
         f"mean ± {conf:.0%} CI half width; *n* = runs in the tracking and "
         "load means (the survivors), *failed* = failed runs; P_t mean: "
         + _counting(c) + ".\n")
-    L.append("| wind (m/s) | loop | controller | n | failed | ω MAE (rad/s) "
+    L.append("| wind (m/s) | loop | controller | n | failed | overspeed "
+             "runs | highest ω / ω_rated | ω MAE (rad/s) "
              "| P_t mean (kW) | P_e MAE (kW) | T_g DEL, generator-torque "
              "command (kN·m) | β travel rate, pitch-actuator duty "
              "(deg/s) |")
-    L.append("|---:|---|---|---:|---:|---:|---:|---:|---:|---:|")
+    L.append("|---:|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+    sidx = safety.set_index(["wind", "controller"])
     s = c.summary
     for (w, ctrl), g in s.groupby(["wind", "controller"], sort=True):
         row = g.set_index("metric")
@@ -1468,8 +1604,13 @@ def write_paper_report(comparison, path):
             return _pm(row.loc[m], digits)
         r0 = row.loc["omega_mae"] if "omega_mae" in row.index else \
             row.iloc[0]
+        q = sidx.loc[(w, ctrl)]
+        unreal = (f", {int(q['n_unrealisable'])} unrealisable"
+                  if q["n_unrealisable"] else "")
         L.append(f"| {w:g} | {loop} | {ctrl} | {int(r0['n'])} | "
                  f"{_fail_cell(rates, w, ctrl)} | "
+                 f"{int(q['n_overspeed'])}/{int(q['n_runs'])}{unreal} | "
+                 f"{q['omega_max_ratio']:.3f} | "
                  f"{cell('omega_mae')} | {cell('pt_mean_kw')} | "
                  f"{cell('pe_mae_kw')} | {cell('tg_del_knm')} | "
                  f"{cell('beta_travel_rate_deg_s')} |")
@@ -1512,8 +1653,11 @@ def write_paper_report(comparison, path):
                    if choice.get(a) is not None]
             ratio = (max(eff) / abs(r["mean_diff"])
                      if eff and r["mean_diff"] else math.nan)
-            v = _verdict(r, lower_better)
-            vs = "—" if rs is None else _verdict(rs, lower_better)
+            v = _flag(_verdict(r, lower_better), safety, w,
+                      ("ip", "pi"))
+            vs = "—" if rs is None else _flag(
+                _verdict(rs, lower_better), safety, w,
+                ("ip tau=20 samples", "pi"))
             rows.append(dict(w=w, loop=loop, metric=metric, r=r, v=v,
                              vs=vs, ratio=ratio))
 
@@ -1621,6 +1765,19 @@ def write_paper_report(comparison, path):
                        "exclude": "survivors only"}[mode] + ").** "
         + "; ".join(f"{a} {acell(ae.loc[a], ' MWh')} seeds"
                     for a in ("ip", "pi")) + ".")
+    events = [(r["wind"], r["controller"],
+               safety_note(safety, r["wind"], r["controller"]))
+              for _, r in safety.iterrows()]
+    events = [e for e in events if e[2]]
+    L.append(
+        "* **Safety events (overspeed above "
+        f"{p.omega_overspeed:.3f} rad/s, unrealisable actuators).** "
+        + ("; ".join(f"{w:g} m/s `{a}` {n}" for w, a, n in events)
+           + ". A verdict above that calls such an arm better is flagged "
+           "with it: its tracking or energy was had at a speed where the "
+           "turbine would have tripped." if events else
+           "none: no run of any arm crossed the overspeed limit or was "
+           "flagged unrealisable."))
     if flagged:
         L.append(
             f"* **Winds where an arm fails in most runs (> "
