@@ -176,3 +176,41 @@ def test_tune_needs_loop_and_wind(capsys):
     assert "--loop" in capsys.readouterr().err
     with pytest.raises(SystemExit):
         run(["tune", "--loop", "torque-speed", "--wind", "-3"])
+
+
+def _env():
+    import os
+    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    path = os.environ.get("PYTHONPATH")
+    return {**os.environ,
+            "PYTHONPATH": root + (os.pathsep + path if path else "")}
+
+
+def test_tune_warns_of_margins_in_one_line():
+    import subprocess
+    import sys
+    argv = [sys.executable, "-m", "windctl.cli", "tune", "--loop",
+            "torque-speed", "--wind", "8"]
+    res = subprocess.run(argv, capture_output=True, text=True, env=_env())
+    assert res.returncode == 0
+    assert res.stderr == ("windctl tune: warning: the tuned torque-speed "
+                          "loop at V = 8 m/s (zn-ultimate PI) has gain "
+                          "margin 1.47 < 2 and phase margin 11.1 deg < 30 "
+                          "deg: expect a poorly damped loop\n")
+    assert ("closed-loop step at the samples: rise <= 0.05 s (within one "
+            "sample), overshoot 96.2 %") in res.stdout
+    assert ("margins below the rules (gain margin >= 2, phase margin >= 30 "
+            "deg)") in res.stdout
+    res = subprocess.run(argv + ["--min-gain-margin", "1.4",
+                                 "--min-phase-margin", "10"],
+                         capture_output=True, text=True, env=_env())
+    assert res.returncode == 0 and res.stderr == ""
+    assert "margins below" not in res.stdout
+
+
+def test_tune_margin_rule_refused(capsys):
+    with pytest.raises(SystemExit) as info:
+        run(["tune", "--loop", "torque-speed", "--wind", "8",
+             "--min-phase-margin", "-5"])
+    assert info.value.code == 2
+    assert "--min-phase-margin" in capsys.readouterr().err

@@ -695,3 +695,81 @@ def test_result_as_dict_is_json():
 def test_tune_loop_errors(args, kwargs, match):
     with pytest.raises(ValueError, match=match):
         tune_loop(*args, **kwargs)
+
+
+def independent_sampled_loop(r):
+    """ZOH(sign(G) G H)(z) C(z) built here from the result's plant and
+    lags with python-control alone: the PI as Kp + Ki Ts z/(z - 1)."""
+    s, Ts = ct.tf("s"), r.lags.sample_period
+    if r.lags.actuator_tau is not None:
+        act = 1 / (r.lags.actuator_tau * s + 1)
+    else:
+        wn, zeta = r.lags.actuator_omega_n, r.lags.actuator_zeta
+        act = wn ** 2 / (s ** 2 + 2 * zeta * wn * s + wn ** 2)
+    sg = np.sign(np.real(r.plant.dcgain()))
+    P = ct.sample_system(sg * r.plant * act, Ts, "zoh")
+    z = ct.tf([1.0, 0.0], [1.0], Ts)
+    kp, ki = r.sign * r.gains.Kp, r.sign * r.gains.Ki
+    return P * (kp + ki * Ts * z / (z - 1))
+
+
+@pytest.mark.parametrize("loop, v", [("torque-speed", 8.0),
+                                     ("pitch-speed", 16.0),
+                                     ("pitch-speed", 20.0)])
+def test_margins_and_step_against_python_control(loop, v):
+    r = tune_loop(loop, v, warn=False)
+    L = independent_sampled_loop(r)
+    gm, pm = ct.stability_margins(L)[:2]
+    np.testing.assert_allclose([r.gain_margin, r.phase_margin], [gm, pm],
+                               rtol=1e-6)
+    info = ct.step_info(ct.feedback(L, 1))
+    np.testing.assert_allclose(r.overshoot, info["Overshoot"], rtol=1e-9)
+    np.testing.assert_allclose(r.settling_time, info["SettlingTime"],
+                               rtol=1e-9)
+    # a rise within one sample reads 0 in step_info: the sample period
+    expected = max(info["RiseTime"], r.lags.sample_period)
+    np.testing.assert_allclose(r.rise_time, expected, rtol=1e-9)
+    assert r.rise_time > 0
+
+
+def test_ziegler_nichols_defaults_warn_of_their_margins():
+    # the paper turbine's torque loop at 8 m/s: GM 1.47, PM 11.1 deg,
+    # 96 % overshoot (all three checked against python-control above)
+    with pytest.warns(windctl.design.tuning.MarginWarning,
+                      match=r"torque-speed loop at V = 8 m/s \(zn-ultimate "
+                            r"PI\) has gain margin 1.47 < 2 and phase "
+                            r"margin 11.1 deg < 30 deg"):
+        r = tune_loop("torque-speed", 8.0)
+    assert r.margin_warning == ("gain margin 1.47 < 2 and phase margin "
+                                "11.1 deg < 30 deg")
+    np.testing.assert_allclose(r.overshoot, 96.197, atol=1e-3)
+    assert r.as_dict()["margin_warning"] == r.margin_warning
+
+
+def test_margin_rules_are_options():
+    import warnings
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")      # no warning under these rules
+        r = tune_loop("torque-speed", 8.0, min_gain_margin=1.4,
+                      min_phase_margin=10.0)
+    assert r.margin_warning is None
+    with pytest.warns(windctl.design.tuning.MarginWarning,
+                      match=r"has phase margin 28.5 deg < 30 deg"):
+        r = tune_loop("pitch-speed", 16.0, min_gain_margin=1.5)
+    assert r.margin_warning == "phase margin 28.5 deg < 30 deg"
+    r = tune_loop("pitch-speed", 16.0, warn=False)
+    assert r.margin_warning == ("gain margin 1.76 < 2 and phase margin "
+                                "28.5 deg < 30 deg")
+    assert tune_loop("torque-speed", 8.0, method="pole-placement",
+                     warn=False).margin_warning is None
+
+
+@pytest.mark.parametrize("kw, match", [
+    ({"min_gain_margin": 0.0}, "min_gain_margin must be positive, got 0.0"),
+    ({"min_phase_margin": -30.0},
+     "min_phase_margin must be positive, got -30.0"),
+    ({"warn": "no"}, "warn must be"),
+])
+def test_margin_rules_refused(kw, match):
+    with pytest.raises(ValueError, match=match):
+        tune_loop("torque-speed", 8.0, **kw)

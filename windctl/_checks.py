@@ -14,7 +14,7 @@ __all__ = ["ModelDomainError", "InputTypeError", "check_output",
            "check_finite",
            "check_real", "check_positive", "check_bool", "check_int",
            "check_instance", "check_time_grid", "check_choice",
-           "check_seed"]
+           "check_seed", "MarginWarning", "margin_shortfall"]
 
 
 class InputTypeError(TypeError, ValueError):
@@ -24,6 +24,40 @@ class InputTypeError(TypeError, ValueError):
     ``AxisError`` is both a ValueError and an IndexError), so that code
     catching the ValueError of windctl's checks catches it too.
     """
+
+
+class MarginWarning(UserWarning):
+    """A tuned loop whose stability margins are below the usual rules
+    (:func:`margin_shortfall`)."""
+
+
+def margin_shortfall(gain_margin, phase_margin, min_gain_margin,
+                     min_phase_margin):
+    """The one-line reason a loop's margins fall short, or None.
+
+    Parameters
+    ----------
+    gain_margin : float
+        Gain margin (factor; inf if none).
+    phase_margin : float
+        Phase margin (deg; inf if no gain crossover).
+    min_gain_margin, min_phase_margin : float
+        The rules (factor, deg).
+
+    Examples
+    --------
+    >>> margin_shortfall(1.47, 11.1, 2.0, 30.0)
+    'gain margin 1.47 < 2 and phase margin 11.1 deg < 30 deg'
+    >>> margin_shortfall(3.0, 45.0, 2.0, 30.0) is None
+    True
+    """
+    parts = []
+    if gain_margin < min_gain_margin:
+        parts.append(f"gain margin {gain_margin:.3g} < {min_gain_margin:g}")
+    if phase_margin < min_phase_margin:
+        parts.append(f"phase margin {phase_margin:.3g} deg < "
+                     f"{min_phase_margin:g} deg")
+    return " and ".join(parts) or None
 
 
 class ModelDomainError(ValueError):

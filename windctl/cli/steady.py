@@ -10,7 +10,7 @@ import json
 import numpy as np
 
 from ..design.schedule import pitch_gain_schedule
-from ..design.tuning import tune_loop
+from ..design.tuning import MIN_GAIN_MARGIN, MIN_PHASE_MARGIN, tune_loop
 from ..model.steady import (MAX_WIND_SPEED, operating_point, operating_points,
                             rated_wind_speed)
 from ..model.turbine import load_turbine
@@ -199,7 +199,8 @@ def cmd_tune(args, out):
     res = tune_loop(args.loop, args.wind, method=args.method,
                     kind=args.kind, lags=args.lags, turbine=turbine,
                     omega_ref=args.omega_ref, analysis=args.analysis,
-                    **options)
+                    min_gain_margin=args.min_gain_margin,
+                    min_phase_margin=args.min_phase_margin, **options)
     unstable = (f"the tuned closed loop is UNSTABLE ({res.analysis} "
                 f"analysis, gain margin {res.gain_margin:.4g})")
     if args.json:
@@ -241,9 +242,19 @@ def cmd_tune(args, out):
         f"{res.phase_margin:.4g} deg, delay margin {res.delay_margin:.4g} "
         f"s, crossover {res.crossover_frequency:.4g} rad/s")
     if res.stable:
+        ts = res.lags.sample_period if res.analysis == "sampled" else None
+        rise = (f"<= {ts:g} s (within one sample)"
+                if ts is not None and res.rise_time <= ts
+                else f"{res.rise_time:.4g} s")
         lines.append(
-            f"closed-loop step: rise {res.rise_time:.4g} s, overshoot "
-            f"{res.overshoot:.4g} %, settling (2 %) {res.settling_time:.4g} s")
+            f"closed-loop step{' at the samples' if ts else ''}: rise "
+            f"{rise}, overshoot {res.overshoot:.4g} %, settling (2 %) "
+            f"{res.settling_time:.4g} s")
+        if res.margin_warning:
+            lines.append(f"margins below the rules (gain margin >= "
+                         f"{args.min_gain_margin:g}, phase margin >= "
+                         f"{args.min_phase_margin:g} deg): "
+                         f"{res.margin_warning}")
     else:
         lines.append("closed loop: UNSTABLE")
     out.write("\n".join(lines) + "\n")
@@ -323,6 +334,14 @@ def add_parsers(subparsers):
     p.add_argument("--model", default=None,
                    help="zn-step/simc: step response of the linear "
                         "(default) or nonlinear model")
+    p.add_argument("--min-gain-margin", type=positive_float,
+                   default=MIN_GAIN_MARGIN,
+                   help="warn below this gain margin, a factor (default "
+                        f"{MIN_GAIN_MARGIN:g})")
+    p.add_argument("--min-phase-margin", type=positive_float,
+                   default=MIN_PHASE_MARGIN,
+                   help="warn below this phase margin, deg (default "
+                        f"{MIN_PHASE_MARGIN:g})")
     p.add_argument("--json", action="store_true",
                    help="JSON object (SI units) on standard output")
     add_turbine(p, default_text="paper-600kw",

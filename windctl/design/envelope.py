@@ -110,14 +110,15 @@ def pi_envelope_control(turbine=None, torque_law="constant-power",
     v_torque = round(_region2_mid(p)) if v_torque is None else v_torque
     v_pitch = round(_region3_mid(p)) if v_pitch is None else v_pitch
     tq = tune_loop("torque-speed", v_torque, "zn-ultimate", "PI", lags=lags,
-                   turbine=p).gains
+                   turbine=p, warn=False).gains
     if scheduled:
         v_r = rated_wind_speed(p)
         winds = np.arange(np.floor(v_r) + 1.0, p.v_cut_out + 1e-9)
     else:
         winds = np.array([v_pitch])
     gains = [tune_loop("pitch-speed", float(v), "zn-ultimate", "PI",
-                       lags=lags, turbine=p).gains for v in winds]
+                       lags=lags, turbine=p, warn=False).gains
+             for v in winds]
     beta = np.array([operating_point(float(v), p).beta for v in winds])
     sched = (beta, np.array([g.Kp for g in gains]),
              np.array([g.Ki for g in gains]))

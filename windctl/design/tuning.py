@@ -54,13 +54,14 @@ Rules
 
 import math
 import warnings
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import control as ct
 from scipy.optimize import curve_fit
 
-from .._checks import check_choice, check_finite, check_positive
+from .._checks import (check_bool, check_choice, check_finite, check_positive,
+                       margin_shortfall, MarginWarning)
 from .lags import LoopLags, parse_lags
 from ..model.linear import LOOPS, linear_schedule, plant_transfer_function
 from ..model.steady import rated_wind_speed, REGION_NAMES
@@ -72,10 +73,18 @@ __all__ = ["NoPhaseCrossoverError", "PIDGains", "ultimate_gain", "MAX_ZETA",
            "loop_margins",
            "ziegler_nichols_ultimate", "ziegler_nichols_step", "fopdt_fit",
            "pole_placement_pi", "simc_pi", "TuningResult", "tune_loop",
-           "METHODS", "KINDS", "DERIVATIVE_FILTER"]
+           "METHODS", "KINDS", "DERIVATIVE_FILTER", "MIN_GAIN_MARGIN",
+           "MIN_PHASE_MARGIN", "MarginWarning"]
 
 METHODS = ("zn-ultimate", "zn-step", "pole-placement", "simc")
 KINDS = ("P", "PI", "PID")
+
+#: The usual robustness rules below which :func:`tune_loop` warns
+#: (:class:`MarginWarning`): gain margin 2 (6 dB) and phase margin 30°,
+#: the low ends of the ranges a textbook asks of a loop (e.g. Åström &
+#: Murray, *Feedback Systems*: gain margin 2–5, phase margin 30–60°).
+MIN_GAIN_MARGIN = 2.0
+MIN_PHASE_MARGIN = 30.0
 
 #: N of the derivative filter Kd s/(1 + s Td/N) in the linear loop figures.
 DERIVATIVE_FILTER = 10.0
@@ -758,7 +767,14 @@ class TuningResult:
     rise_time, overshoot, settling_time : float or None
         Step response of the linear closed loop y/r (s, %, s; 10–90 %
         rise, 2 % settling, from :func:`control.step_info`); None if
-        unstable.
+        unstable.  In the sampled analysis they are read at the samples:
+        a rise that :func:`control.step_info` gives as 0 (10 % and 90 %
+        reached at the same sample) is the sample period, the resolution
+        of the sampled response (the rise takes at most one sample).
+    margin_warning : str or None
+        Why the margins fall short of the rules of :func:`tune_loop`
+        (``"gain margin 1.47 < 2 and phase margin 11.1 deg < 30 deg"``),
+        None if they meet them.
     loop_tf : control.TransferFunction
         L = G_n H C_n, the correctly signed loop (negative feedback):
         discrete (dt = Ts) in the sampled analysis.
@@ -788,6 +804,7 @@ class TuningResult:
     overshoot: float | None
     settling_time: float | None
     loop_tf: object
+    margin_warning: str | None = None
 
     @property
     def units(self):
@@ -819,7 +836,8 @@ class TuningResult:
                "Kd": self.gains.Kd, "units": self.units}
         for name in ("Ku", "Tu", "K", "L", "T", "gain_margin",
                      "phase_margin", "delay_margin", "crossover_frequency",
-                     "stable", "rise_time", "overshoot", "settling_time"):
+                     "stable", "rise_time", "overshoot", "settling_time",
+                     "margin_warning"):
             out[name] = clean(getattr(self, name))
         return out
 
@@ -866,6 +884,8 @@ def _fit(loop, op, p, G_n, H, sgn, opts):
 
 def tune_loop(loop, v, method="zn-ultimate", kind="PI", lags="default",
               turbine=None, omega_ref=None, analysis=None,
+              min_gain_margin=MIN_GAIN_MARGIN,
+              min_phase_margin=MIN_PHASE_MARGIN, warn=True,
               **method_options):
     """Tune one loop of the turbine at a wind speed.
 
@@ -897,6 +917,14 @@ def tune_loop(loop, v, method="zn-ultimate", kind="PI", lags="default",
         sample period): of G(s)H(s) with Padé delays, a crossover at or
         above Nyquist refused.  The FOPDT fit of ``zn-step``/``simc`` is
         always made on the continuous model (it needs the delay).
+    min_gain_margin, min_phase_margin : float, optional
+        The rules the tuned loop's margins are held to (factor and deg;
+        default :data:`MIN_GAIN_MARGIN` = 2 and :data:`MIN_PHASE_MARGIN`
+        = 30°): below either, ``result.margin_warning`` says so and, with
+        `warn`, a :class:`MarginWarning` is issued.
+    warn : bool, optional
+        Issue the :class:`MarginWarning` (default True; False for a
+        caller that reports the margins itself).
     **method_options
         ``zn-step``, ``simc``: ``model`` (``"linear"`` default, or
         ``"nonlinear"``: the step on the nonlinear block), ``amplitude``
@@ -924,12 +952,22 @@ def tune_loop(loop, v, method="zn-ultimate", kind="PI", lags="default",
         ``zn-ultimate`` on a loop without lags, or (continuous analysis)
         whose phase crossover is at or above Nyquist.
 
+    Warns
+    -----
+    MarginWarning
+        If the gain or phase margin is below its rule (with `warn`).
+
     Examples
     --------
-    >>> r = windctl.design.tuning.tune_loop("torque-speed", 8.0)
+    >>> r = windctl.design.tuning.tune_loop("torque-speed", 8.0, warn=False)
     >>> r.analysis, r.gains.Kp > 0 and r.stable, round(r.Tu, 4)
     ('sampled', True, 0.1516)
+    >>> r.margin_warning
+    'gain margin 1.47 < 2 and phase margin 11.1 deg < 30 deg'
     """
+    min_gm = check_positive("min_gain_margin", min_gain_margin)
+    min_pm = check_positive("min_phase_margin", min_phase_margin)
+    warn = check_bool("warn", warn)
     check_choice("loop", loop, tuple(LOOPS))
     check_choice("method", method, METHODS)
     check_choice("kind", kind, KINDS)
@@ -982,8 +1020,17 @@ def tune_loop(loop, v, method="zn-ultimate", kind="PI", lags="default",
         # standard gains (e = r - y) on G, so sign(G(0))* them on G_n
         gains_n = pole_placement_pi(row.A, b, opts["zeta"],
                                     opts["omega_n"]).scaled(sgn)
-    return _result(loop, row.v, method, kind, analysis, op, G, lags, -sgn,
-                   gains_n, L_open, Ku, Tu, K, L, T)
+    res = _result(loop, row.v, method, kind, analysis, op, G, lags, -sgn,
+                  gains_n, L_open, Ku, Tu, K, L, T)
+    note = margin_shortfall(res.gain_margin, res.phase_margin, min_gm,
+                            min_pm)
+    if note is None:
+        return res
+    if warn:
+        warnings.warn(f"the tuned {loop} loop at V = {res.v:g} m/s "
+                      f"({method} {kind}) has {note}: expect a poorly "
+                      "damped loop", MarginWarning, stacklevel=2)
+    return replace(res, margin_warning=note)
 
 
 def _check_region(loop, op, p):
@@ -1022,6 +1069,8 @@ def _result(loop, v, method, kind, analysis, op, G, lags, sigma, gains_n,
         info = ct.step_info(cl)
         rise, over, settle = (float(info[k]) for k in
                               ("RiseTime", "Overshoot", "SettlingTime"))
+        if cl.isdtime(strict=True) and rise < cl.dt:
+            rise = float(cl.dt)     # within one sample: its resolution
     return TuningResult(
         loop=loop, v=v, method=method, kind=kind, analysis=analysis, op=op,
         plant=G, lags=lags,

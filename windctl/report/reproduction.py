@@ -772,7 +772,7 @@ def _schedule_note():
     opts, winds = ScenarioOptions(), (16.0, 18.0, 20.0)
     lags = zn_loop_lags("pitch-speed", opts)
     kus = [tune_loop("pitch-speed", v, "zn-ultimate", "PI", lags=lags,
-                     turbine=opts.turbine).Ku for v in winds]
+                     turbine=opts.turbine, warn=False).Ku for v in winds]
     text = ", ".join(f"{k:.4g} at {v:g} m/s" for k, v in zip(kus, winds))
     return [f"* The gains are fixed at one operating point, but the plant "
             f"gain is not: Ku of the pitch loop is {text} (deg/(rad/s)). "

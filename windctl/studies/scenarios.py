@@ -656,7 +656,7 @@ def zn_tuning(scenario, options=None):
     o = _options(options)
     return {name: tune_loop(loop, ZN_TUNING_WINDS[loop], "zn-ultimate",
                             "PI", lags=zn_loop_lags(loop, o),
-                            turbine=o.turbine)
+                            turbine=o.turbine, warn=False)
             for name, loop in ZN_LOOPS[loop_kind(scenario, o)].items()}
 
 
