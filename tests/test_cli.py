@@ -40,12 +40,18 @@ def test_operating_points_table():
 def test_operating_points_json():
     status, text = run(["operating-points", "--v-min", "6", "--v-max", "20",
                         "--step", "14", "--json"])
-    data = json.loads(text)
+    doc = json.loads(text)
+    data = doc["points"]
     assert status == 0 and [d["v"] for d in data] == [6.0, 20.0]
     assert set(data[1]) >= {"v", "lam", "beta", "omega", "Tg", "Pe", "Pt"}
     op = windctl.operating_point(20.0)
     np.testing.assert_allclose([data[1]["beta"], data[1]["Pe"]],
                                [op.beta, op.Pe], rtol=1e-12)
+    assert doc["turbine"] == "paper-600kw"
+    assert set(doc["units"]) == set(data[0])
+    assert (doc["units"]["Pe"], doc["units"]["Tg"], doc["units"]["beta"],
+            doc["units"]["lam"], doc["units"]["region"]) == \
+        ("W", "N*m", "deg", "-", "")
 
 
 def test_operating_points_csv_is_si():
@@ -61,7 +67,7 @@ def test_operating_points_csv_is_si():
 def test_omega_ref_option():
     _, text = run(["operating-points", "--v-min", "16", "--v-max", "16",
                    "--omega-ref", "4.3", "--json"])
-    np.testing.assert_allclose(json.loads(text)[0]["omega"], 4.3)
+    np.testing.assert_allclose(json.loads(text)["points"][0]["omega"], 4.3)
 
 
 @pytest.mark.parametrize("argv, match", [
@@ -241,7 +247,7 @@ def test_omega_ref_held_is_honoured():
     # 8 rad/s is held from 11.38 m/s on: the points there are at 8 rad/s
     status, text = run(["operating-points", "--v-min", "11", "--v-max", "12",
                         "--step", "1", "--omega-ref", "8", "--json"])
-    data = json.loads(text)
+    data = json.loads(text)["points"]
     assert status == 0 and [d["region"] for d in data] == [
         "2.5", "3"]
     np.testing.assert_allclose(data[1]["omega"], 8.0)

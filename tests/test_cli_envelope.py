@@ -115,9 +115,17 @@ def test_envelope_report_is_deterministic(tmp_path):
     body = a.read_text()
     assert "## nrel-5mw, envelope-ramp" in body
     assert "| baseline | 1.1639 |" in body       # energy, MWh
-    rows = json.loads(js.read_text())
+    doc = json.loads(js.read_text())
+    rows = doc["runs"]
     assert len(rows) == 18
     assert sum("error" in r for r in rows) == 1    # ip, gust-step
+    units = doc["units"]
+    assert {k for r in rows for k in r} <= set(units)
+    assert (units["energy_mwh"], units["omega_max"], units["overspeed_events"],
+            units["overspeed_time_s"], units["omega_max_ratio"],
+            units["omega_overspeed"]) == ("MWh", "rad/s", "count", "s", "-",
+                                          "rad/s")
+    assert {r["turbine"] for r in rows} == {"nrel-5mw"}
 
 
 def test_envelope_figures(tmp_path):
@@ -162,3 +170,15 @@ def test_envelope_out_runs_each_run_once_and_draws_those(tmp_path,
     figured = [r for _, runs in drawn for r in runs.values()]
     assert len(figured) == 18
     assert all(any(r is m for m in made) for r in figured)   # the same runs
+
+
+def test_envelope_report_names_the_turbine_by_its_name(toml_turbine):
+    from windctl.report.envelope import envelope_comparison, envelope_markdown
+    rows = envelope_comparison(turbines=[toml_turbine],
+                               scenarios=("gust-step",),
+                               variants=["baseline"])
+    assert [r["turbine"] for r in rows] == ["my-5mw"]
+    text = envelope_markdown(rows)
+    assert "## my-5mw, gust-step" in text and "my5mw.toml" not in text
+    # the turbine's own overspeed limit: 1.2 x 1.26711 rad/s
+    assert "Overspeed safety limit 1.521 rad/s." in text

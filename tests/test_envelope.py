@@ -189,3 +189,36 @@ def test_a_fine_pitch_within_the_tolerance_of_a_grid_pitch_gives_the_grid_optimu
     assert lam not in t.tsr
     with pytest.raises(ValueError, match="not a pitch of the table grid"):
         grid_optimum(t, -1.0 + 2 * GRID_PITCH_TOLERANCE)
+
+
+def test_envelope_ranking_skips_flagged_runs():
+    from windctl.report.envelope import envelope_markdown, safety_flags
+    base = dict(turbine="t", scenario="s", duration=10.0,
+                omega_overspeed=1.2, omega_mae=0.1, omega_max=1.0,
+                omega_max_ratio=1.0, pe_r3_mae_kw=0.0, pitch_travel_deg=5.0,
+                torque_travel_mnm=0.1,
+                time_region={"1.5": 0.0, "2": 10.0, "2.5": 0.0, "3": 0.0})
+    rows = [dict(base, controller="fast", energy_mwh=2.0, omega_max=1.4,
+                 overspeed_events=3.0, overspeed_time_s=4.5,
+                 pitch_travel_deg=1.0),
+            dict(base, controller="wild", energy_mwh=1.8,
+                 overspeed_events=0.0, actuators_realisable=0.0),
+            dict(base, controller="calm", energy_mwh=1.5,
+                 overspeed_events=0.0, actuators_realisable=1.0)]
+    assert safety_flags(rows[0]) == ["overspeed: 3 events, 4.5 s above "
+                                     "the limit"]
+    assert safety_flags(rows[1]) == ["actuators unrealisable"]
+    assert safety_flags(rows[2]) == []
+    text = envelope_markdown(rows)
+    assert ("Most energy among the unflagged runs: calm (1.5000 MWh, omega "
+            "max 1.000 rad/s; ahead of it but flagged: fast (overspeed: 3 "
+            "events, 4.5 s above the limit), wild (actuators "
+            "unrealisable))") in text
+    assert "| fast | 2.0000 |" in text
+    assert text.count("| overspeed: 3 events, 4.5 s above the limit |") == 1
+    assert "least pitch travel among the unflagged runs: calm (5 deg; " \
+        "ahead of it but flagged: fast" in text
+    # every run flagged: none is called best
+    text = envelope_markdown(rows[:2])
+    assert "Most energy among the unflagged runs: none unflagged, every " \
+        "run flagged (top: fast, overspeed: 3 events" in text

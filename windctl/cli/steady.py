@@ -63,7 +63,11 @@ def cmd_operating_points(args, out):
     if args.omega_ref is not None:
         _check_omega_ref_held(ops, args, rated)
     if args.json:
-        json.dump([op.as_dict() for op in ops], out, indent=2)
+        fields = list(ops[0].as_dict())
+        json.dump({"turbine": turbine.name,
+                   "units": {f: _SI_UNITS.get(f, "" if f == "region"
+                                              else "-") for f in fields},
+                   "points": [op.as_dict() for op in ops]}, out, indent=2)
         out.write("\n")
         return
     if args.csv:
@@ -280,7 +284,8 @@ def add_parsers(subparsers):
     add_turbine(p, default_text="the paper's turbine with today's regions",
                 note="(the whole envelope: regions 1.5, 2, 2.5, 3)")
     add_table_format(p, "CSV in SI units (W, N*m) on standard output",
-                     "JSON list of objects, one per wind speed, SI")
+                     "JSON object: turbine, units (name -> unit) and "
+                     "points, one per wind speed, SI")
     p.set_defaults(func=cmd_operating_points)
 
     p = new_parser(

@@ -11,6 +11,7 @@ from ..control.ip import ip_design
 from ..design.envelope import ip_envelope_control
 from ..model.turbine import load_turbine
 from ..report.comparison import save_comparison_figures
+from ..sim.result import METRIC_UNITS
 from ..report.envelope import (VARIANTS, envelope_comparison,
                                envelope_markdown, plot_envelope)
 from ..analysis.stats import PRACTICAL_THRESHOLD
@@ -190,10 +191,24 @@ def cmd_envelope(args, out):
         out.write(f"report written to {args.report} ({len(rows)} runs)\n")
     if args.json:
         with open(args.json, "w", encoding="utf-8") as f:
-            json.dump(rows, f, indent=2)
+            json.dump({"units": _envelope_units(rows), "runs": rows}, f,
+                      indent=2)
         out.write(f"metrics written to {args.json}\n")
     if args.out:
         _envelope_figures(runs, args.out, out)
+
+
+def _envelope_units(rows):
+    """name -> unit of every number of the envelope rows (``-`` for a
+    dimensionless one, ``""`` for a label)."""
+    units = {"turbine": "", "scenario": "", "controller": "", "error": "",
+             "duration": "s", "omega_overspeed": "rad/s", "window": "s",
+             "time_region": "s"}
+    for r in rows:
+        for k in r:
+            if k not in units:
+                units[k] = METRIC_UNITS.get(k, "-")
+    return units
 
 
 def _check_envelope_dt(turbines, dt):
@@ -251,7 +266,8 @@ def add_parsers(subparsers):
                         "committed one; - for "
                         "standard output)")
     p.add_argument("--json", metavar="FILE", help="write every metric as "
-                                                  "JSON")
+                                                  "JSON (an object: units, "
+                                                  "name -> unit, and runs)")
     p.add_argument("--out", metavar="DIR", default=None,
                    help="also write one figure per turbine and scenario "
                         "(PNG) into DIR, drawn from the report's runs")
