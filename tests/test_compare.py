@@ -586,3 +586,57 @@ def test_ctrl_c_to_compare_is_one_line_and_130(tmp_path):
     lines = [x for x in err.replace("\r", "\n").splitlines()
              if x.strip() and not x.startswith("runs:")]
     assert lines == ["windctl compare: error: interrupted"]
+
+
+def test_single_wind_loops_get_whiskers_within_the_domain():
+    import matplotlib.pyplot as plt
+    import pandas as pd
+    # 8 m/s (low loop) and 16 m/s (high loop): one wind each side of rated;
+    # the t interval of 16 m/s reaches below 0
+    s = pd.DataFrame({"wind": [8.0, 16.0], "controller": "pi",
+                      "metric": "tg_del_knm", "n": [3, 3], "n_failed": 0,
+                      "failed_runs": "left out", "mean": [55.0, 0.35],
+                      "ci_low": [54.0, -0.2], "ci_high": [56.0, 0.9]})
+    ax = plot_comparison(s, "tg_del_knm", v_rated=10.9).axes[0]
+    bars = [c for c in ax.containers if type(c).__name__ == "ErrorbarContainer"]
+    assert len(bars) == 2                  # one per loop, both single winds
+    segs = [seg for b in bars for coll in b.lines[2]
+            for seg in coll.get_segments()]
+    ends = sorted((float(x[0][0]), float(x[0][1]), float(x[1][1]))
+                  for x in segs)
+    np.testing.assert_allclose(ends, [(8.0, 54.0, 56.0), (16.0, 0.0, 0.9)])
+    from matplotlib.collections import PolyCollection
+    assert not any(isinstance(c, PolyCollection)   # no band of one point
+                   for c in ax.collections)
+    plt.close("all")
+
+
+def test_safety_events_and_flags():
+    import pandas as pd
+    from windctl.studies.compare import safety_events, safety_note
+    t = pd.DataFrame({"wind": [16.0] * 4, "controller": ["ip", "ip", "pi",
+                                                          "pi"],
+                      "overspeed_events": [2.0, 0.0, np.nan, 0.0],
+                      "omega_max_ratio": [1.3, 1.1, np.nan, 1.05],
+                      "actuators_realisable": [1.0, 1.0, 0.0, 1.0]})
+    s = safety_events(t)
+    assert s[["n_runs", "n_overspeed", "n_unrealisable"]].values.tolist() \
+        == [[2, 1, 0], [2, 0, 1]]
+    np.testing.assert_allclose(s["overspeed_events"], [2.0, 0.0])
+    np.testing.assert_allclose(s["omega_max_ratio"], [1.3, 1.05])
+    assert safety_note(s, 16.0, "ip") == "overspeeds in 1/2 runs"
+    assert safety_note(s, 16.0, "pi") == "actuators unrealisable in 1/2 runs"
+    # without the columns (a table of another branch): no event
+    s = safety_events(t[["wind", "controller"]])
+    assert s["n_overspeed"].sum() == 0 and s["n_unrealisable"].sum() == 0
+
+
+def test_tiny_comparison_counts_overspeed(tiny):
+    s = tiny.safety
+    assert set(s.columns) >= {"n_overspeed", "n_unrealisable"}
+    # every run's own overspeed metrics, summed by hand
+    for _, r in s.iterrows():
+        g = tiny.table[(tiny.table["wind"] == r["wind"])
+                       & (tiny.table["controller"] == r["controller"])]
+        assert r["n_overspeed"] == int((g["overspeed_events"] > 0).sum())
+        assert r["omega_max_ratio"] == g["omega_max_ratio"].max()

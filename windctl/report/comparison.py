@@ -25,7 +25,8 @@ PLOT_METRICS = ("omega_mae", "pe_mean_kw", "tg_travel_rate_knm_s",
 #: spreads, damage-equivalent loads, travels, rates, fractions, energy):
 #: their interval bands are clipped at 0, their domain.
 _NONNEGATIVE = re.compile(r"(mae|_std|_rms|del|travel|rate|saturation|"
-                          r"energy|time_at_limits|direction_changes)")
+                          r"energy|time_at_limits|direction_changes|"
+                          r"overspeed|ratio)")
 
 
 def _label(metric):
@@ -40,7 +41,7 @@ _COUNTED = {"energy": "counted by their energy", "zero": "counted as 0",
 
 def plot_comparison(summary, metric, ax=None, v_rated=None):
     """A metric vs mean wind speed: one line per controller with its
-    confidence band.
+    confidence interval as whiskers at each wind and a band between winds.
 
     Parameters
     ----------
@@ -54,9 +55,10 @@ def plot_comparison(summary, metric, ax=None, v_rated=None):
         Rated wind speed (m/s), drawn as a dotted line; the low-wind and
         high-wind loops on either side are drawn as separate lines.
         Default: the comparison's, or none for a summary.
-        The band of a metric that cannot be negative (an error, a DEL, a
-        travel or rate, a fraction, an energy) is clipped at 0, its
-        domain (a t interval of few seeds reaches below it).
+        The interval of a metric that cannot be negative (an error, a DEL,
+        a travel or rate, a fraction, an energy, an overspeed count) is
+        clipped at 0, its domain (a t interval of few seeds reaches below
+        it).  A loop with a single wind gets its whiskers only.
 
     Returns
     -------
@@ -117,8 +119,16 @@ def plot_comparison(summary, metric, ax=None, v_rated=None):
             lo, hi = part["ci_low"], part["ci_high"]
             if _NONNEGATIVE.search(metric):     # t interval past 0: clip
                 lo, hi = lo.clip(lower=0.0), hi.clip(lower=0.0)
-            ax.fill_between(part["wind"], lo, hi, alpha=0.25, color=color,
-                            lw=0)
+            # whiskers at every wind (a loop run at one wind has no band)
+            mean = part["mean"]
+            ax.errorbar(part["wind"], mean,
+                        yerr=[(mean - lo).clip(lower=0.0),
+                              (hi - mean).clip(lower=0.0)],
+                        fmt="none", ecolor=color, elinewidth=1.0,
+                        capsize=3)
+            if len(part) > 1:
+                ax.fill_between(part["wind"], lo, hi, alpha=0.25,
+                                color=color, lw=0)
     if v_rated is not None:
         ax.axvline(v_rated, color="0.5", ls=":", lw=1,
                    label=f"rated wind {v_rated:.1f} m/s")
