@@ -231,6 +231,10 @@ def test_overspeed_limit_default_and_checks():
     with pytest.raises(ValueError, match=r"overspeed_factor \(1.0\) must "
                        "be > 1"):
         TurbineParams(overspeed_factor=1.0)
-    with pytest.raises(ValueError, match=r"at most omega_limit / "
-                       r"omega_rated = 1.5"):
+    with pytest.raises(ValueError, match=r"overspeed_factor \(1.6\) must "
+                       r"be > 1 and at most omega_limit / omega_rated = 1.5"):
         TurbineParams(overspeed_factor=1.6, omega_max=1.5 * 4.6)
+    with pytest.raises(ValueError, match=r"at most omega_limit / "
+                       r"omega_rated = 2 \(the safety limit lies inside "
+                       r"the model's domain\)"):
+        TurbineParams(overspeed_factor=2.5)
