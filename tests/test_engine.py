@@ -96,6 +96,13 @@ def test_parity_full_run(monkeypatch, jit, controller):
     b = _fast(monkeypatch, jit, "high-wind", controller, (), short=False)
     _assert_parity(a, b)
     assert b.response.time.size == 12001
+    # the overspeed safety metrics agree; the iP crosses 1.2 omega_rated
+    # once near t = 310 s, the chattering Z-N PI never does
+    for key in ("overspeed_events", "overspeed_time_s", "omega_max_ratio"):
+        np.testing.assert_allclose(b.metrics[key], a.metrics[key],
+                                   rtol=1e-9, err_msg=key)
+    assert a.metrics["overspeed_events"] == (1.0 if controller == "ip"
+                                             else 0.0)
 
 
 def test_result_works_for_both_engines():
