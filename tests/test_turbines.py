@@ -172,6 +172,11 @@ def test_toml_turbine(toml_dir, monkeypatch):
     assert t.name == "my-5mw" and t.gearbox_ratio == 97.0
     assert t.omega_min == 0.5 and t.pitch_rate_max == 10.0
     assert t.rho == 1.225 and t.v_rated is None       # defaults
+    assert t.overspeed_factor == 1.2
+    t3 = load_turbine(_write(toml_dir, _TOML + "overspeed_factor = 1.15\n",
+                             "os.toml"))
+    np.testing.assert_allclose(t3.omega_overspeed, 1.15 * 1.26711,
+                               rtol=1e-15)
     np.testing.assert_allclose(t.inertia, ref.inertia, rtol=1e-15)
     assert t.rotor.table == ref.rotor.table
     # name defaults to the file's stem
@@ -196,6 +201,8 @@ def test_toml_turbine(toml_dir, monkeypatch):
     (lambda s: s.replace('name = "my-5mw"', "name = 5"),
      "name must be a non-empty string, got 5"),
     (lambda s: s + "radius = 5\n", "not valid TOML"),
+    (lambda s: s + "overspeed_factor = 0.9\n",
+     r"overspeed_factor \(0.9\) must be > 1"),
 ])
 def test_toml_errors(toml_dir, edit, match):
     path = _write(toml_dir, edit(_TOML))

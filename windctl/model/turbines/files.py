@@ -17,7 +17,8 @@ degrees::
     v_cut_out = 25.0                 # m/s
     # optional: rho, generator_inertia (HSS), gearbox_ratio, damping,
     # generator_efficiency, omega_min, torque_rate_max (rotor shaft),
-    # pitch_rate_max (deg/s), v_rated
+    # pitch_rate_max (deg/s), v_rated, overspeed_factor (the overspeed
+    # safety limit / omega_rated, default TurbineParams's 1.2)
 
 Unknown keys, missing keys and bad values are refused with a
 ``ValueError`` naming the file and the key.
@@ -37,7 +38,9 @@ FILE_DEFAULTS = {"rho": 1.225, "generator_inertia": 0.0,
                  "generator_efficiency": 1.0, "omega_min": 0.0,
                  "torque_rate_max": float("inf"),
                  "pitch_rate_max": float("inf"), "v_rated": None}
-_NUMERIC = _REQUIRED[1:] + tuple(FILE_DEFAULTS)
+# optional keys without a file default: TurbineParams's own applies
+_OPTIONAL = ("overspeed_factor",)
+_NUMERIC = _REQUIRED[1:] + tuple(FILE_DEFAULTS) + _OPTIONAL
 #: Keys a turbine file may hold.
 TURBINE_FILE_KEYS = ("name", "cp_table") + _NUMERIC
 
