@@ -183,7 +183,9 @@ def test_cli_schedule_errors(capsys):
 def test_cli_operating_points_with_a_turbine():
     status, text = _run(["operating-points", "--turbine", "nrel-5mw",
                          "--v-min", "3", "--v-max", "25", "--json"])
-    ops = json.loads(text)
+    doc = json.loads(text)
+    ops = doc["points"]
+    assert doc["turbine"] == "nrel-5mw" and doc["units"]["Pe"] == "W"
     assert [o["region"] for o in ops[:2]] == ["1.5", "2"]
     assert ops[-1]["region"] == "3" and ops[-1]["v"] == 25.0
     np.testing.assert_allclose(ops[-1]["Pe"], 5e6)

@@ -1120,8 +1120,8 @@ def format_summary(comparison, metrics=("omega_mae", "pe_mae_kw",
             lines.append(f"{r['wind']:6g} {r['controller']:18s} "
                          f"overspeed {int(r['n_overspeed'])} / "
                          f"{int(r['n_runs'])} ({r['overspeed_events']:.0f}"
-                         f" events), ω max {r['omega_max_ratio']:.3f} × "
-                         f"rated; unrealisable {int(r['n_unrealisable'])}")
+                         f" events), ω max {_ratio(r['omega_max_ratio'])}"
+                         f"; unrealisable {int(r['n_unrealisable'])}")
         lines.append("")
     lines.append(f"mean ± {conf:.0%} CI half width over seeds (n runs; "
                  f"failed runs left out; {', '.join(ENERGY_METRICS)}: "
@@ -1273,6 +1273,11 @@ def _verdict(r, lower_better, names=("iP", "PI")):
         return "no practical difference"
     good = (r["mean_diff"] < 0) == lower_better
     return f"**{names[0]} better**" if good else f"**{names[1]} better**"
+
+
+def _ratio(x, unit=" × rated"):
+    """ω max / ω_rated, or "—" where no run has it (every run failed)."""
+    return f"{x:.3f}{unit}" if math.isfinite(x) else "—"
 
 
 def _flag(verdict, safety, w, arms):
@@ -1610,7 +1615,7 @@ def write_paper_report(comparison, path):
         L.append(f"| {w:g} | {loop} | {ctrl} | {int(r0['n'])} | "
                  f"{_fail_cell(rates, w, ctrl)} | "
                  f"{int(q['n_overspeed'])}/{int(q['n_runs'])}{unreal} | "
-                 f"{q['omega_max_ratio']:.3f} | "
+                 f"{_ratio(q['omega_max_ratio'], '')} | "
                  f"{cell('omega_mae')} | {cell('pt_mean_kw')} | "
                  f"{cell('pe_mae_kw')} | {cell('tg_del_knm')} | "
                  f"{cell('beta_travel_rate_deg_s')} |")
