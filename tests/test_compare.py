@@ -640,3 +640,30 @@ def test_tiny_comparison_counts_overspeed(tiny):
                        & (tiny.table["controller"] == r["controller"])]
         assert r["n_overspeed"] == int((g["overspeed_events"] > 0).sum())
         assert r["omega_max_ratio"] == g["omega_max_ratio"].max()
+
+
+def test_paper_report_flags_overspeeding_winners(tmp_path):
+    import dataclasses
+    import re
+    # 3 seeds of 120 s: PI better at 7 m/s, iP (tau as samples) at 8 and 16
+    c = paper_comparison(seeds=3, duration=120.0, jobs=1, progress=False)
+    t = c.table.copy()
+    t.attrs = c.table.attrs
+    # every run overspeeds once (a table to test the flags)
+    t["overspeed_events"] = 1.0
+    flagged = dataclasses.replace(c, table=t)
+    text = write_paper_report(flagged, tmp_path / "r.md")
+    rows = [line for line in text.splitlines()
+            if re.match(r"\| (7|8|9|16|20) \| (omega_mae|pe_mae_kw|"
+                        r"pt_mean_kw) \|", line)]
+    verdicts = re.findall(r"\*\*(?:iP|PI) better\*\*[^|]*", " ".join(rows))
+    assert len(verdicts) >= 3, rows
+    for v in verdicts:
+        assert "(flagged: " in v and "overspeeds in 3/3 runs" in v, v
+    assert "16 m/s `ip` overspeeds in 3/3 runs" in text
+    assert "| 16 | high | ip | 3 | 0/3 | 3/3 |" in text
+    # the comparison as run: its own counts, by hand from the table
+    text = write_paper_report(c, tmp_path / "s.md")
+    n = int((c.table.query("wind == 16.0 and controller == 'ip'")
+             ["overspeed_events"] > 0).sum())
+    assert f"| 16 | high | ip | 3 | 0/3 | {n}/3 |" in text
