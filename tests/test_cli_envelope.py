@@ -111,6 +111,10 @@ def test_envelope_report_is_deterministic(tmp_path):
         status, text = run(["envelope", "--turbine", "nrel-5mw", "--report",
                             str(path), "--json", str(js)])
         assert status == 0 and "report written" in text
+    body = a.read_text()
+    n = body.count("| overspeed: ")
+    assert f"(18 runs, {n} flagged: overspeed or unrealisable " \
+        "actuators)" in text and n > 0
     assert a.read_text() == b.read_text()
     body = a.read_text()
     assert "## nrel-5mw, envelope-ramp" in body

@@ -13,7 +13,8 @@ from ..model.turbine import load_turbine
 from ..report.comparison import save_comparison_figures
 from ..sim.result import METRIC_UNITS
 from ..report.envelope import (VARIANTS, envelope_comparison,
-                               envelope_markdown, plot_envelope)
+                               envelope_markdown, plot_envelope,
+                               safety_flags)
 from ..analysis.stats import PRACTICAL_THRESHOLD
 from ..studies.compare import (compare, paper_comparison, write_paper_report,
                                FAILED_RUNS)
@@ -188,7 +189,10 @@ def cmd_envelope(args, out):
             os.makedirs(folder, exist_ok=True)
         with open(args.report, "w", encoding="utf-8") as f:
             f.write(text)
-        out.write(f"report written to {args.report} ({len(rows)} runs)\n")
+        flagged = sum(bool(safety_flags(r)) for r in rows if "error" not in r)
+        out.write(f"report written to {args.report} ({len(rows)} runs, "
+                  f"{flagged} flagged: overspeed or unrealisable "
+                  "actuators)\n")
     if args.json:
         with open(args.json, "w", encoding="utf-8") as f:
             json.dump({"units": _envelope_units(rows), "runs": rows}, f,
