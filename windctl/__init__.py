@@ -36,7 +36,7 @@ from ._version import __version__
 
 # public name -> sub-module that defines it
 _EXPORTS = {
-    "ModelDomainError": "_checks",
+    "ModelDomainError": "_checks", "MarginWarning": "_checks",
     "CpCoefficients": "model.aero", "cp": "model.aero",
     "tip_speed_ratio": "model.aero",
     "aero_torque": "model.turbine", "aero_power": "model.turbine",
