@@ -598,7 +598,8 @@ def test_single_wind_loops_get_whiskers_within_the_domain():
                       "failed_runs": "left out", "mean": [55.0, 0.35],
                       "ci_low": [54.0, -0.2], "ci_high": [56.0, 0.9]})
     ax = plot_comparison(s, "tg_del_knm", v_rated=10.9).axes[0]
-    bars = [c for c in ax.containers if type(c).__name__ == "ErrorbarContainer"]
+    bars = [c for c in ax.containers
+            if type(c).__name__ == "ErrorbarContainer"]
     assert len(bars) == 2                  # one per loop, both single winds
     segs = [seg for b in bars for coll in b.lines[2]
             for seg in coll.get_segments()]

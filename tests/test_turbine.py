@@ -8,7 +8,8 @@ import control as ct
 from scipy.integrate import solve_ivp
 
 import windctl
-from windctl.model.turbine import TurbineParams, turbine_step, OVERSPEED_TRIP_FACTOR
+from windctl.model.turbine import (TurbineParams, turbine_step,
+                                   OVERSPEED_TRIP_FACTOR)
 
 
 def omega_dot_by_hand(omega, v, tg, beta):

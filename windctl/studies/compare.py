@@ -1497,8 +1497,9 @@ def write_paper_report(comparison, path):
     L.append(
         f"* Safety: a run *overspeeds* when ω crosses the turbine's "
         f"overspeed safety limit ({p.omega_overspeed:.3f} rad/s = "
-        f"{p.overspeed_factor:g} × ω_rated, `TurbineParams.overspeed_factor`:"
-        " the convention of ROSCO's generator-speed shutdown threshold "
+        f"{p.overspeed_factor:g} × ω_rated, "
+        "`TurbineParams.overspeed_factor`: the convention of ROSCO's "
+        "generator-speed shutdown threshold "
         "`SD_MaxGenSpd`, 20 % above rated) at any time of the run, where "
         "a protection system would have tripped the turbine; the run "
         "still counts in the means (flagged, not ended). A run whose "
