@@ -582,3 +582,85 @@ def test_ctrl_c_to_compare_is_one_line_and_130(tmp_path):
     lines = [x for x in err.replace("\r", "\n").splitlines()
              if x.strip() and not x.startswith("runs:")]
     assert lines == ["windctl compare: error: interrupted"]
+
+
+def test_single_wind_loops_get_whiskers_within_the_domain():
+    import matplotlib.pyplot as plt
+    import pandas as pd
+    # 8 m/s (low loop) and 16 m/s (high loop): one wind each side of rated;
+    # the t interval of 16 m/s reaches below 0
+    s = pd.DataFrame({"wind": [8.0, 16.0], "controller": "pi",
+                      "metric": "tg_del_knm", "n": [3, 3], "n_failed": 0,
+                      "failed_runs": "left out", "mean": [55.0, 0.35],
+                      "ci_low": [54.0, -0.2], "ci_high": [56.0, 0.9]})
+    ax = plot_comparison(s, "tg_del_knm", v_rated=10.9).axes[0]
+    bars = [c for c in ax.containers
+            if type(c).__name__ == "ErrorbarContainer"]
+    assert len(bars) == 2                  # one per loop, both single winds
+    segs = [seg for b in bars for coll in b.lines[2]
+            for seg in coll.get_segments()]
+    ends = sorted((float(x[0][0]), float(x[0][1]), float(x[1][1]))
+                  for x in segs)
+    np.testing.assert_allclose(ends, [(8.0, 54.0, 56.0), (16.0, 0.0, 0.9)])
+    from matplotlib.collections import PolyCollection
+    assert not any(isinstance(c, PolyCollection)   # no band of one point
+                   for c in ax.collections)
+    plt.close("all")
+
+
+def test_safety_events_and_flags():
+    import pandas as pd
+    from windctl.studies.compare import safety_events, safety_note
+    t = pd.DataFrame({"wind": [16.0] * 4, "controller": ["ip", "ip", "pi",
+                                                          "pi"],
+                      "overspeed_events": [2.0, 0.0, np.nan, 0.0],
+                      "omega_max_ratio": [1.3, 1.1, np.nan, 1.05],
+                      "actuators_realisable": [1.0, 1.0, 0.0, 1.0]})
+    s = safety_events(t)
+    assert s[["n_runs", "n_overspeed", "n_unrealisable"]].values.tolist() \
+        == [[2, 1, 0], [2, 0, 1]]
+    np.testing.assert_allclose(s["overspeed_events"], [2.0, 0.0])
+    np.testing.assert_allclose(s["omega_max_ratio"], [1.3, 1.05])
+    assert safety_note(s, 16.0, "ip") == "overspeeds in 1/2 runs"
+    assert safety_note(s, 16.0, "pi") == "actuators unrealisable in 1/2 runs"
+    # without the columns (a table of another branch): no event
+    s = safety_events(t[["wind", "controller"]])
+    assert s["n_overspeed"].sum() == 0 and s["n_unrealisable"].sum() == 0
+
+
+def test_tiny_comparison_counts_overspeed(tiny):
+    s = tiny.safety
+    assert set(s.columns) >= {"n_overspeed", "n_unrealisable"}
+    # every run's own overspeed metrics, summed by hand
+    for _, r in s.iterrows():
+        g = tiny.table[(tiny.table["wind"] == r["wind"])
+                       & (tiny.table["controller"] == r["controller"])]
+        assert r["n_overspeed"] == int((g["overspeed_events"] > 0).sum())
+        assert r["omega_max_ratio"] == g["omega_max_ratio"].max()
+
+
+def test_paper_report_flags_overspeeding_winners(tmp_path):
+    import dataclasses
+    import re
+    # 3 seeds of 120 s: PI better at 7 m/s, iP (tau as samples) at 8 and 16
+    c = paper_comparison(seeds=3, duration=120.0, jobs=1, progress=False)
+    t = c.table.copy()
+    t.attrs = c.table.attrs
+    # every run overspeeds once (a table to test the flags)
+    t["overspeed_events"] = 1.0
+    flagged = dataclasses.replace(c, table=t)
+    text = write_paper_report(flagged, tmp_path / "r.md")
+    rows = [line for line in text.splitlines()
+            if re.match(r"\| (7|8|9|16|20) \| (omega_mae|pe_mae_kw|"
+                        r"pt_mean_kw) \|", line)]
+    verdicts = re.findall(r"\*\*(?:iP|PI) better\*\*[^|]*", " ".join(rows))
+    assert len(verdicts) >= 3, rows
+    for v in verdicts:
+        assert "(flagged: " in v and "overspeeds in 3/3 runs" in v, v
+    assert "16 m/s `ip` overspeeds in 3/3 runs" in text
+    assert "| 16 | high | ip | 3 | 0/3 | 3/3 |" in text
+    # the comparison as run: its own counts, by hand from the table
+    text = write_paper_report(c, tmp_path / "s.md")
+    n = int((c.table.query("wind == 16.0 and controller == 'ip'")
+             ["overspeed_events"] > 0).sum())
+    assert f"| 16 | high | ip | 3 | 0/3 | {n}/3 |" in text

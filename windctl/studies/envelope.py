@@ -37,7 +37,8 @@ error in region 3, time in each region, actuator travel and peak rates.
 import numpy as np
 
 from .._checks import check_choice, check_positive
-from ..analysis.metrics import actuator_metrics, error_stats, travel
+from ..analysis.metrics import (actuator_metrics, error_stats,
+                                overspeed_metrics, travel)
 from ..design.baseline import baseline_control
 from ..design.discon_in import rosco_envelope_control
 from ..design.envelope import ip_envelope_control, pi_envelope_control
@@ -219,7 +220,9 @@ def envelope_metrics(T, v, signals, turbine):
         limits, :func:`windctl.analysis.metrics.actuator_metrics` of β and
         T_g (``pitch_rate_demand_max``, ``torque_rate_demand_max_knm``,
         ``pitch_rate_limited``, ``torque_rate_limited``,
-        ``actuators_realisable``).
+        ``actuators_realisable``); and the overspeed events of
+        :func:`windctl.analysis.metrics.overspeed_metrics` against the
+        turbine's :attr:`~windctl.TurbineParams.omega_overspeed`.
     """
     p = load_turbine(turbine)
     dt = float(T[1] - T[0])
@@ -243,7 +246,9 @@ def envelope_metrics(T, v, signals, turbine):
         torque_travel_mnm=travel(signals["Tg"]) / 1e6,
         pitch_rate_max=float(np.max(np.abs(np.diff(signals["beta"]))) / dt),
         torque_rate_max=float(np.max(np.abs(np.diff(signals["Tg"]))) / dt),
-        **demands)
+        **demands,
+        **overspeed_metrics(T, signals["omega"], p.omega_overspeed,
+                            p.omega_rated))
 
 
 def run_envelope(scenario, controller="baseline", turbine="paper-600kw",

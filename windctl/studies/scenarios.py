@@ -90,7 +90,8 @@ import numpy as np
 from .._checks import (check_choice, check_positive, check_real, check_bool,
                        check_int, check_instance, check_seed, InputTypeError)
 from ..analysis.loads import run_cost_metrics
-from ..analysis.metrics import run_metrics, actuator_metrics, METRIC_WINDOW
+from ..analysis.metrics import (run_metrics, actuator_metrics,
+                                overspeed_metrics, METRIC_WINDOW)
 from ..config import ENGINES, ACTUATOR_READINGS, default
 from ..control import IPParams, PIParams
 from ..control.faults import efficiency_fault, bias_fault
@@ -720,7 +721,7 @@ def zn_tuning(scenario, options=None):
     o = _options(options)
     return {name: tune_loop(loop, ZN_TUNING_WINDS[loop], "zn-ultimate",
                             "PI", lags=zn_loop_lags(loop, o),
-                            turbine=o.turbine)
+                            turbine=o.turbine, warn=False)
             for name, loop in ZN_LOOPS[loop_kind(scenario, o)].items()}
 
 
@@ -935,6 +936,8 @@ def run_scenario(scenario, controller="ip", options=None, controllers=None,
     metrics.update(actuator_metrics(
         T, sig["beta"], sig["Tg_cmd"], p.pitch_rate_max, p.torque_rate_max,
         window=o.window))
+    metrics.update(overspeed_metrics(T, sig["omega"], p.omega_overspeed,
+                                     p.omega_rated))
     metrics["window"] = list(o.window)
     if fault is not None:
         lo, hi = o.window
