@@ -111,16 +111,17 @@ def test_envelope_report_is_deterministic(tmp_path):
         status, text = run(["envelope", "--turbine", "nrel-5mw", "--report",
                             str(path), "--json", str(js)])
         assert status == 0 and "report written" in text
-    body = a.read_text()
-    n = body.count("| overspeed: ")
-    assert f"(18 runs, {n} flagged: overspeed or unrealisable " \
-        "actuators)" in text and n > 0
     assert a.read_text() == b.read_text()
     body = a.read_text()
     assert "## nrel-5mw, envelope-ramp" in body
     assert "| baseline | 1.1638 |" in body       # energy, MWh
     doc = json.loads(js.read_text())
     rows = doc["runs"]
+    # the runs flagged, counted from their metrics
+    n = sum(r.get("overspeed_events", 0) > 0
+            or r.get("actuators_realisable", 1.0) == 0.0 for r in rows)
+    assert f"(18 runs, {n} flagged: overspeed or unrealisable " \
+        "actuators)" in text and n > 0
     assert len(rows) == 18
     assert sum("error" in r for r in rows) == 1    # ip, gust-step
     units = doc["units"]
