@@ -14,7 +14,7 @@ __all__ = ["ModelDomainError", "InputTypeError", "check_output",
            "check_finite",
            "check_real", "check_positive", "check_bool", "check_int",
            "check_instance", "check_time_grid", "check_choice",
-           "check_seed"]
+           "check_seed", "check_mode_resolved", "RK4_MODE_LIMIT"]
 
 
 class InputTypeError(TypeError, ValueError):
@@ -272,3 +272,38 @@ def check_seed(seed):
     if seed < 0:
         raise ValueError(f"seed must be an integer >= 0, got {seed!r}")
     return int(seed)
+
+
+#: The largest f·h (mode frequency × integration step) that classical RK4
+#: integrates stably: its stability region reaches 2√2 on the imaginary
+#: axis, so 2π f h < 2√2, f h < √2/π ≈ 0.45 (below the Nyquist 0.5).
+RK4_MODE_LIMIT = math.sqrt(2.0) / math.pi
+
+
+def check_mode_resolved(mode, frequency, h):
+    """Check that the mode `mode` at `frequency` (Hz) is resolved by the
+    integration step `h` (s): f h < :data:`RK4_MODE_LIMIT`, below the
+    Nyquist frequency 1/(2h) of the step.
+
+    Raises
+    ------
+    ValueError
+        Naming the mode, its frequency and the step that would resolve it.
+
+    Examples
+    --------
+    >>> check_mode_resolved("drivetrain", 2.2, 0.25)
+    Traceback (most recent call last):
+    ...
+    ValueError: the drivetrain mode (2.2 Hz) is not resolved by the turbine's step h = dt/substeps = 0.25 s (Nyquist 2 Hz): RK4 needs f*h < 0.45; use dt/substeps <= 0.2 s
+    """
+    if frequency * h < RK4_MODE_LIMIT:
+        return
+    need = RK4_MODE_LIMIT / frequency
+    digits = 10 ** math.floor(math.log10(need))
+    need = math.floor(need / digits) * digits
+    raise ValueError(
+        f"the {mode} mode ({frequency:.3g} Hz) is not resolved by the "
+        f"turbine's step h = dt/substeps = {h:g} s (Nyquist "
+        f"{0.5 / h:.3g} Hz): RK4 needs f*h < {RK4_MODE_LIMIT:.2f}; use "
+        f"dt/substeps <= {need:.3g} s")

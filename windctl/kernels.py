@@ -56,7 +56,9 @@ __all__ = ["kernel", "compiled", "numba_available", "cp_analytic",
            "turbine_rhs",
            "turbine_domain",
            "domain_value",
-           "turbine_step", "limit", "ip_estimate", "ip_law",
+           "turbine_step", "struct_rates", "struct_outputs", "struct_step",
+           "struct_domain", "struct_domain_value", "struct_store",
+           "limit", "ip_estimate", "ip_law",
            "ip_sliding_sums", "ip_sliding_push", "ip_sliding_estimate",
            "pi_law", "pi_integral", "torque_fault", "power_measurement",
            "speed_reference", "filtered_reference", "run_loop",
@@ -107,6 +109,46 @@ TP_SIZE = len(TP_FIELDS)
 # --- domain codes (turbine_domain) ------------------------------------
 (DOM_OK, DOM_OMEGA, DOM_OVERSPEED, DOM_WIND, DOM_PITCH, DOM_TORQUE,
  DOM_LAMBDA, DOM_PITCH_MAX) = range(8)
+
+# --- structural degrees of freedom (TurbineParams.structure_params) -----
+# code: 0 rigid, bit 1 the drivetrain torsion, bit 2 the tower fore-aft
+# mode (3 both); rotor_inertia J_r and generator_inertia N² J_g on the
+# low-speed shaft (kg·m²); shaft k (N·m/rad) and c (N·m·s/rad); tower
+# modal mass (kg), k (N/m), c (N·s/m); hub_height H (m) of the thrust
+SP_FIELDS = ("code", "rotor_inertia", "generator_inertia", "shaft_stiffness",
+             "shaft_damping", "tower_mass", "tower_stiffness",
+             "tower_damping", "hub_height")
+SP_CODE = SP_FIELDS.index("code")
+SP_JR = SP_FIELDS.index("rotor_inertia")
+SP_JG = SP_FIELDS.index("generator_inertia")
+SP_KS = SP_FIELDS.index("shaft_stiffness")
+SP_CS = SP_FIELDS.index("shaft_damping")
+SP_MT = SP_FIELDS.index("tower_mass")
+SP_KT = SP_FIELDS.index("tower_stiffness")
+SP_CT = SP_FIELDS.index("tower_damping")
+SP_HUB = SP_FIELDS.index("hub_height")
+SP_SIZE = len(SP_FIELDS)
+SP_DRIVETRAIN = 1
+SP_TOWER = 2
+# --- the structured turbine's state (one layout for every structure) ---
+XS_FIELDS = ("omega", "omega_g", "twist", "x_top", "xd_top")
+XS_OMEGA = XS_FIELDS.index("omega")
+XS_OMEGA_G = XS_FIELDS.index("omega_g")
+XS_TWIST = XS_FIELDS.index("twist")
+XS_X = XS_FIELDS.index("x_top")
+XS_XD = XS_FIELDS.index("xd_top")
+XS_SIZE = len(XS_FIELDS)
+# --- the structured turbine's extra outputs ----------------------------
+SROW_SIGNALS = ("omega_g", "T_lss", "x_top", "xd_top", "xdd_top", "thrust",
+                "M_tower_base")
+SROW_OMEGA_G = SROW_SIGNALS.index("omega_g")
+SROW_TLSS = SROW_SIGNALS.index("T_lss")
+SROW_X = SROW_SIGNALS.index("x_top")
+SROW_XD = SROW_SIGNALS.index("xd_top")
+SROW_XDD = SROW_SIGNALS.index("xdd_top")
+SROW_THRUST = SROW_SIGNALS.index("thrust")
+SROW_MTB = SROW_SIGNALS.index("M_tower_base")
+N_SROWS = len(SROW_SIGNALS)
 
 # --- iP parameter array (windctl.control.ip.ip_kernel_arrays) ----------
 # names of IPParams' fields where the slot is one; max_step = rate_limit dt,
@@ -615,6 +657,145 @@ def turbine_step(omega, v, tg, beta, dt, substeps, tp, kind, coeffs):
         k4 = turbine_rhs(y4, v, tg, beta, tp, kind, coeffs)
         y = y + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
     return y, DOM_OK, y, dt
+
+
+# =====================================================================
+# The structured turbine (drivetrain torsion, tower fore-aft mode)
+# =====================================================================
+
+@kernel
+def struct_outputs(s, v, tg, beta, tp, kind, coeffs, sp, ct_coeffs):
+    """The structured turbine's algebraic signals at state `s`
+    (``XS_FIELDS``) with (V, T_g, β), no domain checks.
+
+    The rotor sees the relative wind V_rel = V − ẋ (tower bit set, else
+    V); the shaft torque is T_lss = k θ + c (ω − ω_g) (drivetrain bit,
+    else the rigid shaft's J_g' ω̇ + T_g with J_g' = N² J_g); the thrust
+    F = ½ ρ π R² C_t(λ, β) V_rel² (tower bit, else 0).
+
+    Returns
+    -------
+    (lam, tt, pt, t_lss, thrust, xdd, domega, domega_g) : floats
+        λ, T_t (N·m), P_t (W), T_lss (N·m), F (N), ẍ (m/s²), ω̇ and ω̇_g
+        (rad/s²).
+    """
+    code = int(sp[SP_CODE])
+    w = s[XS_OMEGA]
+    vrel = v - s[XS_XD] if code & SP_TOWER else v
+    lam, tt, pt = turbine_aero(w, vrel, beta, tp, kind, coeffs)
+    if code & SP_DRIVETRAIN:
+        t_lss = sp[SP_KS] * s[XS_TWIST] + sp[SP_CS] * (w - s[XS_OMEGA_G])
+        dw = (tt - tp[TP_DAMPING] * w - t_lss) / sp[SP_JR]
+        dwg = (t_lss - tg) / sp[SP_JG]
+    else:
+        dw = (tt - tp[TP_DAMPING] * w - tg) / tp[TP_INERTIA]
+        dwg = dw
+        t_lss = sp[SP_JG] * dw + tg
+    thrust = 0.0
+    xdd = 0.0
+    if code & SP_TOWER:
+        r = tp[TP_RADIUS]
+        c_t = cp_table(lam, beta, ct_coeffs)[0]
+        thrust = 0.5 * tp[TP_RHO] * np.pi * r * r * c_t * vrel * vrel
+        xdd = (thrust - sp[SP_CT] * s[XS_XD] - sp[SP_KT] * s[XS_X]) \
+            / sp[SP_MT]
+    return lam, tt, pt, t_lss, thrust, xdd, dw, dwg
+
+
+@kernel
+def struct_rates(s, v, tg, beta, tp, kind, coeffs, sp, ct_coeffs, ds):
+    """ds/dt of the structured turbine into `ds` (``XS_FIELDS``), no
+    domain checks::
+
+        J_r ω̇   = T_t(ω, V_rel, β) − K_t ω − T_lss
+        J_g' ω̇_g = T_lss − T_g,          θ̇ = ω − ω_g
+        m ẍ     = F(ω, V_rel, β) − c ẋ − k x
+
+    Without the drivetrain bit the shaft is rigid (ω_g = ω, θ̇ = 0,
+    J_t ω̇ = T_t − K_t ω − T_g); without the tower bit ẋ = ẍ = 0."""
+    out = struct_outputs(s, v, tg, beta, tp, kind, coeffs, sp, ct_coeffs)
+    ds[XS_OMEGA] = out[6]
+    ds[XS_OMEGA_G] = out[7]
+    if int(sp[SP_CODE]) & SP_DRIVETRAIN:
+        ds[XS_TWIST] = s[XS_OMEGA] - s[XS_OMEGA_G]
+    else:
+        ds[XS_TWIST] = 0.0
+    ds[XS_X] = s[XS_XD]
+    ds[XS_XD] = out[5]
+
+
+@kernel
+def struct_domain(s, v, tg, beta, tp, sp):
+    """:func:`turbine_domain` of the rotor at the relative wind."""
+    vrel = v - s[XS_XD] if int(sp[SP_CODE]) & SP_TOWER else v
+    return turbine_domain(s[XS_OMEGA], vrel, tg, beta, tp)
+
+
+@kernel
+def struct_domain_value(code, s, v, tg, beta, sp):
+    vrel = v - s[XS_XD] if int(sp[SP_CODE]) & SP_TOWER else v
+    return domain_value(code, s[XS_OMEGA], vrel, tg, beta)
+
+
+@kernel
+def struct_step(s, v, tg, beta, dt, substeps, tp, kind, coeffs, sp,
+                ct_coeffs, wk):
+    """Advance the structured state `s` in place over one sample with
+    (V, T_g, β) held: `substeps` steps of classical RK4, as
+    :func:`turbine_step` (`wk`: scratch, shape (5, XS_SIZE)).
+
+    Returns
+    -------
+    (code, value, offset) : (int, float, float)
+        As :func:`turbine_step` (the state is then undefined).
+    """
+    h = dt / substeps
+    n = s.shape[0]
+    y = wk[0]
+    k1 = wk[1]
+    k2 = wk[2]
+    k3 = wk[3]
+    k4 = wk[4]
+    for i in range(substeps):
+        t0 = i * h
+        code = struct_domain(s, v, tg, beta, tp, sp)
+        if code != DOM_OK:
+            return code, struct_domain_value(code, s, v, tg, beta, sp), t0
+        struct_rates(s, v, tg, beta, tp, kind, coeffs, sp, ct_coeffs, k1)
+        for j in range(n):
+            y[j] = s[j] + h / 2 * k1[j]
+        code = struct_domain(y, v, tg, beta, tp, sp)
+        if code != DOM_OK:
+            return code, struct_domain_value(code, y, v, tg, beta, sp), t0 + h / 2
+        struct_rates(y, v, tg, beta, tp, kind, coeffs, sp, ct_coeffs, k2)
+        for j in range(n):
+            y[j] = s[j] + h / 2 * k2[j]
+        code = struct_domain(y, v, tg, beta, tp, sp)
+        if code != DOM_OK:
+            return code, struct_domain_value(code, y, v, tg, beta, sp), t0 + h / 2
+        struct_rates(y, v, tg, beta, tp, kind, coeffs, sp, ct_coeffs, k3)
+        for j in range(n):
+            y[j] = s[j] + h * k3[j]
+        code = struct_domain(y, v, tg, beta, tp, sp)
+        if code != DOM_OK:
+            return code, struct_domain_value(code, y, v, tg, beta, sp), t0 + h
+        struct_rates(y, v, tg, beta, tp, kind, coeffs, sp, ct_coeffs, k4)
+        for j in range(n):
+            s[j] = s[j] + h / 6 * (k1[j] + 2 * k2[j] + 2 * k3[j] + k4[j])
+    return DOM_OK, 0.0, dt
+
+
+@kernel
+def struct_store(sout, k, s, t_lss, thrust, xdd, tp, sp):
+    """The structured turbine's extra outputs at sample k (``SROW_*``);
+    the tower-base moment M = H (F − m ẍ) = H (k x + c ẋ)."""
+    sout[SROW_OMEGA_G, k] = s[XS_OMEGA_G]
+    sout[SROW_TLSS, k] = t_lss
+    sout[SROW_X, k] = s[XS_X]
+    sout[SROW_XD, k] = s[XS_XD]
+    sout[SROW_XDD, k] = xdd
+    sout[SROW_THRUST, k] = thrust
+    sout[SROW_MTB, k] = sp[SP_HUB] * (thrust - sp[SP_MT] * xdd)
 
 
 # =====================================================================
@@ -1166,10 +1347,18 @@ N_EROWS = len(EROW_SIGNALS)
 @kernel
 def run_envelope(t, v, omega0, tp, cp_kind, cp_coeffs, substeps, ep, sb,
                  skp, ski, es, p_prm, p_a, p_b, p_ybuf, p_ubuf, p_st, q_prm,
-                 q_a, q_b, q_ybuf, q_ubuf, q_st, out):
+                 q_a, q_b, q_ybuf, q_ubuf, q_st, out, sp, ct_coeffs, xs, wk,
+                 sout):
     """The full-envelope loop (turbine + :func:`env_output`), in
     python-control's order: outputs at k from the state at k, then the
     updates.  Signals to the rows ``EROW_*`` of `out`.
+
+    A structured turbine (``sp[SP_CODE]`` ≠ 0, :data:`SP_FIELDS`) runs
+    from the state `xs` (``XS_FIELDS``, advanced in place by
+    :func:`struct_step`, scratch `wk`); the controller then measures the
+    generator speed ω_g, and the extra signals go to the rows ``SROW_*``
+    of `sout`.  With ``sp[SP_CODE]`` = 0 `omega0` is the rigid state and
+    `xs`, `wk`, `sout` are not used.
 
     Returns
     -------
@@ -1179,19 +1368,35 @@ def run_envelope(t, v, omega0, tp, cp_kind, cp_coeffs, substeps, ep, sb,
     """
     dt = t[1] - t[0]
     omega = omega0
+    structured = int(sp[SP_CODE]) != 0
     for k in range(t.shape[0]):
         vk = v[k]
+        if structured:
+            omega = xs[XS_OMEGA]
+            w_meas = xs[XS_OMEGA_G]
+        else:
+            w_meas = omega
         tg, beta, w_ref, q_int, p_int, m_int, mode = env_output(
             ep, sb, skp, ski, es, p_prm, p_a, p_b, p_ybuf, p_ubuf, p_st,
-            q_prm, q_a, q_b, q_ybuf, q_ubuf, q_st, omega, vk, math.nan,
+            q_prm, q_a, q_b, q_ybuf, q_ubuf, q_st, w_meas, vk, math.nan,
             math.nan)
-        code = turbine_domain(omega, vk, tg, beta, tp)
-        if code != DOM_OK:
-            return code, k, domain_value(code, omega, vk, tg, beta), 0.0
-        lam, tt, pt = turbine_aero(omega, vk, beta, tp, cp_kind, cp_coeffs)
+        if structured:
+            code = struct_domain(xs, vk, tg, beta, tp, sp)
+            if code != DOM_OK:
+                return code, k, struct_domain_value(code, xs, vk, tg, beta, sp), \
+                    0.0
+            lam, tt, pt, t_lss, thrust, xdd, dw, dwg = struct_outputs(
+                xs, vk, tg, beta, tp, cp_kind, cp_coeffs, sp, ct_coeffs)
+            struct_store(sout, k, xs, t_lss, thrust, xdd, tp, sp)
+        else:
+            code = turbine_domain(omega, vk, tg, beta, tp)
+            if code != DOM_OK:
+                return code, k, domain_value(code, omega, vk, tg, beta), 0.0
+            lam, tt, pt = turbine_aero(omega, vk, beta, tp, cp_kind,
+                                       cp_coeffs)
         out[EROW_OMEGA, k] = omega
         out[EROW_OMEGA_REF, k] = w_ref
-        out[EROW_PE, k] = tp[TP_EFFICIENCY] * tg * omega
+        out[EROW_PE, k] = tp[TP_EFFICIENCY] * tg * w_meas
         out[EROW_PT, k] = pt
         out[EROW_TG, k] = tg
         out[EROW_BETA, k] = beta
@@ -1200,12 +1405,18 @@ def run_envelope(t, v, omega0, tp, cp_kind, cp_coeffs, substeps, ep, sb,
         out[EROW_MODE, k] = mode
         if k == t.shape[0] - 1:
             break
-        omega_next, code, value, offset = turbine_step(
-            omega, vk, tg, beta, dt, substeps, tp, cp_kind, cp_coeffs)
+        if structured:
+            code, value, offset = struct_step(
+                xs, vk, tg, beta, dt, substeps, tp, cp_kind, cp_coeffs, sp,
+                ct_coeffs, wk)
+            omega_next = omega
+        else:
+            omega_next, code, value, offset = turbine_step(
+                omega, vk, tg, beta, dt, substeps, tp, cp_kind, cp_coeffs)
         if code != DOM_OK:
             return code, k, value, offset
         env_update(ep, sb, skp, ski, es, p_prm, p_a, p_b, p_ybuf, p_ubuf,
-                   p_st, q_prm, q_a, q_b, q_ybuf, q_ubuf, q_st, omega, vk,
+                   p_st, q_prm, q_a, q_b, q_ybuf, q_ubuf, q_st, w_meas, vk,
                    math.nan, math.nan)
         omega = omega_next
     return DOM_OK, 0, 0.0, 0.0

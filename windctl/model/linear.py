@@ -16,6 +16,7 @@ against the other and both against finite differences.
 The pitch derivative is **per degree**, as β enters the Cp formula.
 """
 
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
@@ -23,12 +24,14 @@ import control as ct
 
 from .._checks import check_choice, check_finite
 from .steady import OperatingPoint, operating_point
-from .turbine import load_turbine
+from .turbine import load_turbine, steady_structure_state
 from .turbine import turbine_system
+from .structure import STRUCTURES
 
 __all__ = ["TorqueSensitivities", "torque_sensitivities",
            "linearize_turbine", "plant_transfer_function", "LinearPoint",
-           "linear_schedule", "system_name", "plant_damping", "LOOPS"]
+           "linear_schedule", "system_name", "plant_damping", "LOOPS",
+           "Mode", "modes", "linearize_structure"]
 
 #: The single-loop plants: (input, output) of each loop.
 LOOPS = {"torque-speed": ("Tg", "omega"),
@@ -320,3 +323,106 @@ def linear_schedule(speeds, turbine=None, omega_ref=None):
             dc_pitch=sens.dTt_dbeta / B,
             dc_power=p.generator_efficiency * (op.omega - op.Tg / B)))
     return rows
+
+
+@dataclass(frozen=True)
+class Mode:
+    """One mode of the linearised turbine.
+
+    Attributes
+    ----------
+    name : str
+        ``"drivetrain"`` or ``"tower"`` (an oscillatory mode, named after
+        the closed-form frequency it is nearest to), ``"rotor"`` (the real
+        pole of the rotor speed, the rigid model's −B/J).
+    frequency : float
+        Undamped natural frequency |s|/2π (Hz) (of a real pole: its |s|/2π).
+    damping_ratio : float
+        ζ = −Re(s)/|s| (1 for a stable real pole).
+    pole : complex
+        The pole s (rad/s; the one with Im s ≥ 0 of a pair).
+    """
+
+    name: str
+    frequency: float
+    damping_ratio: float
+    pole: complex
+
+
+def linearize_structure(v, turbine, structure=None):
+    """The continuous turbine block linearised at its steady point at wind
+    `v` (:func:`control.linearize` of :func:`windctl.turbine_system` at
+    the steady state :func:`~windctl.model.turbine.steady_structure_state`,
+    inputs (V, T_g, β) held).
+
+    Parameters
+    ----------
+    v : float
+        Wind speed (m/s) in the turbine's envelope.
+    turbine : TurbineParams or str
+    structure : str, optional
+        Overrides ``turbine.structure`` (:data:`~windctl.model.structure.STRUCTURES`).
+
+    Returns
+    -------
+    sys : control.StateSpace
+        States :func:`~windctl.model.structure.structure_states`.
+    """
+    p = load_turbine(turbine)
+    if structure is not None and structure != p.structure:
+        check_choice("structure", structure, STRUCTURES)
+        p = dataclasses.replace(p, structure=structure)
+    op = operating_point(v, p)
+    x0 = steady_structure_state(p, op.omega, op.v, op.Tg, op.beta)
+    return ct.linearize(turbine_system(p), x0, [op.v, op.Tg, op.beta],
+                        copy_names=True)
+
+
+def modes(v, turbine, structure=None):
+    """The named modes of the structured turbine at its steady point at
+    wind `v`: the poles of :func:`linearize_structure` by
+    :func:`control.damp`.
+
+    Each complex pair is named after the nearest (in log frequency)
+    closed-form structural frequency
+    (:meth:`~windctl.model.turbine.TurbineParams.structural_frequencies`);
+    real poles are ``"rotor"``.  The linearised frequencies carry the
+    aerodynamic stiffness and damping (∂T_t/∂ω, ∂F/∂V) the closed forms
+    leave out.
+
+    Parameters
+    ----------
+    v, turbine, structure
+        As :func:`linearize_structure`.
+
+    Returns
+    -------
+    modes : list of Mode
+        Oscillatory modes by increasing frequency, then the real poles.
+
+    Examples
+    --------
+    >>> for m in modes(12.0, "nrel-5mw", "full"):
+    ...     print(m.name, round(m.frequency, 3), round(m.damping_ratio, 3))
+    tower 0.324 0.054
+    drivetrain 2.223 0.05
+    rotor 0.008 1.0
+    """
+    lin = linearize_structure(v, turbine, structure)
+    p = load_turbine(turbine)
+    if structure is not None:
+        p = dataclasses.replace(p, structure=structure)
+    closed = p.structural_frequencies()
+    wn, zeta, poles = ct.damp(lin, doprint=False)
+    out, real = [], []
+    for w, z, s in zip(wn, zeta, poles):
+        if abs(s.imag) > 0:
+            if s.imag < 0:
+                continue
+            f = float(w) / (2 * np.pi)
+            name = min(closed, key=lambda n: abs(np.log(f / closed[n])))
+            out.append(Mode(name, f, float(z), complex(s)))
+        else:
+            real.append(Mode("rotor", float(w) / (2 * np.pi), float(z),
+                             complex(s)))
+    return sorted(out, key=lambda m: m.frequency) + real

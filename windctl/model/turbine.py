@@ -37,21 +37,28 @@ through :func:`control.interconnect` (which merges every block's params).
 """
 
 import functools
+import math
 import os
+import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
 import control as ct
 
 from .. import kernels
-from .._checks import check_finite, check_positive, ModelDomainError
+from .._checks import (check_finite, check_positive, check_choice,
+                       check_mode_resolved, ModelDomainError)
 from .aero import CpCoefficients, BETA_MIN, tip_speed_ratio
 from .rotor import AnalyticSurface, is_rotor_surface
+from .structure import (StructureParams, STRUCTURES, STRUCTURE_CODES,
+                        structure_states, structure_signals)
 from .turbines import PRESETS, preset, read_turbine_file
 
 __all__ = ["TurbineParams", "load_turbine", "turbine_system", "turbine_rhs",
            "aero_state", "domain_error",
            "turbine_outputs", "turbine_step", "aero_power", "aero_torque",
+           "structured_rhs", "structured_outputs", "structured_step",
+           "steady_structure_state",
            "TURBINE_INPUTS", "TURBINE_OUTPUTS", "OVERSPEED_FACTOR"]
 
 #: Default overspeed bound ω_max as a multiple of ω_rated (see
@@ -60,7 +67,6 @@ OVERSPEED_FACTOR = 2.0
 
 TURBINE_INPUTS = ("v", "Tg", "beta")
 TURBINE_OUTPUTS = ("omega", "Pe", "Pt", "Tt", "lambda")
-
 
 @dataclass(frozen=True)
 class TurbineParams:
@@ -135,6 +141,19 @@ class TurbineParams:
     v_rated : float or None
         The published rated wind speed (m/s), for information; the steady
         state computes its own (:func:`windctl.model.steady.rated_wind_speed`).
+    structure : str
+        The structural degrees of freedom (:data:`STRUCTURES`): default
+        ``"rigid"``, the one-mass model above; ``"drivetrain"``: the
+        rotor (J_r = :attr:`rotor_inertia`, with K_t) and the generator
+        (N² J_g) joined by the shaft's stiffness and damping; ``"tower"``:
+        the tower's first fore-aft mode, driven by the thrust
+        ½ ρ π R² C_t V_rel² (C_t from the rotor table) with the relative
+        wind V_rel = V − ẋ in the thrust and the torque alike;
+        ``"full"``: both.  The controllers then measure the generator
+        speed ω_g (on the low-speed shaft), as a real turbine's.
+    structural : StructureParams or None
+        The structural parameters (default None: none given); a structure
+        other than rigid needs its own.
 
     Generator-side helpers: the gearbox maps ω_g = N ω and T_g,hss = T_g/N
     (:meth:`to_generator_speed`, :meth:`to_rotor_speed`,
@@ -146,7 +165,8 @@ class TurbineParams:
     ValueError
         If a parameter is not finite and positive, the pitch range is
         empty or leaves the surface's domain (below −0.5° for the analytic
-        surface), or omega_max <= omega_rated.
+        surface), omega_max <= omega_rated, or the structure lacks its
+        parameters (the tower: a Ct table).
     TypeError
         If `rotor` is not a rotor surface the kernels can evaluate.
 
@@ -179,6 +199,8 @@ class TurbineParams:
     name: str = field(default="paper-600kw", compare=False)
     generator_inertia: float = 0.0
     v_rated: float = None
+    structure: str = "rigid"
+    structural: StructureParams = None
 
     def __post_init__(self):
         if not isinstance(self.name, str) or not self.name:
@@ -276,6 +298,99 @@ class TurbineParams:
              self.generator_efficiency]))
         object.__setattr__(self, "_cp_kind", kind)
         object.__setattr__(self, "_cp_coeffs", coeffs)
+        self._check_structure()
+
+    def _check_structure(self):
+        check_choice("structure", self.structure, STRUCTURES)
+        if self.structural is not None and not isinstance(
+                self.structural, StructureParams):
+            raise TypeError("structural must be a StructureParams or None, "
+                            f"got {type(self.structural).__name__}")
+        sp = np.zeros(kernels.SP_SIZE)
+        ct_coeffs = np.zeros(2)
+        s = self.structural
+        if self.structure in ("tower", "full") and (
+                self.rotor is None or not hasattr(self.rotor, "ct")):
+            raise ValueError(
+                f"structure {self.structure!r}: a Ct table missing where "
+                "thrust is needed (the tower's thrust 1/2 rho pi R^2 Ct "
+                "V^2 needs a rotor table with Ct; this turbine has the "
+                "analytic Cp surface)")
+        if self.structure != "rigid":
+            missing = (("shaft_stiffness", "shaft_damping", "tower_mass",
+                        "tower_stiffness", "tower_damping", "hub_height")
+                       if s is None else s.missing(self.structure))
+            if missing:
+                raise ValueError(
+                    f"structure {self.structure!r} needs the structural "
+                    f"parameters {', '.join(missing)} (TurbineParams."
+                    "structural or the turbine file's [structure] section)")
+            if self.structure in ("tower", "full"):
+                if s.tower_damping == 0:
+                    warnings.warn(
+                        f"turbine {self.name!r}: tower_damping = 0, the "
+                        "tower mode has only its aerodynamic damping",
+                        stacklevel=4)
+                ct_coeffs = _packed(self.rotor, "ct")
+            if self.structure in ("drivetrain", "full") \
+                    and self.generator_inertia == 0:
+                raise ValueError(
+                    f"structure {self.structure!r} needs generator_inertia "
+                    "> 0 (the generator side of the shaft), got 0")
+            sp[kernels.SP_CODE] = STRUCTURE_CODES[self.structure]
+        sp[kernels.SP_JR] = self.rotor_inertia
+        sp[kernels.SP_JG] = self.gearbox_ratio ** 2 * self.generator_inertia
+        if s is not None:
+            for slot, name in ((kernels.SP_KS, "shaft_stiffness"),
+                               (kernels.SP_CS, "shaft_damping"),
+                               (kernels.SP_MT, "tower_mass"),
+                               (kernels.SP_KT, "tower_stiffness"),
+                               (kernels.SP_CT, "tower_damping"),
+                               (kernels.SP_HUB, "hub_height")):
+                value = getattr(s, name)
+                sp[slot] = math.nan if value is None else value
+        sp.flags.writeable = False
+        object.__setattr__(self, "_structure_params", sp)
+        object.__setattr__(self, "_ct_coeffs", ct_coeffs)
+
+    def structure_params(self):
+        """``(sp, ct_coeffs)``: the structure's arguments of the kernels
+        (:data:`windctl.kernels.SP_FIELDS`; the packed Ct table, or a
+        dummy without the tower)."""
+        return self._structure_params, self._ct_coeffs
+
+    def structural_frequencies(self):
+        """The closed-form undamped frequencies (Hz) of the structure's
+        modes, ``{name: f}``: the free–free two-mass drivetrain
+        √(k (J_r + J_g')/(J_r J_g'))/2π with J_g' = N² J_g, and the tower
+        √(k/m)/2π (no aerodynamics; :func:`windctl.model.linear.modes`
+        gives the linearised modes with the aerodynamic damping).
+
+        Examples
+        --------
+        >>> import dataclasses
+        >>> t = dataclasses.replace(load_turbine("nrel-5mw"), structure="full")
+        >>> f = t.structural_frequencies()
+        >>> round(f["drivetrain"], 3), round(f["tower"], 3)
+        (2.223, 0.324)
+        """
+        out = {}
+        s = self.structural
+        if self.structure in ("drivetrain", "full"):
+            jr = self.rotor_inertia
+            jg = self.gearbox_ratio ** 2 * self.generator_inertia
+            out["drivetrain"] = math.sqrt(
+                s.shaft_stiffness * (jr + jg) / (jr * jg)) / (2 * math.pi)
+        if self.structure in ("tower", "full"):
+            out["tower"] = math.sqrt(s.tower_stiffness / s.tower_mass) \
+                / (2 * math.pi)
+        return out
+
+    def check_step(self, h):
+        """Check that the integration step `h` (s) resolves every
+        structural mode (:func:`windctl._checks.check_mode_resolved`)."""
+        for mode, f in self.structural_frequencies().items():
+            check_mode_resolved(mode, f, h)
 
     def check_wind(self, v, what="V"):
         """Return the wind speed `v` (m/s, a float) after checking it lies
@@ -388,14 +503,16 @@ class TurbineParams:
         return np.pi * self.radius ** 2
 
 
-def _packed(rotor):
-    """The packed bicubic patches of a tabulated surface (computed once
-    per surface object)."""
-    packed = getattr(rotor, "_windctl_packed", None)
+def _packed(rotor, key="cp"):
+    """The packed bicubic patches of a tabulated surface's `key` (``"cp"``
+    or ``"ct"``; computed once per surface object)."""
+    attr = "_windctl_packed" if key == "cp" else f"_windctl_packed_{key}"
+    packed = getattr(rotor, attr, None)
     if packed is None:
-        packed = kernels.pack_table(*rotor.hermite_patches())
+        packed = kernels.pack_table(*(rotor.hermite_patches() if key == "cp"
+                                      else rotor.hermite_patches(key)))
         try:
-            rotor._windctl_packed = packed
+            setattr(rotor, attr, packed)
         except AttributeError:           # frozen or slotted surface
             pass
     return packed
@@ -653,6 +770,102 @@ def turbine_step(t, x, u, turbine, dt, substeps=1):
     return np.array([y])
 
 
+def _full_state(x, turbine):
+    """The kernels' state (``kernels.XS_FIELDS``) of the block's state `x`
+    (:func:`~windctl.model.structure.structure_states`)."""
+    s = np.zeros(kernels.XS_SIZE)
+    names = structure_states(turbine.structure)
+    for name, value in zip(names, x):
+        s[kernels.XS_FIELDS.index(name)] = float(value)
+    if "omega_g" not in names:
+        s[kernels.XS_OMEGA_G] = s[kernels.XS_OMEGA]
+    return s
+
+
+def _block_state(s, turbine):
+    return np.array([s[kernels.XS_FIELDS.index(n)]
+                     for n in structure_states(turbine.structure)])
+
+
+def _check_struct(t, s, v, tg, beta, turbine):
+    sp = turbine.structure_params()[0]
+    code = kernels.struct_domain(s, v, tg, beta, turbine.kernel_params()[0],
+                                  sp)
+    if code != kernels.DOM_OK:
+        raise domain_error(code, t, kernels.struct_domain_value(
+            code, s, v, tg, beta, sp), turbine)
+
+
+def structured_rhs(t, x, u, turbine):
+    """The state derivative of the structured turbine block (pure block
+    function, :func:`windctl.kernels.struct_rates`): `x` in the order of
+    :func:`~windctl.model.structure.structure_states`; errors as
+    :func:`turbine_rhs` (with the relative wind V − ẋ)."""
+    v, tg, beta = (float(a) for a in u)
+    s = _full_state(x, turbine)
+    _check_struct(t, s, v, tg, beta, turbine)
+    ds = np.zeros(kernels.XS_SIZE)
+    kernels.struct_rates(s, v, tg, beta, *turbine.kernel_params(),
+                         *turbine.structure_params(), ds)
+    return _block_state(ds, turbine)
+
+
+def structured_outputs(t, x, u, turbine):
+    """Outputs of the structured turbine block: :data:`TURBINE_OUTPUTS`
+    (``omega`` the rotor's, P_e = η T_g ω_g) then
+    :func:`~windctl.model.structure.structure_signals`."""
+    v, tg, beta = (float(a) for a in u)
+    s = _full_state(x, turbine)
+    _check_struct(t, s, v, tg, beta, turbine)
+    tp, kind, coeffs = turbine.kernel_params()
+    sp, ctc = turbine.structure_params()
+    lam, tt, pt, t_lss, thrust, xdd, _, _ = kernels.struct_outputs(
+        s, v, tg, beta, tp, kind, coeffs, sp, ctc)
+    sout = np.zeros((kernels.N_SROWS, 1))
+    kernels.struct_store(sout, 0, s, t_lss, thrust, xdd, tp, sp)
+    extra = [sout[kernels.SROW_SIGNALS.index(n), 0]
+             for n in structure_signals(turbine.structure)]
+    return np.array([s[kernels.XS_OMEGA], turbine.generator_efficiency * tg
+                     * s[kernels.XS_OMEGA_G], pt, tt, lam] + extra)
+
+
+def structured_step(t, x, u, turbine, dt, substeps=1):
+    """State of the structured turbine block after one sample with the
+    inputs held (:func:`windctl.kernels.struct_step`, RK4 as
+    :func:`turbine_step`)."""
+    v, tg, beta = (float(a) for a in u)
+    s = _full_state(x, turbine)
+    code, value, offset = kernels.struct_step(
+        s, v, tg, beta, float(dt), int(substeps), *turbine.kernel_params(),
+        *turbine.structure_params(), np.zeros((5, kernels.XS_SIZE)))
+    if code != kernels.DOM_OK:
+        raise domain_error(code, t + offset, value, turbine)
+    return _block_state(s, turbine)
+
+
+def steady_structure_state(turbine, omega, v, tg, beta):
+    """The structured block's state at a steady point (ω, V, T_g, β):
+    ω_g = ω, shaft twist T_g/k, tower x = F/k_t at rest (ẋ = 0).
+
+    Returns
+    -------
+    x : ndarray
+        In the order of :func:`~windctl.model.structure.structure_states`.
+    """
+    s = np.zeros(kernels.XS_SIZE)
+    s[kernels.XS_OMEGA] = s[kernels.XS_OMEGA_G] = float(omega)
+    st = turbine.structural
+    if turbine.structure in ("drivetrain", "full"):
+        s[kernels.XS_TWIST] = float(tg) / st.shaft_stiffness
+    if turbine.structure in ("tower", "full"):
+        tp, kind, coeffs = turbine.kernel_params()
+        sp, ctc = turbine.structure_params()
+        thrust = kernels.struct_outputs(s, float(v), float(tg), float(beta),
+                                        tp, kind, coeffs, sp, ctc)[4]
+        s[kernels.XS_X] = thrust / st.tower_stiffness
+    return _block_state(s, turbine)
+
+
 def turbine_system(turbine=None, dt=0, substeps=1, name="turbine"):
     """The one-mass turbine as a :class:`control.NonlinearIOSystem`.
 
@@ -699,6 +912,26 @@ def turbine_system(turbine=None, dt=0, substeps=1, name="turbine"):
             or substeps < 1:
         raise ValueError(
             f"substeps must be a positive integer, got {substeps!r}")
+
+    if p.structure != "rigid":
+        if dt > 0:
+            p.check_step(dt / substeps)
+
+        def outfcn(t, x, u, params):
+            return structured_outputs(t, x, u, p)
+
+        if dt == 0:
+            def updfcn(t, x, u, params):
+                return structured_rhs(t, x, u, p)
+        else:
+            def updfcn(t, x, u, params):
+                return structured_step(t, x, u, p, dt, substeps)
+
+        return ct.nlsys(updfcn, outfcn, inputs=list(TURBINE_INPUTS),
+                        states=list(structure_states(p.structure)),
+                        outputs=list(TURBINE_OUTPUTS)
+                        + list(structure_signals(p.structure)),
+                        dt=dt, name=name)
 
     def outfcn(t, x, u, params):
         return turbine_outputs(t, x, u, p)

@@ -11,8 +11,9 @@ import os
 
 from ..rotor.analytic import AnalyticSurface
 from ..rotor.table import TableSurface
+from ..structure import StructureParams
 
-__all__ = ["PRESETS", "preset", "data_file"]
+__all__ = ["PRESETS", "preset", "data_file", "NREL_5MW_STRUCTURE"]
 
 _DATA = os.path.join(os.path.dirname(__file__), "data")
 _RPM = 2 * math.pi / 60
@@ -56,7 +57,7 @@ def _nrel_5mw():
     """
     n = 97.0
     j_r, j_g = 38677040.613, 534.116
-    return dict(
+    return dict(structural=StructureParams(**NREL_5MW_STRUCTURE),
         name="nrel-5mw", rotor=TableSurface(data_file("Cp_Ct_Cq.NREL5MW.txt")),
         radius=63.0, inertia=j_r + n ** 2 * j_g, generator_inertia=j_g,
         damping=0.0,
@@ -66,6 +67,26 @@ def _nrel_5mw():
         pitch_rate_max=math.degrees(0.1745), v_cut_in=3.0, v_cut_out=25.0,
         v_rated=11.4, rho=1.225, generator_efficiency=0.944)
 
+
+#: NREL 5MW's structural parameters (:class:`~windctl.model.turbine.StructureParams`
+#: keywords), from NREL/TP-500-38060 (Jonkman et al. 2009):
+#:
+#: * shaft: the equivalent drive-shaft torsional spring 867,637,000
+#:   N·m/rad and damper 6,215,000 N·m/(rad/s) (Table 5-1, on the
+#:   low-speed shaft); the generator's 534.116 kg·m² on the high-speed
+#:   shaft and the gearbox 97:1 are the preset's ``generator_inertia`` and
+#:   ``gearbox_ratio``;
+#: * tower: first fore-aft frequency 0.324 Hz (Table 9-1, FAST's
+#:   full-system value); modal mass the tower-top mass (nacelle 240,000 kg
+#:   + rotor 110,000 kg, Tables 1-1 and 6-1) plus 33/140 of the tower's
+#:   347,460 kg (a uniform cantilever's tip-mass equivalent), 431,903 kg;
+#:   structural damping ratio 1 % (the report's ElastoDyn tower damping,
+#:   section 6); hub height 90 m (Table 1-1; the tower is 87.6 m, the
+#:   thrust and the lumped mass sit at the hub).
+NREL_5MW_STRUCTURE = dict(
+    shaft_stiffness=867637000.0, shaft_damping=6215000.0,
+    tower_mass=240000.0 + 110000.0 + 33.0 / 140.0 * 347460.0,
+    tower_frequency=0.324, tower_damping_ratio=0.01, hub_height=90.0)
 
 _BUILDERS = {"paper-600kw": _paper_600kw, "nrel-5mw": _nrel_5mw}
 
