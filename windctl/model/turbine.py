@@ -58,7 +58,7 @@ __all__ = ["TurbineParams", "load_turbine", "turbine_system", "turbine_rhs",
            "aero_state", "domain_error",
            "turbine_outputs", "turbine_step", "aero_power", "aero_torque",
            "structured_rhs", "structured_outputs", "structured_step",
-           "steady_structure_state",
+           "steady_structure_state", "structure_kernel_state",
            "TURBINE_INPUTS", "TURBINE_OUTPUTS", "OVERSPEED_FACTOR"]
 
 #: Default overspeed bound ω_max as a multiple of ω_rated (see
@@ -770,7 +770,7 @@ def turbine_step(t, x, u, turbine, dt, substeps=1):
     return np.array([y])
 
 
-def _full_state(x, turbine):
+def structure_kernel_state(x, turbine):
     """The kernels' state (``kernels.XS_FIELDS``) of the block's state `x`
     (:func:`~windctl.model.structure.structure_states`)."""
     s = np.zeros(kernels.XS_SIZE)
@@ -802,7 +802,7 @@ def structured_rhs(t, x, u, turbine):
     :func:`~windctl.model.structure.structure_states`; errors as
     :func:`turbine_rhs` (with the relative wind V − ẋ)."""
     v, tg, beta = (float(a) for a in u)
-    s = _full_state(x, turbine)
+    s = structure_kernel_state(x, turbine)
     _check_struct(t, s, v, tg, beta, turbine)
     ds = np.zeros(kernels.XS_SIZE)
     kernels.struct_rates(s, v, tg, beta, *turbine.kernel_params(),
@@ -815,7 +815,7 @@ def structured_outputs(t, x, u, turbine):
     (``omega`` the rotor's, P_e = η T_g ω_g) then
     :func:`~windctl.model.structure.structure_signals`."""
     v, tg, beta = (float(a) for a in u)
-    s = _full_state(x, turbine)
+    s = structure_kernel_state(x, turbine)
     _check_struct(t, s, v, tg, beta, turbine)
     tp, kind, coeffs = turbine.kernel_params()
     sp, ctc = turbine.structure_params()
@@ -834,7 +834,7 @@ def structured_step(t, x, u, turbine, dt, substeps=1):
     inputs held (:func:`windctl.kernels.struct_step`, RK4 as
     :func:`turbine_step`)."""
     v, tg, beta = (float(a) for a in u)
-    s = _full_state(x, turbine)
+    s = structure_kernel_state(x, turbine)
     code, value, offset = kernels.struct_step(
         s, v, tg, beta, float(dt), int(substeps), *turbine.kernel_params(),
         *turbine.structure_params(), np.zeros((5, kernels.XS_SIZE)))

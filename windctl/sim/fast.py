@@ -44,8 +44,10 @@ from ..control.envelope import controller_arrays
 from ..control.references import LOW_WIND_PITCH_RANGE
 from ..model.steady import optimal_tip_speed_ratio
 from ..model.turbine import load_turbine, domain_error
+from ..model.structure import structure_signals
 from .loops import (LOW_WIND_OUTPUTS, HIGH_WIND_OUTPUTS, ENVELOPE_SIGNALS,
                     DEFAULT_DT, envelope_start)
+from ..model.turbine import steady_structure_state, structure_kernel_state
 
 __all__ = ["loop_response", "low_wind_response", "high_wind_response",
            "envelope_response", "library_response", "kernels_module",
@@ -323,6 +325,22 @@ def high_wind_response(pitch, torque, T, v, signals, dt=DEFAULT_DT,
 
 
 _EROWS = {name: row for row, name in enumerate(kernels.EROW_SIGNALS)}
+_SROWS = {name: row for row, name in enumerate(kernels.SROW_SIGNALS)}
+
+
+def _structure_arrays(p, T, w0, v0, tg0, b0, dt, substeps):
+    """(sp, ct_coeffs, xs, wk, sout): the structure's arguments of the
+    envelope kernels, the state at the steady point (ω, V, T_g, β); the
+    step dt/substeps checked against the structure's modes."""
+    sp, ct_coeffs = p.structure_params()
+    xs = np.zeros(kernels.XS_SIZE)
+    if p.structure != "rigid":
+        p.check_step(dt / substeps)
+        xs = structure_kernel_state(
+            steady_structure_state(p, w0, v0, tg0, b0), p)
+    sout = np.full((kernels.N_SROWS, T.size if p.structure != "rigid"
+                    else 1), np.nan)
+    return sp, ct_coeffs, xs, np.zeros((5, kernels.XS_SIZE)), sout
 
 
 def envelope_response(control, T, v, substeps=1, jit=None, name="envelope",
@@ -356,14 +374,19 @@ def envelope_response(control, T, v, substeps=1, jit=None, name="envelope",
     args = controller_arrays(control, dt, w0, tg0, b0,
                              estimator_form)
     tp, kind, coeffs = p.kernel_params()
+    struct = _structure_arrays(p, T, w0, v[0], tg0, b0, dt, int(substeps))
     out = np.full((kernels.N_EROWS, T.size), np.nan)
     code, i, value, offset = k.run_envelope(T, v, w0, tp, kind, coeffs,
-                                            int(substeps), *args, out)
+                                            int(substeps), *args, out,
+                                            *struct)
     if code != kernels.DOM_OK:
         raise domain_error(code, float(T[i]) + offset, value, p)
+    extra = list(structure_signals(p.structure))
     Y = out[[_EROWS[s] for s in ENVELOPE_SIGNALS]]
+    if extra:
+        Y = np.vstack([Y, struct[-1][[_SROWS[s] for s in extra]]])
     return ct.TimeResponseData(T, Y, None, np.atleast_2d(v),
-                               output_labels=list(ENVELOPE_SIGNALS),
+                               output_labels=list(ENVELOPE_SIGNALS) + extra,
                                input_labels=["v"], sysname=name)
 
 
@@ -400,6 +423,9 @@ def library_response(control, T, v, substeps=1, jit=None,
     tp, kind, coeffs = p.kernel_params()
     eta, substeps = p.generator_efficiency, int(substeps)
     w, tg, beta = envelope_start(control, v[0])
+    if p.structure != "rigid":
+        return _structured_library_response(control, T, v, dt, substeps, k,
+                                            w, tg, beta, name)
     out = np.empty((len(ENVELOPE_SIGNALS), T.size))
     lib = control.open(dt)
     try:
@@ -427,6 +453,49 @@ def library_response(control, T, v, substeps=1, jit=None,
         lib.close()
     return ct.TimeResponseData(T, out, None, np.atleast_2d(v),
                                output_labels=list(ENVELOPE_SIGNALS),
+                               input_labels=["v"], sysname=name)
+
+
+def _structured_library_response(control, T, v, dt, substeps, k, w, tg,
+                                 beta, name):
+    """:func:`library_response` on a structured turbine: the library
+    measures the generator speed ω_g."""
+    p = control.turbine
+    tp, kind, coeffs = p.kernel_params()
+    sp, ctc, xs, wk, sout = _structure_arrays(p, T, w, v[0], tg, beta, dt,
+                                              substeps)
+    eta = p.generator_efficiency
+    out = np.empty((len(ENVELOPE_SIGNALS), T.size))
+    lib = control.open(dt)
+    try:
+        fine, w_ref = lib.fine_pitch + MODE_PITCH_MARGIN, lib.speed_reference
+        last = T.size - 1
+        for i in range(T.size):
+            t, vi = float(T[i]), float(v[i])
+            code = k.struct_domain(xs, vi, tg, beta, tp, sp)
+            if code != kernels.DOM_OK:
+                raise domain_error(code, t, k.struct_domain_value(
+                    code, xs, vi, tg, beta, sp), p)
+            lam, tt, pt, t_lss, thrust, xdd, _, _ = k.struct_outputs(
+                xs, vi, tg, beta, tp, kind, coeffs, sp, ctc)
+            k.struct_store(sout, i, xs, t_lss, thrust, xdd, tp, sp)
+            w_g = float(xs[kernels.XS_OMEGA_G])
+            out[:, i] = (xs[kernels.XS_OMEGA], w_ref, eta * tg * w_g, pt, tg,
+                         beta, tt, lam, float(beta > fine))
+            if i == last:
+                break
+            demands = lib.step(t, w_g, vi, tg, beta)
+            code, value, offset = k.struct_step(
+                xs, vi, tg, beta, dt, substeps, tp, kind, coeffs, sp, ctc, wk)
+            if code != kernels.DOM_OK:
+                raise domain_error(code, t + offset, value, p)
+            tg, beta = demands
+    finally:
+        lib.close()
+    extra = list(structure_signals(p.structure))
+    Y = np.vstack([out, sout[[_SROWS[s] for s in extra]]])
+    return ct.TimeResponseData(T, Y, None, np.atleast_2d(v),
+                               output_labels=list(ENVELOPE_SIGNALS) + extra,
                                input_labels=["v"], sysname=name)
 
 

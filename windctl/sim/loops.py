@@ -45,7 +45,9 @@ from ..control.sensors import power_sensor
 from ..control.references import (optimal_speed_reference, rated_reference,
                                   optimal_pitch_reference)
 from ..model.steady import operating_point
-from ..model.turbine import load_turbine, turbine_system
+from ..model.turbine import (load_turbine, turbine_system,
+                             steady_structure_state)
+from ..model.structure import structure_signals
 
 __all__ = ["Loop", "LOOP_KINDS", "low_wind_loop", "high_wind_loop",
            "envelope_loop", "envelope_start", "initial_state", "wiring",
@@ -199,6 +201,29 @@ def envelope_start(control, v0):
     return op.omega, op.Tg, op.beta
 
 
+def _measuring(block, turbine):
+    """`block` measuring the generator speed ``omega_g`` instead of
+    ``omega`` when the turbine has a structure (a copy with the input
+    renamed; the block itself otherwise)."""
+    if turbine.structure == "rigid" or "omega" not in block.input_labels:
+        return block
+    renamed = block.copy(name=block.name)
+    renamed.update_names(inputs=["omega_g" if n == "omega" else n
+                                 for n in block.input_labels])
+    for attr in ("windctl_x0", "windctl_initial_state"):
+        if hasattr(block, attr):
+            setattr(renamed, attr, getattr(block, attr))
+    return renamed
+
+
+def _turbine_x0(turbine, w0, v0, tg0, b0):
+    """The turbine block's initial state at the steady point (ω, V, T_g,
+    β): ``[ω]`` for the rigid turbine."""
+    if turbine.structure == "rigid":
+        return [w0]
+    return list(steady_structure_state(turbine, w0, v0, tg0, b0))
+
+
 def envelope_loop(control, dt, v0, substeps=1, name="envelope"):
     """The full-envelope loop as a python-control interconnection::
 
@@ -224,8 +249,11 @@ def envelope_loop(control, dt, v0, substeps=1, name="envelope"):
     Returns
     -------
     loop : control.InterconnectedSystem
-        Input ``v``; outputs :data:`ENVELOPE_SIGNALS`; ``loop.windctl_x0``
-        its initial state.
+        Input ``v``; outputs :data:`ENVELOPE_SIGNALS` (and the turbine's
+        structural signals,
+        :func:`~windctl.model.structure.structure_signals`);
+        ``loop.windctl_x0`` its initial state.  With a structured turbine
+        the controller measures the generator speed ``omega_g``.
 
     Examples
     --------
@@ -242,14 +270,18 @@ def envelope_loop(control, dt, v0, substeps=1, name="envelope"):
                         f"DisconControl, got {type(control).__name__}")
     dt = check_positive("dt", dt)
     w0, tg0, b0 = envelope_start(control, v0)
+    p = control.turbine
     ctrl = envelope_controller(control, dt, w0, tg0, b0)
-    turb = turbine_system(control.turbine, dt=dt, substeps=substeps)
-    laws = [b for b in (control.torque_block, control.pitch_block)
+    turb = turbine_system(p, dt=dt, substeps=substeps)
+    laws = [_measuring(b, p) for b in (control.torque_block,
+                                       control.pitch_block)
             if b is not None]
-    loop = ct.interconnect([turb, ctrl, *laws], inputs=["v"],
-                           outputs=list(ENVELOPE_SIGNALS), name=name)
+    loop = ct.interconnect([turb, _measuring(ctrl, p), *laws], inputs=["v"],
+                           outputs=list(ENVELOPE_SIGNALS)
+                           + list(structure_signals(p.structure)),
+                           name=name)
     loop.windctl_x0 = np.concatenate(
-        [[w0], ctrl.windctl_x0]
+        [_turbine_x0(p, w0, v0, tg0, b0), ctrl.windctl_x0]
         + [np.asarray(getattr(b, "windctl_x0", np.zeros(b.nstates)), float)
            for b in laws])
     return loop
@@ -261,12 +293,16 @@ def _library_loop(control, dt, v0, substeps, name):
     :meth:`DisconControl.open`); ``loop.windctl_library`` is the library,
     closed by :func:`windctl.sim.run.simulate` after the run."""
     w0, tg0, b0 = envelope_start(control, v0)
+    p = control.turbine
+    turb = turbine_system(p, dt=dt, substeps=substeps)
     lib = control.open(dt)
     ctrl = discon_controller(lib, w0, tg0, b0)
-    turb = turbine_system(control.turbine, dt=dt, substeps=substeps)
-    loop = ct.interconnect([turb, ctrl], inputs=["v"],
-                           outputs=list(ENVELOPE_SIGNALS), name=name)
-    loop.windctl_x0 = np.concatenate([[w0], ctrl.windctl_x0])
+    loop = ct.interconnect([turb, _measuring(ctrl, p)], inputs=["v"],
+                           outputs=list(ENVELOPE_SIGNALS)
+                           + list(structure_signals(p.structure)),
+                           name=name)
+    loop.windctl_x0 = np.concatenate([_turbine_x0(p, w0, v0, tg0, b0),
+                                      ctrl.windctl_x0])
     loop.windctl_library = lib
     return loop
 
