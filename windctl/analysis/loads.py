@@ -38,7 +38,9 @@ __all__ = ["WOHLER_EXPONENTS", "EQUIVALENT_FREQUENCY", "travel_rate",
            "direction_changes_rate", "rainflow_cycles",
            "damage_equivalent_load", "time_at_limits", "energy",
            "cost_metrics", "COST_UNITS", "run_cost_metrics",
-           "RUN_COST_UNITS", "RUN_COST_NAMES"]
+           "RUN_COST_UNITS", "RUN_COST_NAMES", "STRUCTURAL_LOADS",
+           "STRUCTURAL_LOAD_UNITS", "STRUCTURAL_LOAD_NAMES",
+           "structural_load_metrics"]
 
 #: Wöhler exponents m: steel (low-speed shaft, drivetrain) and composite
 #: (blades, and the pitch signal as a proxy of blade loads).
@@ -393,3 +395,66 @@ def run_cost_metrics(t, Tg, beta, Pe, torque_limits, pitch_limits,
         out[name] = value * scale
     return out
 
+
+
+#: The structural loads of a run whose turbine has a structure
+#: (:attr:`windctl.model.turbine.TurbineParams.structure`): metric name →
+#: (signal, Wöhler exponent, scale from the signal's SI unit).  Both are
+#: steel (the low-speed shaft, the tower), m = 4; 1-Hz equivalent cycles
+#: over the window (:data:`EQUIVALENT_FREQUENCY`).
+STRUCTURAL_LOADS = {
+    "T_lss_del_knm": ("T_lss", WOHLER_EXPONENTS["steel"], 1e-3),
+    "M_tower_base_del_mnm": ("M_tower_base", WOHLER_EXPONENTS["steel"],
+                             1e-6),
+}
+
+#: Units of the :data:`STRUCTURAL_LOADS` metrics.
+STRUCTURAL_LOAD_UNITS = {"T_lss_del_knm": "kN*m",
+                         "M_tower_base_del_mnm": "MN*m"}
+
+#: Short description of each :data:`STRUCTURAL_LOADS` metric.
+STRUCTURAL_LOAD_NAMES = {
+    "T_lss_del_knm": "low-speed-shaft torque DEL (m = 4, 1 Hz)",
+    "M_tower_base_del_mnm": "tower-base fore-aft moment DEL (m = 4, 1 Hz)",
+}
+
+
+def structural_load_metrics(t, signals, window=None):
+    """The DELs of the structural loads in `signals` that exist
+    (:data:`STRUCTURAL_LOADS`), over the window.
+
+    Parameters
+    ----------
+    t : array_like
+        Time grid (s).
+    signals : mapping
+        Signals by name; those of :data:`STRUCTURAL_LOADS` that are absent
+        (a rigid turbine's run) are left out.
+    window : (float, float), optional
+        Evaluation window (s); default the whole run.
+
+    Returns
+    -------
+    metrics : dict
+        In the units of :data:`STRUCTURAL_LOAD_UNITS`; empty without
+        ``rainflow`` (warned once, as :func:`run_cost_metrics`).
+
+    Examples
+    --------
+    >>> t = np.linspace(0.0, 100.0, 10001)
+    >>> y = 4e6 + 5e4 * np.sin(2 * np.pi * 0.2 * t)   # 20 cycles, 100 kN*m
+    >>> m = structural_load_metrics(t, {"T_lss": y})
+    >>> round(m["T_lss_del_knm"], 3)      # 100 (20 / 100)^(1/4)
+    66.874
+    """
+    t = check_time_grid(t)
+    present = {k: v for k, v in STRUCTURAL_LOADS.items() if v[0] in signals}
+    if not present or not _rainflow_available():
+        return {}
+    mask = np.ones(t.shape, bool) if window is None else window_mask(t,
+                                                                     window)
+    if np.count_nonzero(mask) < 2:
+        raise ValueError(f"the window {window} holds fewer than 2 samples")
+    return {key: damage_equivalent_load(
+        t[mask], np.asarray(signals[signal], dtype=float)[mask], m) * scale
+        for key, (signal, m, scale) in present.items()}

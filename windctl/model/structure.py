@@ -28,6 +28,7 @@ from .. import kernels
 from .._checks import check_positive, check_choice
 
 __all__ = ["StructureParams", "STRUCTURES", "STRUCTURE_CODES",
+           "STRUCTURE_UNITS",
            "structure_states", "structure_signals"]
 
 #: The turbine's structural degrees of freedom (:attr:`TurbineParams.structure`):
@@ -44,6 +45,14 @@ _STATES = {"rigid": ("omega",),
            "full": kernels.XS_FIELDS}
 _SIGNALS = {"rigid": (), "drivetrain": ("omega_g", "T_lss"),
             "tower": kernels.SROW_SIGNALS, "full": kernels.SROW_SIGNALS}
+
+
+#: The unit of each structural signal (:func:`structure_signals`) and
+#: state: ``omega_g`` is the generator speed referred to the low-speed
+#: shaft (ω_g,HSS / N).
+STRUCTURE_UNITS = {"omega_g": "rad/s", "twist": "rad", "T_lss": "N*m",
+                   "x_top": "m", "xd_top": "m/s", "xdd_top": "m/s^2",
+                   "thrust": "N", "M_tower_base": "N*m"}
 
 
 def structure_states(structure):

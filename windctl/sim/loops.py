@@ -358,6 +358,11 @@ class Loop:
         check_choice("loop kind", self.kind, LOOP_KINDS)
         object.__setattr__(self, "dt", check_positive("dt", self.dt))
         object.__setattr__(self, "turbine", load_turbine(self.turbine))
+        if self.kind != "envelope" and self.turbine.structure != "rigid":
+            raise ValueError(
+                f"structure {self.turbine.structure!r}: the paper's "
+                f"{self.kind}-wind loop runs the rigid turbine only; the "
+                "structured turbine runs in the envelope loop")
         need = {"low": ("torque",), "high": ("pitch", "torque"),
                 "envelope": ("envelope",)}[self.kind]
         if not isinstance(self.controllers, dict) \

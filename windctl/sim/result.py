@@ -22,7 +22,9 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 
-from ..analysis.loads import RUN_COST_UNITS, RUN_COST_NAMES
+from ..model.structure import STRUCTURE_UNITS
+from ..analysis.loads import (RUN_COST_UNITS, RUN_COST_NAMES,
+                              STRUCTURAL_LOAD_UNITS, STRUCTURAL_LOAD_NAMES)
 
 __all__ = ["ScenarioResult", "TIMESERIES_COLUMNS", "TIMESERIES_UNITS",
            "METRIC_UNITS", "METRIC_NAMES"]
@@ -39,7 +41,7 @@ TIMESERIES_UNITS = {"time": "s", "v": "m/s", "omega": "rad/s",
 # units of the other signals a loop can output (the iP's F estimates
 # depend on the loop: see ScenarioResult.unit)
 _OTHER_UNITS = {"Pe_meas": "W", "Pe_ref": "W", "Tt": "N*m", "lambda": "-",
-                "pitch_F": "rad/s^2", "mode": "-"}
+                "pitch_F": "rad/s^2", "mode": "-", **STRUCTURE_UNITS}
 
 #: Unit of each metric of :func:`windctl.analysis.metrics.run_metrics`.
 METRIC_UNITS = {"omega_mae": "rad/s", "omega_std": "rad/s",
@@ -77,6 +79,8 @@ METRIC_NAMES = {"omega_mae": "ω MAE", "omega_std": "ω std (signed error)",
 # the actuator and fatigue cost of every run (windctl.analysis.loads)
 METRIC_UNITS.update(RUN_COST_UNITS)
 METRIC_NAMES.update(RUN_COST_NAMES)
+METRIC_UNITS.update(STRUCTURAL_LOAD_UNITS)
+METRIC_NAMES.update(STRUCTURAL_LOAD_NAMES)
 # the metrics of a whole-envelope run (windctl.studies.envelope)
 METRIC_UNITS.update(energy_mwh="MWh", omega_max="rad/s", pe_r3_mae_kw="kW",
                     pe_max_kw="kW", pitch_travel_deg="deg",
@@ -211,7 +215,8 @@ class ScenarioResult:
         r = self.response
         have = {"time", "beta", *r.input_labels, *r.output_labels}
         return [c for c in TIMESERIES_COLUMNS if c in have] + (
-            ["mode"] if "mode" in r.output_labels else [])
+            ["mode"] if "mode" in r.output_labels else []) + [
+            c for c in r.output_labels if c in STRUCTURE_UNITS]
 
     def timeseries(self):
         """dict of the :data:`TIMESERIES_COLUMNS` arrays the loop has (SI,

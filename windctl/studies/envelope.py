@@ -37,6 +37,7 @@ error in region 3, time in each region, actuator travel and peak rates.
 import numpy as np
 
 from .._checks import check_choice, check_positive
+from ..analysis.loads import structural_load_metrics
 from ..analysis.metrics import error_stats, travel
 from ..design.baseline import baseline_control
 from ..design.discon_in import rosco_envelope_control
@@ -273,8 +274,10 @@ def run_envelope(scenario, controller="baseline", turbine="paper-600kw",
     Returns
     -------
     result : ScenarioResult
-        Signals ``result.signals`` (:data:`ENVELOPE_SIGNALS` and ``v``),
-        metrics of :func:`envelope_metrics` over the whole run.
+        Signals ``result.signals`` (:data:`ENVELOPE_SIGNALS`, ``v``, and a
+        structured turbine's signals), metrics of :func:`envelope_metrics`
+        over the whole run and, with a structure, the DELs of
+        :func:`windctl.analysis.loads.structural_load_metrics`.
 
     Raises
     ------
@@ -314,6 +317,8 @@ def run_envelope(scenario, controller="baseline", turbine="paper-600kw",
     resp = simulate(loop, T, v, engine=engine, jit=jit)
     sig = {name: resp.outputs[name] for name in ENVELOPE_SIGNALS}
     metrics = envelope_metrics(T, v, sig, p)
+    metrics.update(structural_load_metrics(
+        T, {name: resp.outputs[name] for name in resp.output_labels}))
     metrics["window"] = [0.0, float(T[-1])]
     options = ScenarioOptions(turbine=p, dt=dt, duration=float(T[-1]),
                               substeps=substeps,
