@@ -22,6 +22,7 @@ baseline tuning           run (``--zeta``, ``--omega-n``, ``--torque-law``,
                           ``--torque-zeta``, ``--torque-omega-n``)
 ``--csv``/``--json``      operating-points, schedule (a table on standard
                           output)
+``--structure``           run, envelope, compare, modes
 ========================  ====================================================
 
 Each ``add_*`` keeps the command's own default and help where they differ
@@ -30,6 +31,7 @@ turbines).
 """
 
 import argparse
+import dataclasses
 import os
 import tempfile
 
@@ -38,6 +40,8 @@ from ..config import ENGINES
 from ..design.baseline import BaselineParams
 from ..design.schedule import TORQUE_LAWS
 from ..model.steady import MAX_WIND_SPEED
+from ..model.structure import STRUCTURES
+from ..model.turbine import load_turbine
 from ..model.turbines import PRESETS
 
 __all__ = ["positive_float", "positive_int", "wind_speed",
@@ -45,7 +49,8 @@ __all__ = ["positive_float", "positive_int", "wind_speed",
            "add_turbine", "add_engine", "add_dt", "add_duration",
            "add_workers", "add_turbulence_class", "add_seed",
            "add_omega_ref", "add_pole_placement", "add_table_format",
-           "BASELINE_TUNING", "add_baseline_tuning", "baseline_params"]
+           "BASELINE_TUNING", "add_baseline_tuning", "baseline_params",
+           "add_structure", "structured_turbine"]
 
 
 # ---- argument types --------------------------------------------------------
@@ -254,6 +259,44 @@ def add_turbine(parser, default=None, default_text=None, note=None,
                         action="append" if repeat else "store",
                         metavar="NAME|FILE.toml" if files else "NAME",
                         help=text)
+
+
+def add_structure(parser, default="rigid", note=None):
+    """``--structure rigid|drivetrain|tower|full``: the turbine's
+    structural degrees of freedom (:data:`windctl.model.structure.STRUCTURES`)."""
+    text = ("the turbine's structure: rigid (one mass), drivetrain "
+            "(shaft torsion), tower (first fore-aft mode, thrust from the "
+            "table's Ct) or full (both); the controllers then measure the "
+            "generator speed")
+    if note:
+        text += f" {note}"
+    if default is not None:
+        text += f"; default {default}"
+    parser.add_argument("--structure", choices=STRUCTURES, default=default,
+                        help=text)
+
+
+def structured_turbine(turbine, structure):
+    """`turbine` (a name, a file or None) with `structure`: the turbine
+    itself (unchanged, as given) when `structure` is None or the one it
+    has, else a :class:`~windctl.model.turbine.TurbineParams` with it.
+
+    Raises
+    ------
+    ValueError
+        If the turbine lacks the structure's parameters (the message names
+        them, or the missing Ct table).
+    """
+    if structure is None:
+        return turbine
+    p = load_turbine(turbine)
+    if p.structure == structure:
+        return turbine
+    try:
+        return dataclasses.replace(p, structure=structure)
+    except ValueError as err:
+        raise ValueError(f"--structure {structure} on {p.name}: {err}") \
+            from None
 
 
 def add_engine(parser, name):

@@ -20,7 +20,8 @@ from ..studies.envelope import (run_envelope, ENVELOPE_SCENARIOS,
 from ..studies.scenarios import run_scenario
 from ..wind.files import wind_file_series
 from .options import (add_baseline_tuning, add_dt, add_duration,
-                      add_engine, add_seed, add_turbine,
+                      add_engine, add_seed, add_turbine, add_structure,
+                      structured_turbine,
                       add_turbulence_class, add_workers, baseline_params,
                       check_output_dir, check_output_file, new_parser,
                       positive_float)
@@ -40,7 +41,10 @@ def _run_envelope_scenario(args, out):
     params = baseline_params(args, ctrl)
     options = {} if params is None else {"params": params}
     dt = args.dt or 0.05
-    turbine = args.turbine or "paper-600kw"
+    label = args.turbine or "paper-600kw"
+    turbine = structured_turbine(label, args.structure)
+    if args.structure != "rigid":
+        label += f" ({args.structure} structure)"
     if args.wind is not None:
         T, v = wind_file_series(args.wind, dt, args.duration)
         scenario = os.path.basename(args.wind)
@@ -51,7 +55,7 @@ def _run_envelope_scenario(args, out):
         res = run_envelope(scenario, ctrl, turbine, engine=args.engine,
                            dt=dt, duration=args.duration, **options)
     m = res.metrics
-    out.write(f"{scenario} with {ctrl} on {turbine}"
+    out.write(f"{scenario} with {ctrl} on {label}"
               f" (dt = {res.T[1] - res.T[0]:g} s, whole run)\n")
     for key, value in m.items():
         unit = METRIC_UNITS.get(key, "")
@@ -99,6 +103,12 @@ def cmd_run(args, out):
         ("fault_time", args.fault_time)) if value is not None}
     if args.turbine is not None:
         options["turbine"] = load_turbine(args.turbine)
+    if args.structure != "rigid":
+        raise ValueError(f"--structure {args.structure}: the paper's "
+                         f"scenario {args.scenario!r} runs the rigid "
+                         "turbine; the structure runs in the whole-envelope "
+                         "loop (envelope-ramp, rated-crossing, gust-step, "
+                         "--wind)")
     if args.controller is None:
         args.controller = "ip"
     options.update((k, v) for k, v in (("wind_mean", args.wind_mean),
@@ -206,6 +216,8 @@ def add_parsers(subparsers):
                         "(ROSCO's compiled controller: pip install "
                         "--no-deps rosco)")
     add_turbine(p, default_text="paper-600kw")
+    add_structure(p, note="(whole-envelope runs: its signals in --csv, "
+                          "its load DELs in the metrics)")
     add_engine(p, "run.engine")
     add_dt(p)
     add_duration(p, "length of the run, s (default 600)")
@@ -214,8 +226,9 @@ def add_parsers(subparsers):
                         "(default 300; inside the metric window)")
     p.add_argument("--csv", metavar="FILE.csv",
                    help="write the time series (time, v, omega, omega_ref, "
-                        "Pe, Pt, Tg, beta, Tg_cmd; SI units, named in the "
-                        "header)")
+                        "Pe, Pt, Tg, beta, Tg_cmd, and with --structure "
+                        "omega_g, T_lss, x_top, xd_top, xdd_top, thrust, "
+                        "M_tower_base; SI units, named in the header)")
     p.add_argument("--plot", metavar="FILE.png",
                    help="write a paper-style figure (.png or .pdf)")
     p.add_argument("--wind-mean", type=positive_float, default=None,

@@ -1,7 +1,7 @@
-"""``windctl operating-points``, ``schedule`` and ``tune``: the steady
-state and the linear design, no simulation.
+"""``windctl operating-points``, ``schedule``, ``tune`` and ``modes``: the
+steady state and the linear design, no simulation.
 
-:func:`add_parsers` adds the three commands to the ``windctl`` parser.
+:func:`add_parsers` adds the four commands to the ``windctl`` parser.
 """
 
 import csv
@@ -13,11 +13,18 @@ from ..design.schedule import pitch_gain_schedule
 from ..design.tuning import tune_loop
 from ..model.steady import (MAX_WIND_SPEED, operating_point, operating_points,
                             rated_wind_speed)
+from ..model.linear import modes
 from ..model.turbine import load_turbine
 from .options import (add_omega_ref, add_pole_placement, add_table_format,
-                      add_turbine, new_parser, positive_float, wind_speed)
+                      add_turbine, add_structure, structured_turbine,
+                      new_parser, positive_float, wind_speed)
 
-__all__ = ["add_parsers", "cmd_operating_points", "cmd_schedule", "cmd_tune"]
+__all__ = ["add_parsers", "cmd_operating_points", "cmd_schedule", "cmd_tune",
+           "cmd_modes"]
+
+#: Units of ``windctl modes --json``.
+MODE_UNITS = {"wind": "m/s", "frequency": "Hz", "damping_ratio": "-",
+              "pole_real": "rad/s", "pole_imag": "rad/s"}
 
 # operating-point table: (column, header, unit, scale from SI, format)
 _OP_COLUMNS = (
@@ -251,6 +258,34 @@ def cmd_tune(args, out):
         raise ValueError(unstable)
 
 
+def cmd_modes(args, out):
+    """``windctl modes``: the linearised turbine's modes at one wind
+    (:func:`windctl.model.linear.modes`), as a table or JSON."""
+    turbine = structured_turbine(args.turbine, args.structure)
+    p = load_turbine(turbine)
+    if p.structure == "rigid":
+        raise ValueError("--structure rigid has no structural mode: give "
+                         "drivetrain, tower or full")
+    p.check_wind(args.wind, "--wind")
+    found = modes(args.wind, p)
+    if args.json:
+        json.dump({"turbine": p.name, "structure": p.structure,
+                   "wind": args.wind, "units": MODE_UNITS,
+                   "modes": [dict(name=m.name, frequency=m.frequency,
+                                  damping_ratio=m.damping_ratio,
+                                  pole_real=m.pole.real,
+                                  pole_imag=m.pole.imag) for m in found]},
+                  out, indent=2)
+        out.write("\n")
+        return
+    out.write(f"modes of {p.name} ({p.structure} structure) linearised at "
+              f"V = {args.wind:g} m/s\n")
+    out.write(f"{'mode':<12}{'frequency (Hz)':>16}{'damping ratio':>15}\n")
+    for m in found:
+        out.write(f"{m.name:<12}{m.frequency:>16.4f}"
+                  f"{m.damping_ratio:>15.4f}\n")
+
+
 def add_parsers(subparsers):
     """Add ``operating-points``, ``schedule`` and ``tune`` to the
     ``windctl`` sub-parsers."""
@@ -329,3 +364,18 @@ def add_parsers(subparsers):
                 note="(pitch-speed pole placement = the constant-torque "
                      "schedule of `windctl schedule`)")
     p.set_defaults(func=cmd_tune)
+
+    p = new_parser(
+        subparsers, "modes",
+        help="the structural modes of the linearised turbine at one wind",
+        description="Linearise the structured turbine (python-control's "
+                    "linearize at its steady point, inputs held) and print "
+                    "its modes: name, undamped frequency (Hz), damping "
+                    "ratio (control.damp).")
+    add_turbine(p, default="nrel-5mw")
+    add_structure(p, default="full")
+    p.add_argument("--wind", type=wind_speed, required=True,
+                   help="wind speed of the operating point, m/s")
+    p.add_argument("--json", action="store_true",
+                   help="JSON object with a units map on standard output")
+    p.set_defaults(func=cmd_modes)

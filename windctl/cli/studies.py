@@ -19,7 +19,8 @@ from ..studies.compare import (compare, paper_comparison, write_paper_report,
 from ..studies.scenarios import SCENARIOS
 from ..studies.sweep import (MAX_MAGNITUDE, MAX_RUNS, parse_vary,
                              resolve_run, sweep)
-from .options import (add_dt, add_duration, add_engine, add_turbine,
+from .options import (add_structure, structured_turbine,
+                      add_dt, add_duration, add_engine, add_turbine,
                       add_turbulence_class, add_workers, check_output_dir,
                       check_output_file, new_parser, nonnegative_float,
                       positive_int)
@@ -35,6 +36,10 @@ def cmd_sweep(args, out):
     """``windctl sweep``: a scenario over a grid of parameters, one CSV
     row per run."""
     check_output_file(args.out, "--out", (".csv",))
+    if args.structure != "rigid":
+        raise ValueError(f"--structure {args.structure}: the sweep's "
+                         "scenarios are the paper's, on the rigid turbine; "
+                         "the structure runs in the whole-envelope loop")
     axes = {}
     for spec in args.vary:
         path, values = parse_vary(spec)
@@ -110,6 +115,10 @@ def _check_sweep_values(args, axes):
 def cmd_compare(args, out):
     """``windctl compare``: controllers over turbulent seeds, the summary
     on `out`, the runs as CSV, figures and (``--paper``) the report."""
+    if args.paper and args.structure != "rigid":
+        raise ValueError("--paper runs the paper's rigid turbine; "
+                         "--structure needs another turbine (--turbine "
+                         "nrel-5mw)")
     if args.paper and not args.report:
         raise ValueError("--paper needs --report FILE.md (the Markdown "
                          "section it writes)")
@@ -144,7 +153,9 @@ def cmd_compare(args, out):
         if args.paper:
             res = paper_comparison(**kw)
         else:
-            res = compare(args.controllers, args.winds, turbine=args.turbine,
+            res = compare(args.controllers, args.winds,
+                          turbine=structured_turbine(args.turbine,
+                                                     args.structure),
                           baseline=args.baseline, **kw)
     except ImportError as err:      # an optional extra is missing
         raise ValueError(str(err)) from None
@@ -176,8 +187,11 @@ def cmd_envelope(args, out):
         check_output_dir(args.out, "--out")
     turbines = args.turbine or ENVELOPE_TURBINES
     _check_envelope_dt(turbines, args.dt)
-    rows, runs = envelope_comparison(turbines=turbines, dt=args.dt,
-                                     return_runs=True)
+    for turbine in turbines:             # refused before any run
+        structured_turbine(turbine, args.structure)
+    rows, runs = envelope_comparison(
+        turbines=turbines, dt=args.dt, return_runs=True,
+        structure=None if args.structure == "rigid" else args.structure)
     text = envelope_markdown(rows)
     if args.report == "-":
         out.write(text)
@@ -242,6 +256,7 @@ def add_parsers(subparsers):
                     "PI variants on each turbine (fast engine) and write "
                     "the comparison as Markdown.")
     add_turbine(p, repeat=True, default_text=" and ".join(ENVELOPE_TURBINES))
+    add_structure(p, note="(every turbine; the load DELs in --json)")
     add_dt(p, default=0.05)
     p.add_argument("--report", default=os.path.join("windctl-out",
                                                     "envelope.md"),
@@ -283,6 +298,7 @@ def add_parsers(subparsers):
                     "comes at half the run, the metrics are over its last "
                     "90 %%)")
     add_engine(p, "study.engine")
+    add_structure(p, note="(the paper's scenarios: rigid only)")
     p.add_argument("--out", required=True, metavar="FILE.csv",
                    help="CSV file of the results")
     p.set_defaults(func=cmd_sweep)
@@ -299,6 +315,8 @@ def add_parsers(subparsers):
     add_turbine(p, default="paper-600kw",
                 note="(another turbine than the paper's, or baseline, runs "
                      "every controller in the full-envelope loop)")
+    add_structure(p, note="(full-envelope loop only; the load DELs in the "
+                          "runs' metrics)")
     p.add_argument("--controllers", default="ip,pi",
                    help="comma list of ip, pi, pi-zn, baseline, rosco "
                         "(default ip,pi); the full-envelope loop: baseline, "

@@ -324,7 +324,8 @@ class TurbineParams:
                 raise ValueError(
                     f"structure {self.structure!r} needs the structural "
                     f"parameters {', '.join(missing)} (TurbineParams."
-                    "structural or the turbine file's [structure] section)")
+                    "structural, or the turbine file's [drivetrain] and "
+                    "[tower] sections)")
             if self.structure in ("tower", "full"):
                 if s.tower_damping == 0:
                     warnings.warn(

@@ -10,6 +10,8 @@ that leaves the model's domain is a row too (its error names the signal
 and the time).
 """
 
+import dataclasses
+
 from .._checks import ModelDomainError
 from ..config import default
 from ..model.turbine import load_turbine
@@ -33,11 +35,17 @@ VARIANTS = {
 
 def envelope_comparison(turbines=("paper-600kw", "nrel-5mw"),
                         scenarios=ENVELOPE_SCENARIOS, variants=None,
-                        dt=0.05, jit=None, engine=None, return_runs=False):
+                        dt=0.05, jit=None, engine=None, return_runs=False,
+                        structure=None):
     """Run the comparison.
 
     Parameters
     ----------
+    structure : str, optional
+        Every turbine with this structure
+        (:data:`windctl.model.structure.STRUCTURES`; default None: each
+        turbine's own, rigid for the presets); its load DELs are then in
+        the rows' metrics.
     return_runs : bool, optional
         Also return the runs themselves (default False), to draw them
         (:func:`plot_envelope`) without running them again.
@@ -59,6 +67,8 @@ def envelope_comparison(turbines=("paper-600kw", "nrel-5mw"),
     rows, runs = [], {}
     for name in turbines:
         p = load_turbine(name)
+        if structure is not None and structure != p.structure:
+            p = dataclasses.replace(p, structure=structure)
         controls = {}
         for label in labels:
             kind, opts = VARIANTS[label]

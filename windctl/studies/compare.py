@@ -63,7 +63,8 @@ import numpy as np
 from .._checks import (check_choice, check_positive, check_seed,
                        InputTypeError, ModelDomainError)
 from ..analysis import stats
-from ..analysis.loads import energy, run_cost_metrics, require_rainflow
+from ..analysis.loads import (energy, run_cost_metrics, require_rainflow,
+                              structural_load_metrics)
 from ..analysis.metrics import window_mask
 from ..config import ENGINES, default
 from ..model.steady import operating_point
@@ -238,7 +239,8 @@ def turbulent_envelope_run(controller, options, engine="fast"):
         Over ``options.window``:
         :func:`~windctl.studies.envelope.envelope_metrics`, ``pe_mae_kw``
         (= ``pe_r3_mae_kw``), ``pe_mean_kw``, ``pt_mean_kw`` and
-        :func:`windctl.analysis.loads.run_cost_metrics`.
+        :func:`windctl.analysis.loads.run_cost_metrics` (and, on a
+        structured turbine, :func:`~windctl.analysis.loads.structural_load_metrics`).
 
     Raises
     ------
@@ -267,6 +269,7 @@ def turbulent_envelope_run(controller, options, engine="fast"):
     m.update(run_cost_metrics(T, sig["Tg"], sig["beta"], sig["Pe"],
                               (0.0, p.torque_max), (p.pitch_min, p.pitch_max),
                               window=o.window))
+    m.update(structural_load_metrics(T, sig, window=o.window))
     return m
 
 

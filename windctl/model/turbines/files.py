@@ -17,7 +17,21 @@ degrees::
     v_cut_out = 25.0                 # m/s
     # optional: rho, generator_inertia (HSS), gearbox_ratio, damping,
     # generator_efficiency, omega_min, torque_rate_max (rotor shaft),
-    # pitch_rate_max (deg/s), v_rated
+    # pitch_rate_max (deg/s), v_rated, structure ("rigid", default,
+    # "drivetrain", "tower" or "full")
+
+    [drivetrain]                     # optional section, low-speed shaft
+    stiffness = 867637000.0          # N m/rad
+    damping = 6215000.0              # N m s/rad
+
+    [tower]                          # optional section, 1st fore-aft mode
+    mass = 431901.3                  # kg, modal
+    frequency = 0.324                # Hz (or stiffness, N/m)
+    damping_ratio = 0.01             # - (or damping, N s/m)
+    hub_height = 90.0                # m
+
+The sections give :class:`windctl.model.structure.StructureParams`
+(``shaft_*``, ``tower_*``, ``hub_height``); a structure needs its own.
 
 Unknown keys, missing keys and bad values are refused with a
 ``ValueError`` naming the file and the key.
@@ -25,8 +39,10 @@ Unknown keys, missing keys and bad values are refused with a
 
 import os
 from ..rotor.table import TableSurface
+from ..structure import StructureParams
 
-__all__ = ["read_turbine_file", "TURBINE_FILE_KEYS", "FILE_DEFAULTS"]
+__all__ = ["read_turbine_file", "TURBINE_FILE_KEYS", "FILE_DEFAULTS",
+           "SECTION_KEYS"]
 
 _REQUIRED = ("cp_table", "radius", "rotor_inertia", "power_rated",
              "omega_rated", "torque_max", "pitch_min", "pitch_max",
@@ -38,8 +54,19 @@ FILE_DEFAULTS = {"rho": 1.225, "generator_inertia": 0.0,
                  "torque_rate_max": float("inf"),
                  "pitch_rate_max": float("inf"), "v_rated": None}
 _NUMERIC = _REQUIRED[1:] + tuple(FILE_DEFAULTS)
+#: Keys of the optional sections of a turbine file, and their
+#: :class:`~windctl.model.structure.StructureParams` field.
+SECTION_KEYS = {
+    "drivetrain": {"stiffness": "shaft_stiffness",
+                   "damping": "shaft_damping"},
+    "tower": {"mass": "tower_mass", "stiffness": "tower_stiffness",
+              "frequency": "tower_frequency", "damping": "tower_damping",
+              "damping_ratio": "tower_damping_ratio",
+              "hub_height": "hub_height"},
+}
 #: Keys a turbine file may hold.
-TURBINE_FILE_KEYS = ("name", "cp_table") + _NUMERIC
+TURBINE_FILE_KEYS = ("name", "cp_table", "structure") + _NUMERIC \
+    + tuple(SECTION_KEYS)
 
 
 def _toml():
@@ -101,6 +128,29 @@ def read_turbine_file(path):
                 data[key], (int, float))):
             raise ValueError(f"{path}: {key} must be a number, got "
                              f"{data[key]!r}")
+    structural = {}
+    for section, keys in SECTION_KEYS.items():
+        if section not in data:
+            continue
+        values = data.pop(section)
+        if not isinstance(values, dict):
+            raise ValueError(f"{path}: {section} must be a section "
+                             f"([{section}]), got {values!r}")
+        for key, value in values.items():
+            if key not in keys:
+                raise ValueError(
+                    f"{path}: unknown key {key!r} in [{section}]; allowed: "
+                    + ", ".join(keys))
+            if isinstance(value, bool) or not isinstance(value,
+                                                         (int, float)):
+                raise ValueError(f"{path}: [{section}] {key} must be a "
+                                 f"number, got {value!r}")
+            structural[keys[key]] = float(value)
+    structure = data.pop("structure", "rigid")
+    try:
+        structural = StructureParams(**structural) if structural else None
+    except ValueError as err:
+        raise ValueError(f"{path}: {err}") from None
     for key in ("name", "cp_table"):
         if key in data and (not isinstance(data[key], str)
                             or not data[key]):
@@ -120,4 +170,5 @@ def read_turbine_file(path):
                          f"{j_g!r}")
     kwargs["inertia"] = j_r + kwargs["gearbox_ratio"] ** 2 * j_g
     kwargs.update(name=name, rotor=TableSurface(table))
+    kwargs.update(structure=structure, structural=structural)
     return kwargs
