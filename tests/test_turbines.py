@@ -220,10 +220,11 @@ def test_toml_with_a_bad_table(toml_dir):
 def test_toml_keys_are_the_turbine_fields():
     names = {f.name for f in dataclasses.fields(TurbineParams)}
     # the file gives the rotor's own inertia and a table instead of a
-    # total inertia, analytic coefficients and an overspeed bound
+    # total inertia, analytic coefficients and an overspeed bound, and the
+    # structural parameters in its [drivetrain] and [tower] sections
     assert set(TURBINE_FILE_KEYS) == (
-        names - {"rotor", "inertia", "cp", "omega_max"}) \
-        | {"cp_table", "rotor_inertia"}
+        names - {"rotor", "inertia", "cp", "omega_max", "structural"}) \
+        | {"cp_table", "rotor_inertia", "drivetrain", "tower"}
 
 
 def test_package_data_is_declared():

@@ -1,0 +1,449 @@
+"""The structured turbine: drivetrain torsion and the tower's fore-aft mode."""
+
+import csv
+import dataclasses
+import io
+import json
+import math
+import warnings
+
+import numpy as np
+import pytest
+import control as ct
+
+from windctl import kernels
+from windctl.analysis.loads import structural_load_metrics
+from windctl.cli import main
+from windctl.model.linear import modes
+from windctl.model.steady import operating_point
+from windctl.model.structure import StructureParams, structure_signals
+from windctl.model.turbine import (load_turbine, turbine_system,
+                                   steady_structure_state, TurbineParams)
+from windctl.model.turbines.presets import NREL_5MW_STRUCTURE
+from windctl.studies.envelope import (envelope_control, envelope_wind,
+                                      run_envelope)
+from windctl.sim.fast import envelope_response
+from windctl.sim.loops import Loop, envelope_loop
+
+NREL = load_turbine("nrel-5mw")
+
+
+def structured(structure, turbine=NREL, **changes):
+    return dataclasses.replace(turbine, structure=structure, **changes)
+
+
+# --- data and parameters -----------------------------------------------------
+
+def test_nrel_5mw_structural_data_are_the_reports():
+    s = NREL.structural
+    assert s.shaft_stiffness == 867637000.0
+    assert s.shaft_damping == 6215000.0
+    assert NREL.generator_inertia == 534.116 and NREL.gearbox_ratio == 97.0
+    assert s.hub_height == 90.0
+    np.testing.assert_allclose(s.tower_mass, 350000 + 33 / 140 * 347460,
+                               rtol=1e-15)
+    np.testing.assert_allclose(
+        math.sqrt(s.tower_stiffness / s.tower_mass) / (2 * math.pi), 0.324,
+        rtol=1e-14)
+    np.testing.assert_allclose(
+        s.tower_damping / (2 * math.sqrt(s.tower_stiffness * s.tower_mass)),
+        0.01, rtol=1e-14)
+    assert NREL_5MW_STRUCTURE["tower_frequency"] == 0.324
+
+
+def test_the_default_is_rigid_and_unchanged():
+    assert TurbineParams().structure == "rigid"
+    assert NREL.structure == "rigid"
+    assert structured("rigid") == NREL
+    sys = turbine_system(NREL)
+    assert sys.state_labels == ["omega"]
+    assert sys.output_labels == ["omega", "Pe", "Pt", "Tt", "lambda"]
+
+
+@pytest.mark.parametrize("name, value, match", [
+    ("shaft_stiffness", 0.0, "shaft_stiffness must be positive, got 0.0"),
+    ("shaft_stiffness", -1.0, "shaft_stiffness must be positive"),
+    ("shaft_stiffness", math.nan, "shaft_stiffness must be finite"),
+    ("shaft_damping", 0.0, "shaft_damping must be positive"),
+    ("tower_mass", -4e5, "tower_mass must be positive"),
+    ("tower_stiffness", math.inf, "tower_stiffness must be finite"),
+    ("tower_damping", -1.0, "tower_damping must be non-negative"),
+    ("tower_damping", math.nan, "tower_damping must be finite"),
+    ("hub_height", 0.0, "hub_height must be positive"),
+])
+def test_bad_structural_parameters_are_refused(name, value, match):
+    with pytest.raises(ValueError, match=match):
+        StructureParams(**{name: value})
+
+
+def test_frequency_and_damping_ratio_give_stiffness_and_damping():
+    s = StructureParams(tower_mass=2.0, tower_frequency=1.0,
+                        tower_damping_ratio=0.5)
+    np.testing.assert_allclose(s.tower_stiffness, 2.0 * (2 * np.pi) ** 2)
+    np.testing.assert_allclose(s.tower_damping,
+                               2 * 0.5 * math.sqrt(s.tower_stiffness * 2.0))
+    with pytest.raises(ValueError, match="not both"):
+        StructureParams(tower_mass=2.0, tower_frequency=1.0,
+                        tower_stiffness=3.0)
+
+
+def test_structure_needs_its_parameters():
+    with pytest.raises(ValueError, match="unknown structure 'flexible'"):
+        structured("flexible")
+    with pytest.raises(ValueError, match="a Ct table missing where thrust "
+                                         "is needed"):
+        dataclasses.replace(TurbineParams(), structure="tower")
+    with pytest.raises(ValueError, match="needs generator_inertia > 0"):
+        structured("drivetrain", generator_inertia=0.0)
+    with pytest.raises(ValueError, match="needs the structural parameters "
+                                         "tower_mass, tower_stiffness"):
+        structured("full", structural=StructureParams(
+            shaft_stiffness=1e9, shaft_damping=1e6))
+
+
+def test_a_tower_without_damping_is_allowed_but_said():
+    s = dataclasses.replace(NREL.structural, tower_damping=0.0)
+    with pytest.warns(UserWarning, match="tower_damping = 0, the tower mode "
+                                         "has only its aerodynamic damping"):
+        t = structured("tower", structural=s)
+    assert t.structural.tower_damping == 0.0
+    m = [m for m in modes(12.0, t) if m.name == "tower"][0]
+    assert 0.02 < m.damping_ratio < 0.06          # aerodynamic only
+
+
+def test_turbine_file_sections(tmp_path):
+    from windctl.model.turbines import data_file
+    path = tmp_path / "t.toml"
+    path.write_text(f"""
+cp_table = "{data_file('Cp_Ct_Cq.NREL5MW.txt')}"
+radius = 63.0
+rotor_inertia = 38677040.613
+generator_inertia = 534.116
+gearbox_ratio = 97.0
+power_rated = 5e6
+omega_rated = 1.26711
+torque_max = 4598091.0
+pitch_min = 0.0
+pitch_max = 30.0
+v_cut_in = 3.0
+v_cut_out = 25.0
+structure = "full"
+
+[drivetrain]
+stiffness = 867637000.0
+damping = 6215000.0
+
+[tower]
+mass = 431901.2857142857
+frequency = 0.324
+damping_ratio = 0.01
+hub_height = 90.0
+""")
+    t = load_turbine(str(path))
+    assert t.structure == "full"
+    assert t.structural == NREL.structural
+    path.write_text(path.read_text().replace("hub_height = 90.0",
+                                             "hub_height = -90.0"))
+    with pytest.raises(ValueError, match="t.toml: hub_height must be "
+                                         "positive, got -90.0"):
+        load_turbine(str(path))
+    path.write_text(path.read_text().replace("hub_height = -90.0",
+                                             "height = 90.0"))
+    with pytest.raises(ValueError, match=r"unknown key 'height' in \[tower\]"):
+        load_turbine(str(path))
+
+
+# --- the block ---------------------------------------------------------------
+
+@pytest.mark.parametrize("structure", ["drivetrain", "tower", "full"])
+@pytest.mark.parametrize("v", [8.0, 18.0])
+def test_steady_state_is_an_equilibrium(structure, v):
+    t = structured(structure)
+    op = operating_point(v, t)
+    x0 = steady_structure_state(t, op.omega, v, op.Tg, op.beta)
+    sys = turbine_system(t)
+    u = [v, op.Tg, op.beta]
+    dx = sys._rhs(0.0, x0, u)
+    assert np.max(np.abs(dx)) < 1e-9
+    y = dict(zip(sys.output_labels, sys._out(0.0, x0, u)))
+    np.testing.assert_allclose(y["omega_g"], op.omega, rtol=1e-15)
+    np.testing.assert_allclose(y["T_lss"], op.Tg, rtol=1e-9)
+    np.testing.assert_allclose(y["Pe"], op.Pe, rtol=1e-12)
+    if structure != "drivetrain":
+        lam = NREL.radius * op.omega / v
+        thrust = 0.5 * NREL.rho * np.pi * NREL.radius ** 2 * float(
+            NREL.rotor.ct(lam, op.beta)) * v ** 2
+        np.testing.assert_allclose(y["thrust"], thrust, rtol=1e-9)
+        # at rest the tower-base moment is the thrust's, H F
+        np.testing.assert_allclose(y["M_tower_base"], 90.0 * thrust,
+                                   rtol=1e-9)
+
+
+def test_sampled_block_matches_a_tight_solver():
+    """RK4 per 0.05 s sample on the 2.2 Hz shaft mode (h ω = 0.7) against
+    solve_ivp (DOP853, rtol 1e-12) with the inputs held, 10 s from a
+    disturbed state (a 2e-4 rad twist, 5 cm of tower): errors ~1e-4 of the
+    oscillations' amplitude with one step per sample, 11 to 37 times smaller
+    with two."""
+    from scipy.integrate import solve_ivp
+    t = structured("full")
+    op = operating_point(14.0, t)
+    x0 = steady_structure_state(t, op.omega, 14.0, op.Tg, op.beta)
+    x0 = x0 + np.array([0.0, 0.0, 2e-4, 0.05, 0.0])
+    u = [14.0, op.Tg, op.beta]
+    cont = turbine_system(t)
+    ref = solve_ivp(lambda s, y: cont._rhs(s, y, u), (0.0, 10.0), x0,
+                    rtol=1e-12, atol=1e-14, method="DOP853").y[:, -1]
+    errors = []
+    for substeps in (1, 2):
+        step = turbine_system(t, dt=0.05, substeps=substeps)
+        x = x0.copy()
+        for _ in range(200):
+            x = step._rhs(0.0, x, u)
+        errors.append(np.abs(x - ref))
+    # omega, omega_g (rad/s), twist (rad), x (m), xd (m/s)
+    assert np.all(errors[0] < [1e-7, 1e-6, 1e-7, 1e-6, 1e-7])
+    assert np.all(errors[1] < errors[0] / 8)
+
+
+@pytest.mark.parametrize("structure", ["drivetrain", "full"])
+def test_a_mode_the_step_cannot_resolve_is_refused(structure):
+    t = structured(structure)
+    with pytest.raises(ValueError, match=r"the drivetrain mode \(2.22 Hz\) "
+                                         r"is not resolved .* h = "
+                                         r"dt/substeps = 0.25 s .* use "
+                                         r"dt/substeps <= 0.2 s"):
+        turbine_system(t, dt=0.25)
+    turbine_system(t, dt=0.25, substeps=2)               # h = 0.125 s
+    c = envelope_control("baseline", t)
+    T = 0.25 * np.arange(41)
+    with pytest.raises(ValueError, match="the drivetrain mode"):
+        envelope_response(c, T, envelope_wind("rated-crossing", T, t))
+
+
+def test_the_paper_loops_refuse_a_structure():
+    with pytest.raises(ValueError, match="the paper's low-wind loop runs "
+                                         "the rigid turbine only"):
+        Loop("low", {"torque": None}, structured("drivetrain"))
+
+
+def test_the_controller_measures_the_generator_speed():
+    t = structured("drivetrain")
+    loop = envelope_loop(envelope_control("baseline", t), 0.05, 8.0)
+    conns = windctl_wiring(loop)
+    assert ("turbine.omega_g", "controller.omega_g") in conns
+    assert not any(dst == "controller.omega" for _, dst in conns)
+
+
+def windctl_wiring(loop):
+    from windctl.sim.loops import wiring
+    return wiring(loop)
+
+
+# --- modes -------------------------------------------------------------------
+
+def _derivatives(v, t):
+    """∂T_t/∂ω, ∂T_t/∂V, ∂F/∂ω, ∂F/∂V at the steady point, by central
+    differences of the rotor table's spline (TableSurface.cp, .ct)."""
+    op = operating_point(v, t)
+    k = 0.5 * t.rho * np.pi * t.radius ** 2
+
+    def torque(w, vv):
+        return k * float(t.rotor.cp(t.radius * w / vv, op.beta)) * vv ** 3 / w
+
+    def thrust(w, vv):
+        return k * float(t.rotor.ct(t.radius * w / vv, op.beta)) * vv ** 2
+
+    hw, hv = 1e-5 * op.omega, 1e-5 * v
+    d = [(f(op.omega + hw, v) - f(op.omega - hw, v)) / (2 * hw)
+         for f in (torque, thrust)]
+    e = [(f(op.omega, v + hv) - f(op.omega, v - hv)) / (2 * hv)
+         for f in (torque, thrust)]
+    return op, d[0], e[0], d[1], e[1]
+
+
+def _named(eigs):
+    """(wn in Hz, ζ) of the complex pairs, by increasing frequency."""
+    pairs = sorted((abs(s), s) for s in eigs if s.imag > 0)
+    return [(w / (2 * np.pi), -s.real / w) for w, s in pairs]
+
+
+@pytest.mark.parametrize("v", [8.0, 12.0, 18.0])
+def test_modes_equal_the_hand_built_linear_model(v):
+    s = NREL.structural
+    jr = NREL.rotor_inertia
+    jg = NREL.gearbox_ratio ** 2 * NREL.generator_inertia
+    op, dtw, dtv, dfw, dfv = _derivatives(v, NREL)
+    k, c = s.shaft_stiffness, s.shaft_damping
+    m, kt, ctw = s.tower_mass, s.tower_stiffness, s.tower_damping
+    # states ω, ω_g, θ, x, ẋ; V_rel = V − ẋ
+    a = np.array([
+        [(dtw - c) / jr, c / jr, -k / jr, 0.0, -dtv / jr],
+        [c / jg, -c / jg, k / jg, 0.0, 0.0],
+        [1.0, -1.0, 0.0, 0.0, 0.0],
+        [0.0, 0.0, 0.0, 0.0, 1.0],
+        [dfw / m, 0.0, 0.0, -kt / m, (-ctw - dfv) / m]])
+    expected = _named(np.linalg.eigvals(a))
+    got = {mo.name: mo for mo in modes(v, NREL, "full")}
+    np.testing.assert_allclose(
+        [got["tower"].frequency, got["tower"].damping_ratio,
+         got["drivetrain"].frequency, got["drivetrain"].damping_ratio],
+        [expected[0][0], expected[0][1], expected[1][0], expected[1][1]],
+        rtol=1e-6)
+    # and the closed forms they come from: √(k/m) with the aerodynamic
+    # damping (c + ∂F/∂V)/(2√(k m)) for the tower; the free–free two-mass
+    # frequency for the shaft
+    np.testing.assert_allclose(got["tower"].frequency,
+                               math.sqrt(kt / m) / (2 * np.pi), rtol=5e-3)
+    np.testing.assert_allclose(got["tower"].damping_ratio,
+                               (ctw + dfv) / (2 * math.sqrt(kt * m)),
+                               rtol=0.05)
+    np.testing.assert_allclose(
+        got["drivetrain"].frequency,
+        math.sqrt(k * (jr + jg) / (jr * jg)) / (2 * np.pi), rtol=5e-5)
+
+
+def test_undamped_free_free_shaft_is_the_closed_form_to_1e_6():
+    """With a shaft damping 1e-6 of the report's, at 4 m/s (the smallest
+    aerodynamic ∂T_t/∂ω, whose coupling shifts the frequency by ~1e-7;
+    1e-6 at 10 m/s) the drivetrain mode is the free–free two-mass
+    frequency."""
+    s = dataclasses.replace(NREL.structural, shaft_damping=6.215)
+    t = structured("drivetrain", structural=s)
+    jr = t.rotor_inertia
+    jg = t.gearbox_ratio ** 2 * t.generator_inertia
+    closed = math.sqrt(s.shaft_stiffness * (jr + jg) / (jr * jg)) \
+        / (2 * np.pi)
+    got = [m for m in modes(4.0, t) if m.name == "drivetrain"][0]
+    np.testing.assert_allclose(got.frequency, closed, rtol=1e-6)
+    np.testing.assert_allclose(t.structural_frequencies()["drivetrain"],
+                               closed, rtol=1e-15)
+
+
+def test_modes_come_from_control_damp():
+    lin = ct.linearize(turbine_system(structured("tower")),
+                       steady_structure_state(
+                           structured("tower"), *_op_args(12.0)),
+                       [12.0, *_op_args(12.0)[2:]])
+    wn, zeta, poles = ct.damp(lin, doprint=False)
+    tower = [m for m in modes(12.0, NREL, "tower") if m.name == "tower"][0]
+    i = int(np.argmax(np.abs(poles.imag)))
+    np.testing.assert_allclose([tower.frequency, tower.damping_ratio],
+                               [wn[i] / (2 * np.pi), zeta[i]], rtol=1e-12)
+
+
+def _op_args(v):
+    op = operating_point(v, NREL)
+    return op.omega, v, op.Tg, op.beta
+
+
+# --- both engines ------------------------------------------------------------
+
+@pytest.mark.parametrize("structure", ["drivetrain", "tower", "full"])
+@pytest.mark.parametrize("controller", ["baseline", "ip"])
+def test_engines_agree_on_the_structured_turbine(structure, controller):
+    t = structured(structure)
+    c = envelope_control(controller, t)
+    T = 0.05 * np.arange(601)
+    v = envelope_wind("rated-crossing", T, t)
+    from windctl.sim.run import simulate
+    loop = Loop("envelope", {"envelope": c}, t, 0.05)
+    ref = simulate(loop, T, v, engine="control")
+    assert ref.output_labels[-len(structure_signals(structure)):] == list(
+        structure_signals(structure))
+    for jit in (False, True):
+        if jit and not kernels.numba_available():
+            continue
+        fast = envelope_response(c, T, v, jit=jit)
+        assert fast.output_labels == ref.output_labels
+        for name in ref.output_labels:
+            np.testing.assert_allclose(fast.outputs[name], ref.outputs[name],
+                                       rtol=1e-12, atol=1e-9, err_msg=name)
+
+
+def test_structured_run_metrics_and_csv(tmp_path):
+    r = run_envelope("rated-crossing", "baseline", structured("full"),
+                     engine="fast", duration=60)
+    assert r.metrics["T_lss_del_knm"] > 0
+    assert r.metrics["M_tower_base_del_mnm"] > 0
+    # the DELs are those of the run's own signals
+    from windctl.analysis.loads import damage_equivalent_load
+    np.testing.assert_allclose(
+        r.metrics["T_lss_del_knm"],
+        damage_equivalent_load(r.T, r.signals["T_lss"], 4.0) / 1e3,
+        rtol=1e-14)
+    path = tmp_path / "r.csv"
+    r.to_csv(path)
+    header = next(csv.reader(open(path)))
+    for col in ("omega_g (rad/s)", "T_lss (N*m)", "x_top (m)",
+                "xd_top (m/s)", "xdd_top (m/s^2)", "thrust (N)",
+                "M_tower_base (N*m)"):
+        assert col in header
+    rigid = run_envelope("rated-crossing", "baseline", NREL, engine="fast",
+                         duration=60)
+    assert "T_lss_del_knm" not in rigid.metrics
+
+
+# --- loads -------------------------------------------------------------------
+
+@pytest.mark.parametrize("amplitude, cycles, m", [(5e4, 20, 4.0),
+                                                  (1e6, 7, 4.0)])
+def test_structural_del_of_a_sinusoid_is_the_closed_form(amplitude, cycles,
+                                                         m):
+    t = np.linspace(0.0, 100.0, 20001)
+    y = 4e6 + amplitude * np.cos(2 * np.pi * cycles / 100.0 * t)
+    got = structural_load_metrics(t, {"T_lss": y, "M_tower_base": y})
+    # `cycles` full cycles of range 2 A over N_eq = 1 Hz x 100 s
+    expected = 2 * amplitude * (cycles / 100.0) ** (1 / m)
+    np.testing.assert_allclose(got["T_lss_del_knm"], expected / 1e3,
+                               rtol=1e-6)
+    np.testing.assert_allclose(got["M_tower_base_del_mnm"], expected / 1e6,
+                               rtol=1e-6)
+    assert structural_load_metrics(t, {"Tg": y}) == {}
+
+
+# --- command line ------------------------------------------------------------
+
+def run(argv):
+    out = io.StringIO()
+    status = main(argv, out=out)
+    return status, out.getvalue()
+
+
+def test_cli_modes_json_and_table():
+    status, text = run(["modes", "--turbine", "nrel-5mw", "--structure",
+                        "full", "--wind", "12", "--json"])
+    assert status == 0
+    data = json.loads(text)
+    assert data["units"]["frequency"] == "Hz"
+    got = {m["name"]: m for m in data["modes"]}
+    ref = {m.name: m for m in modes(12.0, NREL, "full")}
+    for name in ("tower", "drivetrain"):
+        assert got[name]["frequency"] == ref[name].frequency
+        assert got[name]["damping_ratio"] == ref[name].damping_ratio
+    status, text = run(["modes", "--wind", "12"])
+    assert status == 0 and "drivetrain" in text and "tower" in text
+
+
+@pytest.mark.parametrize("argv, match", [
+    (["modes", "--turbine", "paper-600kw", "--structure", "tower", "--wind",
+      "12"], "a Ct table missing where thrust is needed"),
+    (["modes", "--structure", "rigid", "--wind", "12"],
+     "--structure rigid has no structural mode"),
+    (["run", "low-wind", "--structure", "drivetrain"],
+     "runs the rigid turbine"),
+])
+def test_cli_structure_refusals(argv, match, capsys):
+    status, _ = run(argv)
+    assert status == 2
+    assert match in capsys.readouterr().err
+
+
+def test_cli_run_envelope_with_structure_writes_the_signals(tmp_path):
+    path = tmp_path / "r.csv"
+    status, text = run(["run", "rated-crossing", "--turbine", "nrel-5mw",
+                        "--structure", "full", "--duration", "20",
+                        "--engine", "fast", "--csv", str(path)])
+    assert status == 0
+    assert "T_lss_del_knm" in text and "M_tower_base_del_mnm" in text
+    assert "M_tower_base (N*m)" in path.read_text().splitlines()[0]
