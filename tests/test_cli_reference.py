@@ -19,7 +19,8 @@ def test_docs_cli_md_is_the_parsers_help():
 def test_every_command_has_its_section():
     text = reference_markdown()
     commands = [name for name, _ in command_parsers(build_parser())]
-    assert commands == ["operating-points", "schedule", "tune", "run",
+    assert commands == ["operating-points", "schedule", "tune", "modes",
+                        "run",
                         "reproduce", "envelope", "sweep", "compare", "wind",
                         "wind turbulent"]
     for name in commands:
