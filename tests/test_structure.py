@@ -447,3 +447,28 @@ def test_cli_run_envelope_with_structure_writes_the_signals(tmp_path):
     assert status == 0
     assert "T_lss_del_knm" in text and "M_tower_base_del_mnm" in text
     assert "M_tower_base (N*m)" in path.read_text().splitlines()[0]
+
+
+def _have_rosco():
+    try:
+        import rosco  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+@pytest.mark.skipif(not _have_rosco(), reason="the rosco package is not "
+                                              "installed")
+def test_roscos_library_on_the_structured_turbine_both_engines():
+    from windctl.design.discon_in import rosco_control
+    from windctl.sim.run import simulate
+    t = structured("full")
+    T = 0.05 * np.arange(801)
+    v = np.where(T < 15, 10.0, 15.0) + 0.5 * np.sin(T)
+    loop = Loop("envelope", {"envelope": rosco_control(t)}, t, 0.05)
+    a = simulate(loop, T, v, engine="control")
+    b = simulate(loop, T, v, engine="fast")
+    assert a.output_labels == b.output_labels
+    assert a.output_labels[-1] == "M_tower_base"
+    np.testing.assert_allclose(b.outputs, a.outputs, rtol=1e-13, atol=1e-9)
+    assert np.ptp(a.outputs[a.output_labels.index("x_top")]) > 0.05

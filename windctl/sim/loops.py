@@ -31,6 +31,7 @@ static actuator and reference blocks (dt = None); python-control cannot
 mix continuous and discrete blocks in one interconnection.
 """
 
+import copy
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -203,16 +204,14 @@ def envelope_start(control, v0):
 
 def _measuring(block, turbine):
     """`block` measuring the generator speed ``omega_g`` instead of
-    ``omega`` when the turbine has a structure (a copy with the input
-    renamed; the block itself otherwise)."""
+    ``omega`` when the turbine has a structure (a shallow copy with the
+    input renamed: ``update_names`` replaces the copy's signal index, the
+    block's own is untouched; the block itself otherwise)."""
     if turbine.structure == "rigid" or "omega" not in block.input_labels:
         return block
-    renamed = block.copy(name=block.name)
+    renamed = copy.copy(block)       # shallow: a library block holds ctypes
     renamed.update_names(inputs=["omega_g" if n == "omega" else n
                                  for n in block.input_labels])
-    for attr in ("windctl_x0", "windctl_initial_state"):
-        if hasattr(block, attr):
-            setattr(renamed, attr, getattr(block, attr))
     return renamed
 
 
