@@ -19,7 +19,7 @@ def all_parsers(parser, name="windctl"):
 
 def test_no_parser_allows_abbreviations():
     parsers = all_parsers(build_parser())
-    assert len(parsers) == 11          # windctl, 9 commands, wind turbulent
+    assert len(parsers) == 12          # windctl, 10 commands, wind turbulent
     assert [name for name, p in parsers if p.allow_abbrev] == []
 
 

@@ -45,7 +45,8 @@ def test_there_are_notebooks():
                      "04_fault_accommodation.ipynb",
                      "05_gain_sweep.ipynb",
                      "06_nrel5mw_envelope.ipynb",
-                     "07_turbulent_comparison.ipynb"]
+                     "07_turbulent_comparison.ipynb",
+                     "08_structure_and_loads.ipynb"]
 
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.stem)
