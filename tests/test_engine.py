@@ -1,5 +1,6 @@
 """The fast engine against the python-control path, sample by sample."""
 
+import dataclasses
 import functools
 
 import numpy as np
@@ -9,7 +10,13 @@ import windctl
 from windctl import kernels
 from windctl.control import IPParams, PIParams, ip_design
 from windctl.control.references import optimal_pitch
-from windctl.sim.fast import low_wind_response, high_wind_response
+from windctl.model.structure import structure_signals
+from windctl.model.turbine import load_turbine
+from windctl.sim.fast import (low_wind_response, high_wind_response,
+                              envelope_response)
+from windctl.sim.loops import Loop
+from windctl.sim.run import simulate
+from windctl.studies.envelope import envelope_control, envelope_wind
 from windctl.studies.scenarios import run_scenario, SCENARIOS
 
 # the python-control runs of the parity tests are cached (_control) and
@@ -255,3 +262,30 @@ def test_nan_initial_pitch_is_refused_at_the_boundary(engine):
     with pytest.raises(ValueError, match="initial_pitch must be finite"):
         run_scenario("high-wind", "ip", engine=engine, duration=5,
                      initial_pitch=float("nan"))
+
+
+# --- the structured turbine (drivetrain torsion, tower fore-aft mode) -------
+
+@pytest.mark.parametrize("structure", ["drivetrain", "tower", "full"])
+@pytest.mark.parametrize("controller", ["baseline", "ip", "pi"])
+def test_engines_agree_on_the_structured_turbine(structure, controller):
+    """NREL 5MW's envelope loop on both engines, 30 s across rated, to the
+    rigid loop's tolerances (tests/test_full_envelope.py), every signal
+    including the structure's."""
+    t = dataclasses.replace(load_turbine("nrel-5mw"),
+                            structure=structure)
+    c = envelope_control(controller, t)
+    T = 0.05 * np.arange(601)
+    v = envelope_wind("rated-crossing", T, t)
+    ref = simulate(Loop("envelope", {"envelope": c}, t, 0.05), T, v,
+                   engine="control")
+    extra = list(structure_signals(structure))
+    assert ref.output_labels[-len(extra):] == extra
+    for jit in (False, True):
+        if jit and not HAS_NUMBA:
+            continue
+        fast = envelope_response(c, T, v, jit=jit)
+        assert fast.output_labels == ref.output_labels
+        for name in ref.output_labels:
+            np.testing.assert_allclose(fast.outputs[name], ref.outputs[name],
+                                       rtol=1e-12, atol=1e-9, err_msg=name)

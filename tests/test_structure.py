@@ -5,25 +5,28 @@ import dataclasses
 import io
 import json
 import math
-import warnings
 
 import numpy as np
 import pytest
 import control as ct
+from scipy.integrate import solve_ivp
 
-from windctl import kernels
-from windctl.analysis.loads import structural_load_metrics
+from windctl.analysis.loads import (structural_load_metrics,
+                                    damage_equivalent_load)
 from windctl.cli import main
 from windctl.model.linear import modes
 from windctl.model.steady import operating_point
-from windctl.model.structure import StructureParams, structure_signals
+from windctl.model.structure import StructureParams
 from windctl.model.turbine import (load_turbine, turbine_system,
                                    steady_structure_state, TurbineParams)
+from windctl.design.discon_in import rosco_control
+from windctl.model.turbines import data_file
 from windctl.model.turbines.presets import NREL_5MW_STRUCTURE
 from windctl.studies.envelope import (envelope_control, envelope_wind,
                                       run_envelope)
 from windctl.sim.fast import envelope_response
-from windctl.sim.loops import Loop, envelope_loop
+from windctl.sim.loops import Loop, envelope_loop, wiring
+from windctl.sim.run import simulate
 
 NREL = load_turbine("nrel-5mw")
 
@@ -112,7 +115,6 @@ def test_a_tower_without_damping_is_allowed_but_said():
 
 
 def test_turbine_file_sections(tmp_path):
-    from windctl.model.turbines import data_file
     path = tmp_path / "t.toml"
     path.write_text(f"""
 cp_table = "{data_file('Cp_Ct_Cq.NREL5MW.txt')}"
@@ -185,7 +187,6 @@ def test_sampled_block_matches_a_tight_solver():
     disturbed state (a 2e-4 rad twist, 5 cm of tower): errors ~1e-4 of the
     oscillations' amplitude with one step per sample, 11 to 37 times smaller
     with two."""
-    from scipy.integrate import solve_ivp
     t = structured("full")
     op = operating_point(14.0, t)
     x0 = steady_structure_state(t, op.omega, 14.0, op.Tg, op.beta)
@@ -230,14 +231,9 @@ def test_the_paper_loops_refuse_a_structure():
 def test_the_controller_measures_the_generator_speed():
     t = structured("drivetrain")
     loop = envelope_loop(envelope_control("baseline", t), 0.05, 8.0)
-    conns = windctl_wiring(loop)
+    conns = wiring(loop)
     assert ("turbine.omega_g", "controller.omega_g") in conns
     assert not any(dst == "controller.omega" for _, dst in conns)
-
-
-def windctl_wiring(loop):
-    from windctl.sim.loops import wiring
-    return wiring(loop)
 
 
 # --- modes -------------------------------------------------------------------
@@ -339,35 +335,12 @@ def _op_args(v):
 
 # --- both engines ------------------------------------------------------------
 
-@pytest.mark.parametrize("structure", ["drivetrain", "tower", "full"])
-@pytest.mark.parametrize("controller", ["baseline", "ip"])
-def test_engines_agree_on_the_structured_turbine(structure, controller):
-    t = structured(structure)
-    c = envelope_control(controller, t)
-    T = 0.05 * np.arange(601)
-    v = envelope_wind("rated-crossing", T, t)
-    from windctl.sim.run import simulate
-    loop = Loop("envelope", {"envelope": c}, t, 0.05)
-    ref = simulate(loop, T, v, engine="control")
-    assert ref.output_labels[-len(structure_signals(structure)):] == list(
-        structure_signals(structure))
-    for jit in (False, True):
-        if jit and not kernels.numba_available():
-            continue
-        fast = envelope_response(c, T, v, jit=jit)
-        assert fast.output_labels == ref.output_labels
-        for name in ref.output_labels:
-            np.testing.assert_allclose(fast.outputs[name], ref.outputs[name],
-                                       rtol=1e-12, atol=1e-9, err_msg=name)
-
-
 def test_structured_run_metrics_and_csv(tmp_path):
     r = run_envelope("rated-crossing", "baseline", structured("full"),
                      engine="fast", duration=60)
     assert r.metrics["T_lss_del_knm"] > 0
     assert r.metrics["M_tower_base_del_mnm"] > 0
     # the DELs are those of the run's own signals
-    from windctl.analysis.loads import damage_equivalent_load
     np.testing.assert_allclose(
         r.metrics["T_lss_del_knm"],
         damage_equivalent_load(r.T, r.signals["T_lss"], 4.0) / 1e3,
@@ -460,8 +433,6 @@ def _have_rosco():
 @pytest.mark.skipif(not _have_rosco(), reason="the rosco package is not "
                                               "installed")
 def test_roscos_library_on_the_structured_turbine_both_engines():
-    from windctl.design.discon_in import rosco_control
-    from windctl.sim.run import simulate
     t = structured("full")
     T = 0.05 * np.arange(801)
     v = np.where(T < 15, 10.0, 15.0) + 0.5 * np.sin(T)

@@ -64,7 +64,7 @@ from .._checks import (check_choice, check_positive, check_seed,
                        InputTypeError, ModelDomainError)
 from ..analysis import stats
 from ..analysis.loads import (energy, run_cost_metrics, require_rainflow,
-                              structural_load_metrics)
+                              structural_load_metrics, STRUCTURAL_LOADS)
 from ..analysis.metrics import window_mask
 from ..config import ENGINES, default
 from ..model.steady import operating_point
@@ -631,7 +631,9 @@ class Comparison:
 
     def format_summary(self, metrics=("omega_mae", "pe_mae_kw",
                                       "pe_mean_kw", "tg_del_knm",
-                                      "beta_travel_rate_deg_s")):
+                                      "beta_travel_rate_deg_s",
+                                      "T_lss_del_knm",
+                                      "M_tower_base_del_mnm")):
         """The summary as a text table (see :func:`format_summary`)."""
         return format_summary(self, metrics)
 
@@ -680,7 +682,9 @@ def compare(controllers=("ip", "pi"), winds=(8.0, 16.0), seeds=6,
         Controller of the paired differences (default ``"baseline"`` if
         compared, else ``"pi"`` if compared, else the first controller).
     metrics : sequence of str
-        Metrics to summarise and compare (default :data:`DEFAULT_METRICS`;
+        Metrics to summarise and compare (default :data:`DEFAULT_METRICS`,
+        and on a structured turbine the DELs of
+        :data:`~windctl.analysis.loads.STRUCTURAL_LOADS` too;
         the table has every metric).
     engine : str, optional
         ``"fast"`` or ``"control"``; default None:
@@ -767,6 +771,8 @@ def compare(controllers=("ip", "pi"), winds=(8.0, 16.0), seeds=6,
         raise ValueError(f"baseline {baseline!r} is not among the compared "
                          f"controllers {list(arms)}")
     metrics = (metrics,) if isinstance(metrics, str) else tuple(metrics)
+    if metrics == DEFAULT_METRICS and p.structure != "rigid":
+        metrics += tuple(STRUCTURAL_LOADS)     # the structure's own loads
     unknown = [m for m in metrics if m not in METRIC_UNITS]
     if unknown or not metrics:
         raise ValueError(f"unknown metric(s) {unknown}; allowed: "
@@ -996,7 +1002,9 @@ def _explain(r):
 
 def format_summary(comparison, metrics=("omega_mae", "pe_mae_kw",
                                         "pe_mean_kw", "tg_del_knm",
-                                        "beta_travel_rate_deg_s")):
+                                        "beta_travel_rate_deg_s",
+                                        "T_lss_del_knm",
+                                        "M_tower_base_del_mnm")):
     """Text tables: failure rates, means ± CI half widths per wind and
     controller, the paired differences against the baseline, the failed
     runs and what their signals show, and the AEP over seeds.
