@@ -12,8 +12,9 @@ from windctl.control import IPParams, PIParams, ip_design
 from windctl.control.references import optimal_pitch
 from windctl.model.structure import structure_signals
 from windctl.model.turbine import load_turbine
+from windctl.model.steady import operating_point
 from windctl.sim.fast import (low_wind_response, high_wind_response,
-                              envelope_response)
+                              envelope_response, loop_response)
 from windctl.sim.loops import Loop
 from windctl.sim.run import simulate
 from windctl.studies.envelope import envelope_control, envelope_wind
@@ -289,3 +290,44 @@ def test_engines_agree_on_the_structured_turbine(structure, controller):
         for name in ref.output_labels:
             np.testing.assert_allclose(fast.outputs[name], ref.outputs[name],
                                        rtol=1e-12, atol=1e-9, err_msg=name)
+
+
+def _nrel_loops(structure):
+    """The paper's low- and high-wind loops on NREL 5MW with `structure`
+    and PIs sized for it (1200 samples around 8 and 16 m/s)."""
+    t = dataclasses.replace(load_turbine("nrel-5mw"), structure=structure)
+    T = 0.05 * np.arange(1201)
+    op = operating_point(8.0, t)
+    v_low = 8.0 + np.sin(2 * np.pi * T / 20)
+    low = Loop("low", {"torque": PIParams(Kp=3e7, Ki=1e7, u_min=0.0,
+                                          u_max=t.torque_max)}, t, 0.05,
+               start=dict(v=v_low[0], omega=op.omega, Tg_cmd=op.Tg,
+                          beta=op.beta))
+    op = operating_point(16.0, t)
+    high = Loop("high", {"pitch": PIParams(Kp=60.0, Ki=30.0, u_min=0.0,
+                                           u_max=30.0),
+                         "torque": PIParams(Kp=-0.1, Ki=-1.0, u_min=0.0,
+                                            u_max=t.torque_max)}, t, 0.05,
+                start=dict(v=16.0, omega=op.omega, omega_ref=op.omega,
+                           Tg_cmd=op.Tg, Tg=op.Tg, beta=op.beta,
+                           Pe_meas=op.Pe, Pe_ref=op.Pe))
+    return T, ((low, v_low, np.full_like(T, op.beta)),
+               (high, 16.0 + np.sin(2 * np.pi * T / 20), None))
+
+
+@pytest.mark.parametrize("structure", ["drivetrain", "tower", "full"])
+def test_engines_agree_on_the_structured_paper_loops(structure):
+    T, loops = _nrel_loops(structure)
+    extra = list(structure_signals(structure))
+    for loop, v, beta in loops:
+        ref = simulate(loop, T, v, beta=beta, engine="control")
+        assert [s for s in ref.output_labels if s in extra] == extra
+        for jit in (False, True):
+            if jit and not HAS_NUMBA:
+                continue
+            fast = loop_response(loop, T, v, beta=beta, jit=jit)
+            assert fast.output_labels == ref.output_labels
+            for name in ref.output_labels:
+                np.testing.assert_allclose(
+                    fast.outputs[name], ref.outputs[name], rtol=1e-12,
+                    atol=1e-9, err_msg=f"{loop.kind} {name}")

@@ -222,12 +222,6 @@ def test_a_mode_the_step_cannot_resolve_is_refused(structure):
         envelope_response(c, T, envelope_wind("rated-crossing", T, t))
 
 
-def test_the_paper_loops_refuse_a_structure():
-    with pytest.raises(ValueError, match="the paper's low-wind loop runs "
-                                         "the rigid turbine only"):
-        Loop("low", {"torque": None}, structured("drivetrain"))
-
-
 def test_the_controller_measures_the_generator_speed():
     t = structured("drivetrain")
     loop = envelope_loop(envelope_control("baseline", t), 0.05, 8.0)
@@ -404,7 +398,10 @@ def test_cli_modes_json_and_table():
     (["modes", "--structure", "rigid", "--wind", "12"],
      "--structure rigid has no structural mode"),
     (["run", "low-wind", "--structure", "drivetrain"],
-     "runs the rigid turbine"),
+     "--structure drivetrain on paper-600kw: structure 'drivetrain' needs "
+     "the structural parameters shaft_stiffness, shaft_damping (Turbine"),
+    (["sweep", "low-wind", "--vary", "torque.K_P=1,2", "--out", "x.csv",
+      "--structure", "full"], "no structural data"),
 ])
 def test_cli_structure_refusals(argv, match, capsys):
     status, _ = run(argv)

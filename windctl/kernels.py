@@ -1014,7 +1014,8 @@ def run_loop(loop_kind, t, v, beta_in, pitch_lo, pitch_hi, omega0, tp,
              substeps, ref_gain, ref_a, ref_state0, omega_ref, power_ref,
              fault_kind, fault_value, fault_time, sensor0,
              p_kind, p_prm, p_a, p_b, p_ybuf, p_ubuf, p_st,
-             q_kind, q_prm, q_a, q_b, q_ybuf, q_ubuf, q_st, out):
+             q_kind, q_prm, q_a, q_b, q_ybuf, q_ubuf, q_st, out, sp,
+             ct_coeffs, xs, wk, sout):
     """Run a low-wind (``LOOP_LOW``) or high-wind (``LOOP_HIGH``) loop.
 
     The evaluation order is python-control's for a discrete interconnected
@@ -1025,7 +1026,10 @@ def run_loop(loop_kind, t, v, beta_in, pitch_lo, pitch_hi, omega0, tp,
     pitch is `beta_in` (held), or with `pitch_lo` < `pitch_hi` (not NaN)
     the best pitch in [pitch_lo, pitch_hi] at the tip-speed ratio of the
     sample (:func:`optimal_pitch`).  Signals go to the
-    rows ``ROW_*`` of `out` (shape (N_ROWS, len(t))).
+    rows ``ROW_*`` of `out` (shape (N_ROWS, len(t))).  A structured
+    turbine (``sp``, ``xs``, ``wk``, ``sout``) as in :func:`run_envelope`:
+    the controllers and the power sensor measure ω_g, the optimal pitch
+    sees λ at the relative wind; `omega0` is not used then.
 
     Returns
     -------
@@ -1038,9 +1042,17 @@ def run_loop(loop_kind, t, v, beta_in, pitch_lo, pitch_hi, omega0, tp,
     omega = omega0
     ref_state = ref_state0
     tg_prev = sensor0
+    structured = int(sp[SP_CODE]) != 0
     for k in range(t.shape[0]):
         tk = t[k]
         vk = v[k]
+        if structured:
+            omega = xs[XS_OMEGA]
+            w_meas = xs[XS_OMEGA_G]
+            v_rot = vk - xs[XS_XD] if int(sp[SP_CODE]) & SP_TOWER else vk
+        else:
+            w_meas = omega
+            v_rot = vk
         # --- outputs at k ------------------------------------------
         if loop_kind == LOOP_LOW:
             if ref_a < 0.0:
@@ -1050,23 +1062,23 @@ def run_loop(loop_kind, t, v, beta_in, pitch_lo, pitch_hi, omega0, tp,
             if not math.isfinite(w_ref):
                 return BLK_REFERENCE, ROW_OMEGA_REF, k, w_ref, 0.0
             beta = beta_in[k]
-            if pitch_lo < pitch_hi and omega > 0.0 and vk > 0.0:
+            if pitch_lo < pitch_hi and omega > 0.0 and v_rot > 0.0:
                 beta = optimal_pitch(cp_kind, cp_coeffs,
-                                     tp[TP_RADIUS] * omega / vk, pitch_lo,
+                                     tp[TP_RADIUS] * omega / v_rot, pitch_lo,
                                      pitch_hi)
             pe_meas = math.nan
             pitch_f = math.nan
-            y_q, y_q_ref = omega, w_ref
+            y_q, y_q_ref = w_meas, w_ref
         else:
             w_ref = omega_ref
             beta, pitch_f, raw = _ctrl_output(p_kind, p_prm, p_a, p_b,
-                                              p_ybuf, p_ubuf, p_st, omega,
+                                              p_ybuf, p_ubuf, p_st, w_meas,
                                               w_ref)
             if not (math.isfinite(raw) and math.isfinite(beta)):
                 return BLK_PITCH, ROW_BETA, k, raw, 0.0
             if p_kind == CTRL_IP and not math.isfinite(pitch_f):
                 return BLK_PITCH, ROW_PITCH_F, k, pitch_f, 0.0
-            pe_meas = power_measurement(tg_prev, omega, tp)
+            pe_meas = power_measurement(tg_prev, w_meas, tp)
             if not math.isfinite(pe_meas):
                 return BLK_SENSOR, ROW_PE_MEAS, k, pe_meas, 0.0
             y_q, y_q_ref = pe_meas, power_ref
@@ -1080,14 +1092,24 @@ def run_loop(loop_kind, t, v, beta_in, pitch_lo, pitch_hi, omega0, tp,
         tg = torque_fault(tk, tg_cmd, fault_kind, fault_value, fault_time)
         if not math.isfinite(tg):
             return BLK_ACTUATOR, ROW_TG, k, tg, 0.0
-        code = turbine_domain(omega, vk, tg, beta, tp)
-        if code != DOM_OK:
-            return (BLK_TURBINE, code, k,
-                    domain_value(code, omega, vk, tg, beta), 0.0)
-        lam, tt, pt = turbine_aero(omega, vk, beta, tp, cp_kind, cp_coeffs)
+        if structured:
+            code = struct_domain(xs, vk, tg, beta, tp, sp)
+            if code != DOM_OK:
+                return (BLK_TURBINE, code, k,
+                        struct_domain_value(code, xs, vk, tg, beta, sp), 0.0)
+            lam, tt, pt, t_lss, thrust, xdd, dw, dwg = struct_outputs(
+                xs, vk, tg, beta, tp, cp_kind, cp_coeffs, sp, ct_coeffs)
+            struct_store(sout, k, xs, t_lss, thrust, xdd, tp, sp)
+        else:
+            code = turbine_domain(omega, vk, tg, beta, tp)
+            if code != DOM_OK:
+                return (BLK_TURBINE, code, k,
+                        domain_value(code, omega, vk, tg, beta), 0.0)
+            lam, tt, pt = turbine_aero(omega, vk, beta, tp, cp_kind,
+                                       cp_coeffs)
         out[ROW_OMEGA, k] = omega
         out[ROW_OMEGA_REF, k] = w_ref
-        out[ROW_PE, k] = tp[TP_EFFICIENCY] * tg * omega
+        out[ROW_PE, k] = tp[TP_EFFICIENCY] * tg * w_meas
         out[ROW_PE_MEAS, k] = pe_meas
         out[ROW_PE_REF, k] = power_ref
         out[ROW_PT, k] = pt
@@ -1101,12 +1123,18 @@ def run_loop(loop_kind, t, v, beta_in, pitch_lo, pitch_hi, omega0, tp,
         if k == t.shape[0] - 1:
             break
         # --- updates ------------------------------------------------
-        omega_next, code, value, offset = turbine_step(
-            omega, vk, tg, beta, dt, substeps, tp, cp_kind, cp_coeffs)
+        if structured:
+            code, value, offset = struct_step(
+                xs, vk, tg, beta, dt, substeps, tp, cp_kind, cp_coeffs, sp,
+                ct_coeffs, wk)
+            omega_next = omega
+        else:
+            omega_next, code, value, offset = turbine_step(
+                omega, vk, tg, beta, dt, substeps, tp, cp_kind, cp_coeffs)
         if code != DOM_OK:
             return BLK_TURBINE, code, k, value, offset
         if loop_kind == LOOP_HIGH:
-            _ctrl_update(p_kind, p_prm, p_ybuf, p_ubuf, p_st, omega, w_ref,
+            _ctrl_update(p_kind, p_prm, p_ybuf, p_ubuf, p_st, w_meas, w_ref,
                          beta)
             tg_prev = tg
         else:

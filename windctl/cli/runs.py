@@ -101,14 +101,9 @@ def cmd_run(args, out):
     options = {name: value for name, value in (
         ("dt", args.dt), ("duration", args.duration),
         ("fault_time", args.fault_time)) if value is not None}
-    if args.turbine is not None:
-        options["turbine"] = load_turbine(args.turbine)
-    if args.structure != "rigid":
-        raise ValueError(f"--structure {args.structure}: the paper's "
-                         f"scenario {args.scenario!r} runs the rigid "
-                         "turbine; the structure runs in the whole-envelope "
-                         "loop (envelope-ramp, rated-crossing, gust-step, "
-                         "--wind)")
+    if args.turbine is not None or args.structure != "rigid":
+        options["turbine"] = load_turbine(structured_turbine(
+            args.turbine or "paper-600kw", args.structure))
     if args.controller is None:
         args.controller = "ip"
     options.update((k, v) for k, v in (("wind_mean", args.wind_mean),
@@ -216,8 +211,8 @@ def add_parsers(subparsers):
                         "(ROSCO's compiled controller: pip install "
                         "--no-deps rosco)")
     add_turbine(p, default_text="paper-600kw")
-    add_structure(p, note="(whole-envelope runs: its signals in --csv, "
-                          "its load DELs in the metrics)")
+    add_structure(p, note="(its signals in --csv; whole-envelope runs: its "
+                          "load DELs in the metrics)")
     add_engine(p, "run.engine")
     add_dt(p)
     add_duration(p, "length of the run, s (default 600)")

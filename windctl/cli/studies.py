@@ -38,8 +38,9 @@ def cmd_sweep(args, out):
     check_output_file(args.out, "--out", (".csv",))
     if args.structure != "rigid":
         raise ValueError(f"--structure {args.structure}: the sweep's "
-                         "scenarios are the paper's, on the rigid turbine; "
-                         "the structure runs in the whole-envelope loop")
+                         "scenarios run the paper's turbine, which has no "
+                         "structural data (no Ct table, no generator "
+                         "inertia)")
     axes = {}
     for spec in args.vary:
         path, values = parse_vary(spec)
@@ -298,7 +299,7 @@ def add_parsers(subparsers):
                     "comes at half the run, the metrics are over its last "
                     "90 %%)")
     add_engine(p, "study.engine")
-    add_structure(p, note="(the paper's scenarios: rigid only)")
+    add_structure(p, note="(the paper's turbine: rigid only)")
     p.add_argument("--out", required=True, metavar="FILE.csv",
                    help="CSV file of the results")
     p.set_defaults(func=cmd_sweep)

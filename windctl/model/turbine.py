@@ -59,6 +59,7 @@ __all__ = ["TurbineParams", "load_turbine", "turbine_system", "turbine_rhs",
            "turbine_outputs", "turbine_step", "aero_power", "aero_torque",
            "structured_rhs", "structured_outputs", "structured_step",
            "steady_structure_state", "structure_kernel_state",
+           "structure_start",
            "TURBINE_INPUTS", "TURBINE_OUTPUTS", "OVERSPEED_FACTOR"]
 
 #: Default overspeed bound ω_max as a multiple of ω_rated (see
@@ -317,9 +318,8 @@ class TurbineParams:
                 "V^2 needs a rotor table with Ct; this turbine has the "
                 "analytic Cp surface)")
         if self.structure != "rigid":
-            missing = (("shaft_stiffness", "shaft_damping", "tower_mass",
-                        "tower_stiffness", "tower_damping", "hub_height")
-                       if s is None else s.missing(self.structure))
+            missing = (StructureParams() if s is None else s).missing(
+                self.structure)
             if missing:
                 raise ValueError(
                     f"structure {self.structure!r} needs the structural "
@@ -867,6 +867,25 @@ def steady_structure_state(turbine, omega, v, tg, beta):
     return _block_state(s, turbine)
 
 
+def structure_start(turbine, signals):
+    """The structured block's state at t = 0 from a loop's initial
+    signals (:func:`windctl.sim.loops.initial_state`): ω = ω_g =
+    ``signals["omega"]``, the shaft twisted by T_g (``Tg``, else
+    ``Tg_cmd``), the tower deflected by the thrust at ``v`` and ``beta``
+    (else ``pitch_min``), at rest (:func:`steady_structure_state`).
+
+    Raises
+    ------
+    KeyError
+        If ``omega``, ``v`` or a torque is missing.
+    """
+    tg = signals["Tg"] if "Tg" in signals else signals["Tg_cmd"]
+    return steady_structure_state(turbine, float(signals["omega"]),
+                                  float(signals["v"]), float(tg),
+                                  float(signals.get("beta",
+                                                    turbine.pitch_min)))
+
+
 def turbine_system(turbine=None, dt=0, substeps=1, name="turbine"):
     """The one-mass turbine as a :class:`control.NonlinearIOSystem`.
 
@@ -928,11 +947,13 @@ def turbine_system(turbine=None, dt=0, substeps=1, name="turbine"):
             def updfcn(t, x, u, params):
                 return structured_step(t, x, u, p, dt, substeps)
 
-        return ct.nlsys(updfcn, outfcn, inputs=list(TURBINE_INPUTS),
-                        states=list(structure_states(p.structure)),
-                        outputs=list(TURBINE_OUTPUTS)
-                        + list(structure_signals(p.structure)),
-                        dt=dt, name=name)
+        sys = ct.nlsys(updfcn, outfcn, inputs=list(TURBINE_INPUTS),
+                       states=list(structure_states(p.structure)),
+                       outputs=list(TURBINE_OUTPUTS)
+                       + list(structure_signals(p.structure)),
+                       dt=dt, name=name)
+        sys.windctl_initial_state = functools.partial(structure_start, p)
+        return sys
 
     def outfcn(t, x, u, params):
         return turbine_outputs(t, x, u, p)

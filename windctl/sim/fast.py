@@ -47,14 +47,16 @@ from ..model.turbine import load_turbine, domain_error
 from ..model.structure import structure_signals
 from .loops import (LOW_WIND_OUTPUTS, HIGH_WIND_OUTPUTS, ENVELOPE_SIGNALS,
                     DEFAULT_DT, envelope_start)
-from ..model.turbine import steady_structure_state, structure_kernel_state
+from ..model.turbine import (steady_structure_state, structure_kernel_state,
+                             structure_start)
 
 __all__ = ["loop_response", "low_wind_response", "high_wind_response",
            "envelope_response", "library_response", "kernels_module",
            "ESTIMATOR_FORMS",
            "SLIDING_MIN_N"]
 
-_ROWS = {name: row for row, name in enumerate(kernels.ROW_SIGNALS)}
+_ROWS = {name: row for row, name in enumerate(kernels.ROW_SIGNALS
+                                               + kernels.SROW_SIGNALS)}
 _ROW_NAMES = {row: name for name, row in _ROWS.items()}
 _BLOCKS = {kernels.BLK_REFERENCE: "reference", kernels.BLK_PITCH: "pitch",
            kernels.BLK_TORQUE: "torque", kernels.BLK_ACTUATOR: "actuator",
@@ -140,10 +142,22 @@ _LAW_SIGNALS = {kernels.CTRL_IP: "u (iP law)",
 
 
 def _run(loop_kind, T, v, beta, p, substeps, ref, refs, fault, pitch,
-         torque, jit, pitch_range=(math.nan, math.nan)):
+         torque, jit, pitch_range=(math.nan, math.nan), signals=None):
     k = kernels_module(jit)
     tp, cp_kind, cp_coeffs = p.kernel_params()
     out = np.full((kernels.N_ROWS, T.size), np.nan)
+    sp, ct_coeffs = p.structure_params()
+    xs = np.zeros(kernels.XS_SIZE)
+    sout = np.full((kernels.N_SROWS, T.size if p.structure != "rigid"
+                    else 1), np.nan)
+    if p.structure != "rigid":
+        p.check_step(float(T[1] - T[0]) / substeps)
+        try:
+            x0 = structure_start(p, signals)
+        except KeyError as err:
+            raise ValueError(f"the fast engine needs the initial signal "
+                             f"{err.args[0]!r}") from None
+        xs = structure_kernel_state(x0, p)
     # non-finite values are detected and reported by run_loop itself
     with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
         status = k.run_loop(loop_kind, T, v, beta, *pitch_range,
@@ -151,7 +165,8 @@ def _run(loop_kind, T, v, beta, p, substeps, ref, refs, fault, pitch,
                             cp_kind, cp_coeffs, int(substeps), ref[0],
                             ref[1], ref[2], refs["omega_ref"],
                             refs["power_ref"], *fault, refs["sensor0"],
-                            *pitch, *torque, out)
+                            *pitch, *torque, out, sp, ct_coeffs, xs,
+                            np.zeros((5, kernels.XS_SIZE)), sout)
     block, signal, i, value, offset = status
     if block != kernels.BLK_NONE:
         t = float(T[i]) + offset
@@ -165,6 +180,8 @@ def _run(loop_kind, T, v, beta, p, substeps, ref, refs, fault, pitch,
         raise ModelDomainError(name, float(value),
                                "the block produced a non-finite value", t,
                                block=_BLOCKS[block])
+    if p.structure != "rigid":
+        return np.vstack([out, sout])
     return out
 
 
@@ -260,8 +277,9 @@ def low_wind_response(torque, T, v, beta, signals, dt=DEFAULT_DT,
     refs = dict(omega0=w0, omega_ref=math.nan, power_ref=math.nan,
                 sensor0=0.0)
     out = _run(kernels.LOOP_LOW, T, v, beta, p, substeps, ref, refs,
-               _fault(fault), dummy, q, jit, pitch_range)
-    labels = list(LOW_WIND_OUTPUTS) + (["beta"] if optimal_pitch else []) \
+               _fault(fault), dummy, q, jit, pitch_range, signals)
+    labels = list(LOW_WIND_OUTPUTS) + list(structure_signals(p.structure)) \
+        + (["beta"] if optimal_pitch else []) \
         + (["torque_F"] if isinstance(torque, IPParams) else [])
     if optimal_pitch:
         return _response(T, out, labels, np.atleast_2d(v), ["v"], name)
@@ -317,8 +335,9 @@ def high_wind_response(pitch, torque, T, v, signals, dt=DEFAULT_DT,
                 sensor0=_signal(signals, "Tg"))
     out = _run(kernels.LOOP_HIGH, T, v, np.zeros_like(T), p, substeps,
                (0.0, -1.0, 0.0), refs, _fault(fault), c_pitch, c_torque,
-               jit)
-    labels = list(HIGH_WIND_OUTPUTS) + [
+               jit, signals=signals)
+    labels = list(HIGH_WIND_OUTPUTS) + list(structure_signals(p.structure)) \
+        + [
         f"{n}_F" for n, c in (("pitch", pitch), ("torque", torque))
         if isinstance(c, IPParams)]
     return _response(T, out, labels, v, ["v"], name)

@@ -146,8 +146,9 @@ def low_wind_loop(torque, dt=DEFAULT_DT, turbine=None, fault=None,
     ctrl = _controller(torque, dt, "omega", "omega_ref", "Tg_cmd", "torque")
     blocks = [turbine_system(p, dt=dt, substeps=substeps),
               optimal_speed_reference(p, dt=dt, filter_tau=reference_filter),
-              ctrl, torque_actuator(fault)]
-    inputs, outputs = ["v", "beta"], list(LOW_WIND_OUTPUTS)
+              _measuring(ctrl, p), torque_actuator(fault)]
+    inputs = ["v", "beta"]
+    outputs = list(LOW_WIND_OUTPUTS) + list(structure_signals(p.structure))
     if optimal_pitch:
         blocks.append(optimal_pitch_reference(p))
         inputs, outputs = ["v"], outputs + ["beta"]
@@ -186,11 +187,13 @@ def high_wind_loop(pitch, torque, dt=DEFAULT_DT, turbine=None, fault=None,
     c_torque = _controller(torque, dt, "Pe_meas", "Pe_ref", "Tg_cmd",
                            "torque")
     blocks = [turbine_system(p, dt=dt, substeps=substeps),
-              rated_reference(p, omega_ref, power_ref), c_pitch, c_torque,
-              torque_actuator(fault), power_sensor(dt, p)]
+              rated_reference(p, omega_ref, power_ref),
+              _measuring(c_pitch, p), c_torque, torque_actuator(fault),
+              _measuring(power_sensor(dt, p), p)]
     return ct.interconnect(
         blocks, inputs=["v"],
-        outputs=list(HIGH_WIND_OUTPUTS) + _extra_outputs(c_pitch, c_torque),
+        outputs=list(HIGH_WIND_OUTPUTS) + list(structure_signals(p.structure))
+        + _extra_outputs(c_pitch, c_torque),
         name=name)
 
 
@@ -357,11 +360,6 @@ class Loop:
         check_choice("loop kind", self.kind, LOOP_KINDS)
         object.__setattr__(self, "dt", check_positive("dt", self.dt))
         object.__setattr__(self, "turbine", load_turbine(self.turbine))
-        if self.kind != "envelope" and self.turbine.structure != "rigid":
-            raise ValueError(
-                f"structure {self.turbine.structure!r}: the paper's "
-                f"{self.kind}-wind loop runs the rigid turbine only; the "
-                "structured turbine runs in the envelope loop")
         need = {"low": ("torque",), "high": ("pitch", "torque"),
                 "envelope": ("envelope",)}[self.kind]
         if not isinstance(self.controllers, dict) \

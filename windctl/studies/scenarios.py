@@ -88,7 +88,7 @@ import numpy as np
 
 from .._checks import (check_choice, check_positive, check_real, check_bool,
                        check_int, check_instance, check_seed, InputTypeError)
-from ..analysis.loads import run_cost_metrics
+from ..analysis.loads import run_cost_metrics, structural_load_metrics
 from ..analysis.metrics import run_metrics, METRIC_WINDOW
 from ..config import ENGINES, default
 from ..control import IPParams, PIParams
@@ -865,6 +865,9 @@ def run_scenario(scenario, controller="ip", options=None, controllers=None,
     metrics.update(run_cost_metrics(
         T, resp.outputs["Tg"], sig["beta"], sig["Pe"], (0.0, p.torque_max),
         (p.pitch_min, p.pitch_max), window=o.window))
+    metrics.update(structural_load_metrics(
+        T, {n: resp.outputs[n] for n in resp.output_labels},
+        window=o.window))
     metrics["window"] = list(o.window)
     if fault is not None:
         lo, hi = o.window
