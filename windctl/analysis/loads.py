@@ -442,7 +442,7 @@ def structural_load_metrics(t, signals, window=None):
     Examples
     --------
     >>> t = np.linspace(0.0, 100.0, 10001)
-    >>> y = 4e6 + 5e4 * np.sin(2 * np.pi * 0.2 * t)   # 20 cycles, 100 kN*m
+    >>> y = 4e6 + 5e4 * np.cos(2 * np.pi * 0.2 * t)   # 20 cycles, 100 kN*m
     >>> m = structural_load_metrics(t, {"T_lss": y})
     >>> round(m["T_lss_del_knm"], 3)      # 100 (20 / 100)^(1/4)
     66.874
