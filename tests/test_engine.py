@@ -1,5 +1,6 @@
 """The fast engine against the python-control path, sample by sample."""
 
+import dataclasses
 import functools
 
 import numpy as np
@@ -10,8 +11,16 @@ from windctl import kernels
 from windctl.control import IPParams, PIParams, ip_design
 from windctl.control.references import optimal_pitch
 from windctl.design.baseline import BaselineParams, baseline_control
-from windctl.sim.fast import low_wind_response, high_wind_response
-from windctl.studies.envelope import envelope_response, envelope_wind
+from windctl.model.structure import structure_signals
+from windctl.model.turbine import load_turbine
+from windctl.model.steady import operating_point
+from windctl.sim.fast import (low_wind_response, high_wind_response,
+                              loop_response)
+from windctl.sim.fast import envelope_response as fast_envelope_response
+from windctl.sim.loops import Loop
+from windctl.sim.run import simulate
+from windctl.studies.envelope import (envelope_control, envelope_response,
+                                      envelope_wind)
 from windctl.studies.scenarios import run_scenario, SCENARIOS
 
 # the python-control runs of the parity tests are cached (_control) and
@@ -300,3 +309,69 @@ def test_parity_baseline_rosco_options(jit, changes):
     for name, x in ref.items():
         np.testing.assert_allclose(fast[name], x, rtol=1e-12, atol=1e-9,
                                    err_msg=name)
+# --- the structured turbine (drivetrain torsion, tower fore-aft mode) -------
+
+@pytest.mark.parametrize("structure", ["drivetrain", "tower", "full"])
+@pytest.mark.parametrize("controller", ["baseline", "ip", "pi"])
+def test_engines_agree_on_the_structured_turbine(structure, controller):
+    """NREL 5MW's envelope loop on both engines, 30 s across rated, to the
+    rigid loop's tolerances (tests/test_full_envelope.py), every signal
+    including the structure's."""
+    t = dataclasses.replace(load_turbine("nrel-5mw"),
+                            structure=structure)
+    c = envelope_control(controller, t)
+    T = 0.05 * np.arange(601)
+    v = envelope_wind("rated-crossing", T, t)
+    ref = simulate(Loop("envelope", {"envelope": c}, t, 0.05), T, v,
+                   engine="control")
+    extra = list(structure_signals(structure))
+    assert ref.output_labels[-len(extra):] == extra
+    for jit in (False, True):
+        if jit and not HAS_NUMBA:
+            continue
+        fast = fast_envelope_response(c, T, v, jit=jit)
+        assert fast.output_labels == ref.output_labels
+        for name in ref.output_labels:
+            np.testing.assert_allclose(fast.outputs[name], ref.outputs[name],
+                                       rtol=1e-12, atol=1e-9, err_msg=name)
+
+
+def _nrel_loops(structure):
+    """The paper's low- and high-wind loops on NREL 5MW with `structure`
+    and PIs sized for it (1200 samples around 8 and 16 m/s)."""
+    t = dataclasses.replace(load_turbine("nrel-5mw"), structure=structure)
+    T = 0.05 * np.arange(1201)
+    op = operating_point(8.0, t)
+    v_low = 8.0 + np.sin(2 * np.pi * T / 20)
+    low = Loop("low", {"torque": PIParams(Kp=3e7, Ki=1e7, u_min=0.0,
+                                          u_max=t.torque_max)}, t, 0.05,
+               start=dict(v=v_low[0], omega=op.omega, Tg_cmd=op.Tg,
+                          beta=op.beta))
+    op = operating_point(16.0, t)
+    high = Loop("high", {"pitch": PIParams(Kp=60.0, Ki=30.0, u_min=0.0,
+                                           u_max=30.0),
+                         "torque": PIParams(Kp=-0.1, Ki=-1.0, u_min=0.0,
+                                            u_max=t.torque_max)}, t, 0.05,
+                start=dict(v=16.0, omega=op.omega, omega_ref=op.omega,
+                           Tg_cmd=op.Tg, Tg=op.Tg, beta=op.beta,
+                           Pe_meas=op.Pe, Pe_ref=op.Pe))
+    return T, ((low, v_low, np.full_like(T, op.beta)),
+               (high, 16.0 + np.sin(2 * np.pi * T / 20), None))
+
+
+@pytest.mark.parametrize("structure", ["drivetrain", "tower", "full"])
+def test_engines_agree_on_the_structured_paper_loops(structure):
+    T, loops = _nrel_loops(structure)
+    extra = list(structure_signals(structure))
+    for loop, v, beta in loops:
+        ref = simulate(loop, T, v, beta=beta, engine="control")
+        assert [s for s in ref.output_labels if s in extra] == extra
+        for jit in (False, True):
+            if jit and not HAS_NUMBA:
+                continue
+            fast = loop_response(loop, T, v, beta=beta, jit=jit)
+            assert fast.output_labels == ref.output_labels
+            for name in ref.output_labels:
+                np.testing.assert_allclose(
+                    fast.outputs[name], ref.outputs[name], rtol=1e-12,
+                    atol=1e-9, err_msg=f"{loop.kind} {name}")

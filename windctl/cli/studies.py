@@ -21,7 +21,8 @@ from ..studies.compare import (compare, paper_comparison, write_paper_report,
 from ..studies.scenarios import SCENARIOS
 from ..studies.sweep import (MAX_MAGNITUDE, MAX_RUNS, parse_vary,
                              resolve_run, sweep)
-from .options import (add_dt, add_duration, add_engine, add_turbine,
+from .options import (add_structure, structured_turbine,
+                      add_dt, add_duration, add_engine, add_turbine,
                       add_turbulence_class, add_workers, check_output_dir,
                       check_output_file, new_parser, nonnegative_float,
                       positive_int)
@@ -37,6 +38,11 @@ def cmd_sweep(args, out):
     """``windctl sweep``: a scenario over a grid of parameters, one CSV
     row per run."""
     check_output_file(args.out, "--out", (".csv",))
+    if args.structure != "rigid":
+        raise ValueError(f"--structure {args.structure}: the sweep's "
+                         "scenarios run the paper's turbine, which has no "
+                         "structural data (no Ct table, no generator "
+                         "inertia)")
     axes = {}
     for spec in args.vary:
         path, values = parse_vary(spec)
@@ -112,6 +118,10 @@ def _check_sweep_values(args, axes):
 def cmd_compare(args, out):
     """``windctl compare``: controllers over turbulent seeds, the summary
     on `out`, the runs as CSV, figures and (``--paper``) the report."""
+    if args.paper and args.structure != "rigid":
+        raise ValueError("--paper runs the paper's rigid turbine; "
+                         "--structure needs another turbine (--turbine "
+                         "nrel-5mw)")
     if args.paper and not args.report:
         raise ValueError("--paper needs --report FILE.md (the Markdown "
                          "section it writes)")
@@ -146,7 +156,9 @@ def cmd_compare(args, out):
         if args.paper:
             res = paper_comparison(**kw)
         else:
-            res = compare(args.controllers, args.winds, turbine=args.turbine,
+            res = compare(args.controllers, args.winds,
+                          turbine=structured_turbine(args.turbine,
+                                                     args.structure),
                           baseline=args.baseline, **kw)
     except ImportError as err:      # an optional extra is missing
         raise ValueError(str(err)) from None
@@ -178,8 +190,11 @@ def cmd_envelope(args, out):
         check_output_dir(args.out, "--out")
     turbines = args.turbine or ENVELOPE_TURBINES
     _check_envelope_dt(turbines, args.dt)
-    rows, runs = envelope_comparison(turbines=turbines, dt=args.dt,
-                                     return_runs=True)
+    for turbine in turbines:             # refused before any run
+        structured_turbine(turbine, args.structure)
+    rows, runs = envelope_comparison(
+        turbines=turbines, dt=args.dt, return_runs=True,
+        structure=None if args.structure == "rigid" else args.structure)
     text = envelope_markdown(rows)
     if args.report == "-":
         out.write(text)
@@ -261,6 +276,7 @@ def add_parsers(subparsers):
                     "PI variants on each turbine (fast engine) and write "
                     "the comparison as Markdown.")
     add_turbine(p, repeat=True, default_text=" and ".join(ENVELOPE_TURBINES))
+    add_structure(p, note="(every turbine; the load DELs in --json)")
     add_dt(p, default=0.05)
     p.add_argument("--report", default=os.path.join("windctl-out",
                                                     "envelope.md"),
@@ -303,6 +319,7 @@ def add_parsers(subparsers):
                     "comes at half the run, the metrics are over its last "
                     "90 %%)")
     add_engine(p, "study.engine")
+    add_structure(p, note="(the paper's turbine: rigid only)")
     p.add_argument("--out", required=True, metavar="FILE.csv",
                    help="CSV file of the results")
     p.set_defaults(func=cmd_sweep)
@@ -319,6 +336,8 @@ def add_parsers(subparsers):
     add_turbine(p, default="paper-600kw",
                 note="(another turbine than the paper's, or baseline, runs "
                      "every controller in the full-envelope loop)")
+    add_structure(p, note="(full-envelope loop only; the load DELs in the "
+                          "runs' metrics)")
     p.add_argument("--controllers", default="ip,pi",
                    help="comma list of ip, pi, pi-zn, baseline, rosco "
                         "(default ip,pi); the full-envelope loop: baseline, "

@@ -31,6 +31,7 @@ static actuator and reference blocks (dt = None); python-control cannot
 mix continuous and discrete blocks in one interconnection.
 """
 
+import copy
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -45,7 +46,9 @@ from ..control.sensors import power_sensor
 from ..control.references import (optimal_speed_reference, rated_reference,
                                   optimal_pitch_reference)
 from ..model.steady import operating_point
-from ..model.turbine import load_turbine, turbine_system
+from ..model.turbine import (load_turbine, turbine_system,
+                             steady_structure_state)
+from ..model.structure import structure_signals
 
 __all__ = ["Loop", "LOOP_KINDS", "low_wind_loop", "high_wind_loop",
            "envelope_loop", "envelope_start", "initial_state", "wiring",
@@ -143,8 +146,9 @@ def low_wind_loop(torque, dt=DEFAULT_DT, turbine=None, fault=None,
     ctrl = _controller(torque, dt, "omega", "omega_ref", "Tg_cmd", "torque")
     blocks = [turbine_system(p, dt=dt, substeps=substeps),
               optimal_speed_reference(p, dt=dt, filter_tau=reference_filter),
-              ctrl, torque_actuator(fault)]
-    inputs, outputs = ["v", "beta"], list(LOW_WIND_OUTPUTS)
+              _measuring(ctrl, p), torque_actuator(fault)]
+    inputs = ["v", "beta"]
+    outputs = list(LOW_WIND_OUTPUTS) + list(structure_signals(p.structure))
     if optimal_pitch:
         blocks.append(optimal_pitch_reference(p))
         inputs, outputs = ["v"], outputs + ["beta"]
@@ -183,11 +187,13 @@ def high_wind_loop(pitch, torque, dt=DEFAULT_DT, turbine=None, fault=None,
     c_torque = _controller(torque, dt, "Pe_meas", "Pe_ref", "Tg_cmd",
                            "torque")
     blocks = [turbine_system(p, dt=dt, substeps=substeps),
-              rated_reference(p, omega_ref, power_ref), c_pitch, c_torque,
-              torque_actuator(fault), power_sensor(dt, p)]
+              rated_reference(p, omega_ref, power_ref),
+              _measuring(c_pitch, p), c_torque, torque_actuator(fault),
+              _measuring(power_sensor(dt, p), p)]
     return ct.interconnect(
         blocks, inputs=["v"],
-        outputs=list(HIGH_WIND_OUTPUTS) + _extra_outputs(c_pitch, c_torque),
+        outputs=list(HIGH_WIND_OUTPUTS) + list(structure_signals(p.structure))
+        + _extra_outputs(c_pitch, c_torque),
         name=name)
 
 
@@ -197,6 +203,27 @@ def envelope_start(control, v0):
     op = operating_point(float(v0), control.turbine,
                          envelope=False)
     return op.omega, op.Tg, op.beta
+
+
+def _measuring(block, turbine):
+    """`block` measuring the generator speed ``omega_g`` instead of
+    ``omega`` when the turbine has a structure (a shallow copy with the
+    input renamed: ``update_names`` replaces the copy's signal index, the
+    block's own is untouched; the block itself otherwise)."""
+    if turbine.structure == "rigid" or "omega" not in block.input_labels:
+        return block
+    renamed = copy.copy(block)       # shallow: a library block holds ctypes
+    renamed.update_names(inputs=["omega_g" if n == "omega" else n
+                                 for n in block.input_labels])
+    return renamed
+
+
+def _turbine_x0(turbine, w0, v0, tg0, b0):
+    """The turbine block's initial state at the steady point (ω, V, T_g,
+    β): ``[ω]`` for the rigid turbine."""
+    if turbine.structure == "rigid":
+        return [w0]
+    return list(steady_structure_state(turbine, w0, v0, tg0, b0))
 
 
 def envelope_loop(control, dt, v0, substeps=1, name="envelope"):
@@ -224,8 +251,11 @@ def envelope_loop(control, dt, v0, substeps=1, name="envelope"):
     Returns
     -------
     loop : control.InterconnectedSystem
-        Input ``v``; outputs :data:`ENVELOPE_SIGNALS`; ``loop.windctl_x0``
-        its initial state.
+        Input ``v``; outputs :data:`ENVELOPE_SIGNALS` (and the turbine's
+        structural signals,
+        :func:`~windctl.model.structure.structure_signals`);
+        ``loop.windctl_x0`` its initial state.  With a structured turbine
+        the controller measures the generator speed ``omega_g``.
 
     Examples
     --------
@@ -242,14 +272,18 @@ def envelope_loop(control, dt, v0, substeps=1, name="envelope"):
                         f"DisconControl, got {type(control).__name__}")
     dt = check_positive("dt", dt)
     w0, tg0, b0 = envelope_start(control, v0)
+    p = control.turbine
     ctrl = envelope_controller(control, dt, w0, tg0, b0)
-    turb = turbine_system(control.turbine, dt=dt, substeps=substeps)
-    laws = [b for b in (control.torque_block, control.pitch_block)
+    turb = turbine_system(p, dt=dt, substeps=substeps)
+    laws = [_measuring(b, p) for b in (control.torque_block,
+                                       control.pitch_block)
             if b is not None]
-    loop = ct.interconnect([turb, ctrl, *laws], inputs=["v"],
-                           outputs=list(ENVELOPE_SIGNALS), name=name)
+    loop = ct.interconnect([turb, _measuring(ctrl, p), *laws], inputs=["v"],
+                           outputs=list(ENVELOPE_SIGNALS)
+                           + list(structure_signals(p.structure)),
+                           name=name)
     loop.windctl_x0 = np.concatenate(
-        [[w0], ctrl.windctl_x0]
+        [_turbine_x0(p, w0, v0, tg0, b0), ctrl.windctl_x0]
         + [np.asarray(getattr(b, "windctl_x0", np.zeros(b.nstates)), float)
            for b in laws])
     return loop
@@ -261,12 +295,16 @@ def _library_loop(control, dt, v0, substeps, name):
     :meth:`DisconControl.open`); ``loop.windctl_library`` is the library,
     closed by :func:`windctl.sim.run.simulate` after the run."""
     w0, tg0, b0 = envelope_start(control, v0)
+    p = control.turbine
+    turb = turbine_system(p, dt=dt, substeps=substeps)
     lib = control.open(dt)
     ctrl = discon_controller(lib, w0, tg0, b0)
-    turb = turbine_system(control.turbine, dt=dt, substeps=substeps)
-    loop = ct.interconnect([turb, ctrl], inputs=["v"],
-                           outputs=list(ENVELOPE_SIGNALS), name=name)
-    loop.windctl_x0 = np.concatenate([[w0], ctrl.windctl_x0])
+    loop = ct.interconnect([turb, _measuring(ctrl, p)], inputs=["v"],
+                           outputs=list(ENVELOPE_SIGNALS)
+                           + list(structure_signals(p.structure)),
+                           name=name)
+    loop.windctl_x0 = np.concatenate([_turbine_x0(p, w0, v0, tg0, b0),
+                                      ctrl.windctl_x0])
     loop.windctl_library = lib
     return loop
 

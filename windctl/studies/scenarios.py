@@ -89,7 +89,7 @@ import numpy as np
 
 from .._checks import (check_choice, check_positive, check_real, check_bool,
                        check_int, check_instance, check_seed, InputTypeError)
-from ..analysis.loads import run_cost_metrics
+from ..analysis.loads import run_cost_metrics, structural_load_metrics
 from ..analysis.metrics import (run_metrics, actuator_metrics,
                                 overspeed_metrics, METRIC_WINDOW)
 from ..config import ENGINES, ACTUATOR_READINGS, default
@@ -938,6 +938,9 @@ def run_scenario(scenario, controller="ip", options=None, controllers=None,
         window=o.window))
     metrics.update(overspeed_metrics(T, sig["omega"], p.omega_overspeed,
                                      p.omega_rated))
+    metrics.update(structural_load_metrics(
+        T, {n: resp.outputs[n] for n in resp.output_labels},
+        window=o.window))
     metrics["window"] = list(o.window)
     if fault is not None:
         lo, hi = o.window
