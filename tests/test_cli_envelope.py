@@ -168,7 +168,7 @@ def test_envelope_out_runs_each_run_once_and_draws_those(tmp_path,
     status, text = run(["envelope", "--turbine", "paper-600kw", "--report",
                         str(tmp_path / "e.md"), "--out", str(tmp_path)])
     assert status == 0
-    assert "report written to" in text and "(18 runs)" in text
+    assert "report written to" in text and "(18 runs" in text
     assert len(made) == 18               # 3 scenarios x 6 variants, once
     assert [t for t, _ in drawn] == [f"paper-600kw, {s}" for s in (
         "envelope-ramp", "rated-crossing", "gust-step")]
