@@ -316,6 +316,44 @@ def _check_discon_in(infile, values, dt):
 
 _ANCHORS = {}          # realpath of an original library -> its CDLL
 
+#: Environment variable of the gfortran runtime that makes its standard
+#: output unbuffered.  A Fortran library (ROSCO's) prints its banner and
+#: its warnings about the parameter file there at the first call; buffered,
+#: they would reach the terminal only when the process ends, far from the
+#: run.  Unbuffered, :class:`ControllerLibrary` keeps them in its
+#: ``console`` instead of the user's output.
+_FORTRAN_UNBUFFERED = "GFORTRAN_UNBUFFERED_PRECONNECTED"
+
+
+def _cdll(path):
+    """``ctypes.CDLL(path)``, with the gfortran runtime's standard output
+    unbuffered (read by the runtime when it is first loaded)."""
+    os.environ.setdefault(_FORTRAN_UNBUFFERED, "y")
+    return ctypes.CDLL(path)
+
+
+def _console(call):
+    """Run `call()` with the process's standard output (file descriptor 1)
+    sent to a temporary file: (its result, what was written there)."""
+    try:
+        sys.stdout.flush()
+    except (AttributeError, ValueError, OSError):
+        pass
+    try:
+        saved = os.dup(1)
+    except OSError:                     # no file descriptor 1
+        return call(), ""
+    with tempfile.TemporaryFile() as f:
+        os.dup2(f.fileno(), 1)
+        try:
+            result = call()
+        finally:
+            os.dup2(saved, 1)
+            os.close(saved)
+        f.seek(0)
+        text = f.read().decode("utf-8", "replace")
+    return result, text
+
 
 def _check_library_file(library):
     """The absolute path of `library` after checking it is a file that
@@ -327,7 +365,7 @@ def _check_library_file(library):
     real = os.path.realpath(path)
     if real not in _ANCHORS:
         try:
-            lib = ctypes.CDLL(real)
+            lib = _cdll(real)
         except OSError as exc:
             raise ValueError(f"controller library {path!r} is not a "
                              f"shared library that loads: {exc}") from None
@@ -343,7 +381,7 @@ def _load_copy(path, directory):
     function)."""
     copy = os.path.join(directory, os.path.basename(path))
     shutil.copy2(path, copy)
-    lib = ctypes.CDLL(copy)
+    lib = _cdll(copy)
     fn = lib.DISCON
     fn.restype = None
     fn.argtypes = [ctypes.POINTER(ctypes.c_float),
@@ -447,6 +485,10 @@ class ControllerLibrary:
         Calls made on the current copy.
     time : float or None
         Time of the last call.
+    console : str
+        What the library printed on its standard output at its first and
+        last calls (ROSCO: its banner and its notes on the parameter
+        file), kept here instead of the user's output.
 
     Raises
     ------
@@ -526,6 +568,7 @@ class ControllerLibrary:
         self._fail = ctypes.c_int(0)
         self._message = ctypes.create_string_buffer(MESSAGE_LENGTH)
         self.calls, self.time, self._azimuth = 0, None, 0.0
+        self.console = ""
         self._finished = self._failed = False
 
     def _probe(self):
@@ -584,8 +627,15 @@ class ControllerLibrary:
                                          status)
         self._fail.value = 0
         ctypes.memset(self._message, 0, MESSAGE_LENGTH)
-        self._state["fn"](self._pointer, ctypes.byref(self._fail),
-                          self._infile, self._outname, self._message)
+
+        def call():
+            self._state["fn"](self._pointer, ctypes.byref(self._fail),
+                              self._infile, self._outname, self._message)
+        if status == 1:
+            call()
+        else:                   # the first and last calls print
+            _, text = _console(call)
+            self.console += text
         self.calls += 1
         self.time = t
         code = self._fail.value
