@@ -133,9 +133,10 @@ def test_the_iea15mw_gust_step_runs_with_roscos_tuning(tmp_path, capsys):
 
 
 @pytest.mark.parametrize("flags, params", [
-    (["--rosco-features"], BaselineParams.rosco()),
+    (["--no-rosco-features"], BaselineParams.plain()),
     (["--schedule", "points"], BaselineParams(schedule="points")),
-    (["--rosco-features", "--zeta", "1.0"], BaselineParams.rosco(zeta=1.0)),
+    (["--no-rosco-features", "--zeta", "1.0"],
+     BaselineParams.plain(zeta=1.0)),
 ])
 def test_rosco_features_and_schedule_reach_the_baseline(flags, params):
     argv = ["run", "gust-step", "--turbine", "nrel-5mw", "--engine", "fast",
@@ -148,10 +149,11 @@ def test_rosco_features_and_schedule_reach_the_baseline(flags, params):
     assert _metric(text, key) == pytest.approx(api.metrics[key], rel=1e-5)
 
 
-def test_rosco_features_need_the_baseline(capsys):
+def test_no_rosco_features_needs_the_baseline(capsys):
     status, _ = cli(["run", "gust-step", "--controller", "pi",
-                     "--rosco-features"])
+                     "--no-rosco-features"])
     assert status == 2
     assert capsys.readouterr().err.strip().splitlines()[-1] == (
-        "windctl run: error: --rosco-features sets the baseline's options: "
-        "it needs --controller baseline, not 'pi'")
+        "windctl run: error: --no-rosco-features tunes the baseline: it "
+        "needs --controller baseline (or rosco, with windctl's DISCON.IN), "
+        "not 'pi'")

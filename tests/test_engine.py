@@ -273,6 +273,8 @@ ROSCO_OPTIONS = [
     pytest.param(dict(), id="rosco-settings"),
     pytest.param(dict(speed_filter=2), id="second-order-filter"),
     pytest.param(dict(smoothing=False), id="switching-with-min-pitch"),
+    pytest.param(dict(speed_filter=0, peak_shaving=None, smoothing=False),
+                 id="plain"),
 ]
 
 
@@ -284,7 +286,7 @@ def test_parity_baseline_rosco_options(jit, changes):
     rated crossing, both engines, sample by sample."""
     if jit and not HAS_NUMBA:
         pytest.skip("numba not installed")
-    c = baseline_control("nrel-5mw", BaselineParams.rosco(**changes))
+    c = baseline_control("nrel-5mw", BaselineParams(**changes))
     T = 0.05 * np.arange(801)
     v = envelope_wind("rated-crossing", T, "nrel-5mw")
     ref = envelope_response(c, T, v, engine="control")

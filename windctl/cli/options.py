@@ -380,11 +380,12 @@ def add_baseline_tuning(parser):
                        help=f"pitch gain schedule: ROSCO's (its winds, a "
                             f"straight-line fit) or exact points (default "
                             f"{d.schedule})")
-    group.add_argument("--rosco-features", action="store_true",
-                       help="--controller baseline: ROSCO's speed filter, "
-                            "peak shaving and set-point smoothing with the "
-                            "values of its NREL-5MW DISCON.IN "
-                            "(BaselineParams.rosco)")
+    group.add_argument("--no-rosco-features", action="store_true",
+                       help="without ROSCO's speed filter, peak shaving "
+                            "and set-point smoothing (on by default, with "
+                            "the values of ROSCO's toolbox and NREL-5MW "
+                            "DISCON.IN): the measured speed, fine pitch "
+                            "and the switching rule (BaselineParams.plain)")
 
 
 def baseline_params(args, controller):
@@ -406,18 +407,15 @@ def baseline_params(args, controller):
     given = {field: getattr(args, field.replace("-", "_"))
              for _, field in BASELINE_TUNING}
     given = {k: v for k, v in given.items() if v is not None}
-    features = getattr(args, "rosco_features", False)
-    if features and controller != "baseline":
-        raise ValueError(f"--rosco-features sets the baseline's options: "
-                         f"it needs --controller baseline, not "
-                         f"{controller!r}")
-    if features:
-        return BaselineParams.rosco(**given)
-    if not given:
+    plain = getattr(args, "no_rosco_features", False)
+    if not given and not plain:
         return None
     if controller not in ("baseline", "rosco"):
-        option = next(o for o, f in BASELINE_TUNING if f in given)
+        option = ("--no-rosco-features" if plain else
+                  next(o for o, f in BASELINE_TUNING if f in given))
         raise ValueError(f"{option} tunes the baseline: it needs "
                          f"--controller baseline (or rosco, with windctl's "
                          f"DISCON.IN), not {controller!r}")
+    if plain:
+        return BaselineParams.plain(**given)
     return BaselineParams(**given)

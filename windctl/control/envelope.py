@@ -22,7 +22,8 @@ Why this rule and not ROSCO's set-point smoothing: the two loops can never
 act at once (no tuning of a smoothing gain, no fight between the two
 speed loops around rated), the hand-over happens only at a saturation of
 the other actuator, so it is bumpless by construction, and the same rule
-serves the three controllers compared here (baseline, iP, PI) unchanged.
+serves the iP and the PI unchanged (and the baseline with ROSCO's
+features off; by default it has ROSCO's set-point smoothing).
 The price: between "torque reaches rated" and "pitch leaves fine pitch"
 the speed overshoots ω_rated a little (the pitch loop must first see a
 positive speed error); set-point smoothing would start pitching earlier.

@@ -16,9 +16,11 @@
   (previous commanded) pitch
   (:meth:`~windctl.design.schedule.PitchSchedule.gains_at`, constant beyond
   the ends), as ROSCO does.
-* Minimum-pitch saturation at fine pitch, torque and pitch rate limits of
-  the turbine, anti-windup by integrator saturation, and the switching
-  rule "fine pitch ⇒ torque loop" of :mod:`windctl.control.envelope`.
+* Minimum-pitch saturation at fine pitch (or at the peak-shaving table),
+  torque and pitch rate limits of the turbine, anti-windup by integrator
+  saturation, and ROSCO's set-point smoothing between the torque and the
+  pitch loops (or, with ``smoothing=False``, the switching rule "fine
+  pitch ⇒ torque loop" of :mod:`windctl.control.envelope`).
 
 The pitch schedule is ROSCO's (``schedule="rosco"``, default): the
 toolbox's 30 winds ``linspace(V_rated, V_cut-out, 31)[1:]`` with A and B
@@ -28,25 +30,29 @@ not from the near-zero pitch sensitivity just above rated;
 ``schedule="points"`` keeps exact A, B at rated + 0.01 m/s and at every
 integer wind above.
 
-ROSCO's features, each a named option (:class:`BaselineParams`), off by
-default; :meth:`BaselineParams.rosco` turns on all of them with the values
-of ROSCO's NREL-5MW DISCON.IN:
+ROSCO's features, each a named option (:class:`BaselineParams`), on by
+default with the values of ROSCO's toolbox and its NREL-5MW DISCON.IN;
+:meth:`BaselineParams.plain` turns them off (the measured speed, a fixed
+fine pitch and the switching rule of :mod:`windctl.control.envelope`):
 
 * ``speed_filter`` (``F_LPFType``, ``F_LPFCornerFreq``,
   ``F_LPFDamping``): the laws act on the low-pass filtered speed, the
   gains are looked up on the filtered pitch (ROSCO's ``BlPitchCMeasF``);
+  default first order at 1.5708 rad/s;
 * ``peak_shaving`` (``PS_Mode = 1``, ``ps_percent``): the minimum pitch
   of :func:`peak_shaving_table` (thrust capped at that fraction of the
   unshaved peak, from the rotor table's Ct), looked up on the hub wind
   low-pass filtered at ``wind_filter_corner`` (ROSCO's ``F_WECornerFreq``;
   ROSCO looks it up on its wind-speed estimate, which in steady wind is
   the wind: windctl's block takes the measured hub wind instead of an
-  estimator);
+  estimator); default 0.8, applied where the turbine's rotor table has a
+  thrust coefficient: a turbine without Ct (the paper's analytic
+  Cp(λ, β)) runs without peak shaving, its minimum pitch fine pitch;
 * ``smoothing`` (``SS_Mode = 1``, ``SS_VSGain``, ``SS_PCGain``,
   ``F_SSCornerFreq``): set-point smoothing in place of the switching
-  rule;
+  rule; default on;
 * ``gearbox_efficiency`` (``GBoxEff``): the region-2 gain
-  K = ½ ρ π R⁵ Cp_max η_gb / λ_opt³, as ROSCO's ``VS_Rgn2K``.
+  K = ½ ρ π R⁵ Cp_max η_gb / λ_opt³, as ROSCO's ``VS_Rgn2K``; default 1.
 """
 
 from dataclasses import dataclass
@@ -64,7 +70,8 @@ from .schedule import pitch_gain_schedule
 from .tuning import pole_placement_pi
 
 __all__ = ["BaselineParams", "baseline_control", "torque_pi_gains",
-           "peak_shaving_table", "rosco_schedule_winds", "SCHEDULES",
+           "peak_shaving_table", "has_thrust_table",
+           "rosco_schedule_winds", "SCHEDULES",
            "ROSCO_SCHEDULE_POINTS"]
 
 #: The baseline's pitch schedules: ROSCO's fit, or exact points.
@@ -90,21 +97,27 @@ class BaselineParams:
     schedule : {"rosco", "points"}
         The pitch schedule (see the module), default ROSCO's.
     speed_filter : {0, 1, 2}
-        Order of ROSCO's generator-speed low-pass filter, default 0 (off;
-        ROSCO's NREL-5MW: 1).
+        Order of ROSCO's generator-speed low-pass filter (0: off), default
+        1 (ROSCO's toolbox ``F_LPFType`` and its NREL-5MW DISCON.IN).
     filter_corner, filter_damping : float
         Its corner frequency (rad/s) and damping (second order only),
-        default 1.5708 (ROSCO's NREL-5MW ``F_LPFCornerFreq``) and 0.7
-        (ROSCO's toolbox for a second-order filter).
+        default 1.5708 (ROSCO's NREL-5MW ``F_LPFCornerFreq``: its
+        toolbox's blade edgewise frequency / 4, a frequency that windctl's
+        turbines do not carry) and 0.7 (ROSCO's toolbox for a second-order
+        filter).
     peak_shaving : float or None
         ROSCO's ``ps_percent`` (fraction of the unshaved peak thrust), in
-        (0, 1]; default None (off; ROSCO: 0.8).
+        (0, 1], or None (off); default 0.8 (ROSCO's toolbox).  Applied
+        only where the turbine's rotor table has a thrust coefficient: on
+        a turbine without one (the paper's analytic surface) the baseline
+        has no peak shaving, whatever this field says.
     wind_filter_corner : float
         Corner frequency (rad/s) of the wind filter of the minimum-pitch
         lookup, default 0.20944 (ROSCO's ``F_WECornerFreq``).
     smoothing : bool
         ROSCO's set-point smoothing in place of the switching rule,
-        default False (ROSCO's NREL-5MW: on).
+        default True (ROSCO's toolbox ``SS_Mode`` and its NREL-5MW
+        DISCON.IN).
     smoothing_vs_gain, smoothing_pc_gain, smoothing_corner : float
         ``SS_VSGain``, ``SS_PCGain`` and ``F_SSCornerFreq`` (rad/s),
         default ROSCO's 1.0, 0.05 and 0.6283.
@@ -113,8 +126,11 @@ class BaselineParams:
     rated_wind : float or None
         The rated wind speed (m/s) of ROSCO's grids (the schedule's winds
         and the peak-shaving table's): ROSCO's toolbox takes it as an
-        input (``v_rated``, 11.4 m/s for the NREL 5MW); default None:
-        windctl's :func:`~windctl.model.steady.rated_wind_speed`.
+        input (``v_rated``, 11.4 m/s for the NREL 5MW: the turbine's
+        nominal rated wind, not computed from its data); default None:
+        windctl's :func:`~windctl.model.steady.rated_wind_speed`, where
+        the steady power reaches P_rated (11.45 m/s for the NREL 5MW).
+        Set ROSCO's value to reproduce its tables exactly.
 
     Raises
     ------
@@ -123,8 +139,12 @@ class BaselineParams:
 
     Examples
     --------
-    >>> BaselineParams().schedule, BaselineParams.rosco().speed_filter
-    ('rosco', 1)
+    >>> b = BaselineParams()
+    >>> b.schedule, b.speed_filter, b.peak_shaving, b.smoothing
+    ('rosco', 1, 0.8, True)
+    >>> p = BaselineParams.plain()
+    >>> p.schedule, p.speed_filter, p.peak_shaving, p.smoothing
+    ('rosco', 0, None, False)
     """
 
     zeta: float = 0.7
@@ -133,12 +153,12 @@ class BaselineParams:
     torque_omega_n: float = 0.15
     torque_law: str = "constant-power"
     schedule: str = "rosco"
-    speed_filter: int = 0
+    speed_filter: int = 1
     filter_corner: float = 1.5708
     filter_damping: float = 0.7
-    peak_shaving: float = None
+    peak_shaving: float = 0.8
     wind_filter_corner: float = 0.20944
-    smoothing: bool = False
+    smoothing: bool = True
     smoothing_vs_gain: float = 1.0
     smoothing_pc_gain: float = 0.05
     smoothing_corner: float = 0.6283
@@ -172,12 +192,17 @@ class BaselineParams:
                 "rated_wind", self.rated_wind))
 
     @classmethod
-    def rosco(cls, **changes):
-        """ROSCO's NREL-5MW settings: first-order speed filter at 1.5708
-        rad/s, peak shaving at 80 %, set-point smoothing (1.0, 0.05,
-        0.6283 rad/s), ROSCO's schedule; `changes` override fields (e.g.
-        ``rated_wind=11.4``, ROSCO's input for the NREL 5MW)."""
-        values = dict(speed_filter=1, peak_shaving=0.8, smoothing=True)
+    def plain(cls, **changes):
+        """Without ROSCO's features: no speed filter, no peak shaving, the
+        switching rule in place of set-point smoothing (ROSCO's schedule
+        fit stays); `changes` override fields.
+
+        Examples
+        --------
+        >>> BaselineParams.plain(zeta=1.0).zeta
+        1.0
+        """
+        values = dict(speed_filter=0, peak_shaving=None, smoothing=False)
         values.update(changes)
         return cls(**values)
 
@@ -216,21 +241,31 @@ def baseline_control(turbine=None, params=None):
     turbine : TurbineParams or str, optional
         Default the paper's turbine.
     params : BaselineParams, optional
+        Default ``BaselineParams()``: ROSCO's features on (peak shaving
+        only if the turbine's rotor table has Ct,
+        :func:`has_thrust_table`).
 
     Returns
     -------
     control : EnvelopeControl
-        ``torque_mode="baseline"``, K of :func:`windctl.model.steady.region2_gain`,
-        the pitch schedule of :func:`windctl.design.schedule.pitch_gain_schedule`
-        just above the rated wind speed (the first of +0.01, 0.1, 0.25,
-        0.5 m/s in region 3) and at every integer wind speed above it to
-        cut-out, for the chosen torque law.
+        ``torque_mode="baseline"``, K of :func:`windctl.model.steady.region2_gain`
+        (times the gearbox efficiency), the pitch schedule of
+        :func:`windctl.design.schedule.pitch_gain_schedule` (``"rosco"``:
+        at ROSCO's winds, fitted; ``"points"``: just above the rated wind
+        speed, the first of +0.01, 0.1, 0.25, 0.5 m/s in region 3, and at
+        every integer wind speed above it to cut-out), for the chosen
+        torque law; the speed filter, the minimum-pitch table (None
+        without peak shaving) and the set-point smoothing of `params`.
 
     Examples
     --------
     >>> c = baseline_control("nrel-5mw")
     >>> round(c.turbine.to_generator_torque(c.K) / 97 ** 2, 5)   # K_g
     2.31055
+    >>> c.min_pitch_table is None, c.smoothing is None
+    (False, False)
+    >>> baseline_control("paper-600kw").min_pitch_table is None   # no Ct
+    True
     """
     p = load_turbine(turbine)
     b = BaselineParams() if params is None else params
@@ -251,7 +286,7 @@ def baseline_control(turbine=None, params=None):
         sched = pitch_gain_schedule(p, v=winds, zeta=b.zeta,
                                     omega_n=b.omega_n,
                                     torque_law=b.torque_law)
-    table = (None if b.peak_shaving is None
+    table = (None if b.peak_shaving is None or not has_thrust_table(p)
              else peak_shaving_table(p, b.peak_shaving, b.rated_wind))
     return EnvelopeControl(
         name="baseline", turbine=p, torque_mode="baseline",
@@ -263,6 +298,19 @@ def baseline_control(turbine=None, params=None):
         smoothing=((b.smoothing_vs_gain, b.smoothing_pc_gain,
                     b.smoothing_corner) if b.smoothing else None),
         notes=dict(schedule=sched, params=b, min_pitch_table=table))
+
+
+def has_thrust_table(turbine=None):
+    """Whether the turbine's rotor table has a thrust coefficient Ct (what
+    peak shaving needs).
+
+    Examples
+    --------
+    >>> has_thrust_table("nrel-5mw"), has_thrust_table("paper-600kw")
+    (True, False)
+    """
+    rotor = load_turbine(turbine).rotor
+    return rotor is not None and hasattr(rotor, "ct")
 
 
 def rosco_schedule_winds(turbine=None, rated_wind=None):
@@ -327,7 +375,7 @@ def peak_shaving_table(turbine=None, percent=0.8, rated_wind=None):
     if percent > 1.0:
         raise ValueError(f"percent = {percent!r} must be in (0, 1]")
     rotor = p.rotor
-    if rotor is None or not hasattr(rotor, "ct"):
+    if not has_thrust_table(p):
         raise ValueError(f"peak shaving needs a rotor table with Ct; "
                          f"turbine {p.name!r} has none")
     v_r = _v_rated(p) if rated_wind is None else rated_wind

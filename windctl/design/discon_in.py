@@ -40,20 +40,22 @@ entries                            windctl's value
 ``PC_MaxPit``, ``PC_MinPit``,      pitch_max, pitch_min, pitch_min (rad)
 ``PC_FinePit``
 ``PC_MaxRat``, ``PC_MinRat``       ± the pitch rate limit (rad/s)
-``SS_Mode``, ``PS_Mode``,          0: by default the baseline has no set-point
-``WE_Mode``                        smoothing (its switching rule instead), no
-                                   peak shaving, no wind-speed estimator
-``SS_Mode``, ``SS_VSGain``,        with ``BaselineParams.smoothing``: 1 and
-``SS_PCGain``, ``F_SSCornerFreq``  its gains and corner frequency
-``PS_Mode``, ``PS_BldPitchMin_N``, with ``BaselineParams.peak_shaving``: 1,
+``SS_Mode``, ``PS_Mode``,          0 when the option is off
+``WE_Mode``                        (``BaselineParams.plain()``: the switching
+                                   rule, no peak shaving); ``WE_Mode`` 0
+                                   always: no wind-speed estimator
+``SS_Mode``, ``SS_VSGain``,        with ``BaselineParams.smoothing`` (default):
+``SS_PCGain``, ``F_SSCornerFreq``  1, its gains and corner frequency
+``PS_Mode``, ``PS_BldPitchMin_N``, with ``BaselineParams.peak_shaving`` (default,
+                                   on a turbine with Ct): 1,
 ``PS_WindSpeeds``,                 the table of
 ``PS_BldPitchMin``,                :func:`~windctl.design.baseline.peak_shaving_table`
 ``F_WECornerFreq``                 (rad) and the wind filter (``WE_Mode`` 0:
                                    ROSCO looks it up on the filtered hub wind,
                                    as the baseline)
-``F_LPFType``,                      with ``BaselineParams.speed_filter``: the
-``F_LPFCornerFreq``,               filter's order, corner and damping
-``F_LPFDamping``
+``F_LPFType``,                      with ``BaselineParams.speed_filter``
+``F_LPFCornerFreq``,               (default 1): the filter's order, corner and
+``F_LPFDamping``                   damping (off: the template's)
 ``WE_BladeRadius``,                R, N, J (the whole drivetrain on the
 ``WE_GearboxRatio``, ``WE_Jtot``,  rotor shaft), ρ
 ``WE_RhoAir``
