@@ -165,7 +165,7 @@ def test_second_order_filter_is_the_bilinear_transform(corner, damping):
 
 
 def test_smoothing_shift_is_roscos_formula():
-    c = baseline_control(NREL, BaselineParams.rosco())
+    c = baseline_control(NREL)
     ep = c.parameter_array(0.05)
     # 10 deg above the minimum pitch at 4.5 MW
     got = kernels.smoothing_shift(12.0, 2.0, 4.5e6, ep)
@@ -217,7 +217,7 @@ def test_steady_states_match_rosco():
     """At every wind 4-24 m/s, after 60 s of steady wind: pitch within
     0.05 deg and power within 0.2 % of ROSCO's library with its NREL-5MW
     DISCON.IN (peak shaving sets the pitch at 10-12 m/s)."""
-    base = baseline_control(NREL, BaselineParams.rosco(
+    base = baseline_control(NREL, BaselineParams(
         rated_wind=ROSCO_RATED_WIND))
     rosco = rosco_control(NREL)
     for v in range(4, 25):
@@ -239,7 +239,7 @@ def test_turbulent_record_matches_rosco():
                                   duration=600.0)
     T, v = scenarios.load_case_wind("turbulent", o)
     out = {}
-    params = BaselineParams.rosco(rated_wind=ROSCO_RATED_WIND)
+    params = BaselineParams(rated_wind=ROSCO_RATED_WIND)
     for c, kw in (("baseline", dict(params=params)), ("rosco", {})):
         s = run_envelope("turbulent", c, NREL, engine="fast", wind=v,
                          duration=600.0, dt=o.dt, **kw).signals

@@ -101,8 +101,11 @@ def test_written_values_are_the_baselines_on_nrel5mw(tmp_path):
     assert v["WE_BladeRadius"] == 63.0 and v["WE_GearboxRatio"] == N
     assert v["WE_Jtot"] == pytest.approx(43702538.057)
     assert v["WE_RhoAir"] == 1.225 and v["VS_TSRopt"] == 7.5
+    # the default baseline has ROSCO's set-point smoothing and peak
+    # shaving (SS_Mode and PS_Mode 1, as ROSCO's own NREL-5MW file), the
+    # filtered hub wind in place of its estimator (WE_Mode 0)
     assert (v["VS_ControlMode"], v["VS_ConstPower"], v["SS_Mode"],
-            v["PS_Mode"], v["WE_Mode"]) == (1, 1, 0, 0, 0)
+            v["PS_Mode"], v["WE_Mode"]) == (1, 1, 1, 1, 0)
     assert "DT" not in v
     # the Cp table beside it, the turbine's own
     table = read_rotor_table(tmp_path / v["PerfFileName"])
@@ -124,7 +127,7 @@ def test_the_tuning_and_the_torque_law_are_written(tmp_path):
 
 @needs_rosco
 def test_the_rosco_options_are_written(tmp_path):
-    b = BaselineParams.rosco(speed_filter=2, rated_wind=11.4)
+    b = BaselineParams(speed_filter=2, rated_wind=11.4)
     v = read_discon_in(write_discon_in(NREL, tmp_path / "DISCON.IN", b))
     c = baseline_control(NREL, b)
     wind, beta = c.min_pitch_table
@@ -136,17 +139,19 @@ def test_the_rosco_options_are_written(tmp_path):
     assert v["PS_BldPitchMin_N"] == wind.size == 60
     np.testing.assert_array_equal(v["PS_WindSpeeds"], wind)
     np.testing.assert_array_equal(v["PS_BldPitchMin"], np.radians(beta))
-    # off (the default): ROSCO's modes 0, its filter kept from the template
-    d = read_discon_in(write_discon_in(NREL, tmp_path / "D2.IN"))
+    # off (BaselineParams.plain()): ROSCO's modes 0, its filter kept from
+    # the template
+    d = read_discon_in(write_discon_in(NREL, tmp_path / "D2.IN",
+                                       BaselineParams.plain()))
     assert (d["F_LPFType"], d["SS_Mode"], d["PS_Mode"]) == (1, 0, 0)
 
 
 @needs_rosco
 def test_rosco_with_the_written_options_holds_the_baselines_steady_state():
-    """ROSCO's library on the file written from BaselineParams.rosco():
+    """ROSCO's library on the file written from BaselineParams():
     at 11 m/s (shaved) the baseline's pitch and power to 0.005 deg, 0.01 %
     (ROSCO looks the same table up on the filtered hub wind, WE_Mode 0)."""
-    b = BaselineParams.rosco(rated_wind=11.4)
+    b = BaselineParams(rated_wind=11.4)
     w = np.full(2401, 11.0)
     base, lib = (run_envelope("steady", turbine=NREL, control=c,
                               engine="fast", duration=120.0,
@@ -194,7 +199,9 @@ def test_a_template_of_ones_own(tmp_path):
     own = edit_discon_in(_shipped(), tmp_path / "mine.IN",
                          {"F_LPFCornerFreq": 3.0})
     (tmp_path / "out").mkdir()
+    # the baseline's speed filter off: the template's filter is kept
     v = read_discon_in(write_discon_in(NREL, tmp_path / "out" / "DISCON.IN",
+                                       BaselineParams.plain(),
                                        template=own))
     assert v["F_LPFCornerFreq"] == 3.0
 

@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+from scipy import signal
 
 import windctl
 from windctl import kernels
@@ -24,13 +25,20 @@ NREL = load_turbine("nrel-5mw")
 
 @pytest.fixture(scope="module")
 def ramps():
-    return {(t, c): run_envelope("envelope-ramp", c, t, duration=600.0, engine="fast")
+    runs = {(t, c): run_envelope("envelope-ramp", c, t, duration=600.0,
+                                 engine="fast")
             for t in ("paper-600kw", "nrel-5mw")
             for c in ("baseline", "ip", "pi")}
+    for t in ("paper-600kw", "nrel-5mw"):     # ROSCO's features off
+        runs[(t, "baseline-plain")] = run_envelope(
+            "envelope-ramp", "baseline", t, duration=600.0, engine="fast",
+            params=BaselineParams.plain())
+    return runs
 
 
 @pytest.mark.parametrize("turbine", ["paper-600kw", "nrel-5mw"])
-@pytest.mark.parametrize("controller", ["baseline", "ip", "pi"])
+@pytest.mark.parametrize("controller", ["baseline", "baseline-plain", "ip",
+                                        "pi"])
 def test_ramp_crosses_rated_both_ways_within_the_rate_limits(
         ramps, turbine, controller):
     r = ramps[(turbine, controller)]
@@ -55,9 +63,15 @@ def test_ramp_crosses_rated_both_ways_within_the_rate_limits(
     assert np.all(r.signals["beta"] >= p.pitch_min)
     assert np.all(r.signals["beta"] <= p.pitch_max)
     # the mode (torque loop 0 / pitch active 1) of sample k + 1 is
-    # "β(k) left fine pitch": exactly the switching rule
-    np.testing.assert_array_equal(mode[1:],
-                                  r.signals["beta"][:-1] > p.pitch_min)
+    # "β(k) left the minimum pitch": with a fixed minimum (no peak-shaving
+    # table) exactly "β(k) left fine pitch"; with the table (the default
+    # baseline on a turbine with Ct) the minimum is at or above fine pitch
+    above_fine = r.signals["beta"][:-1] > p.pitch_min
+    if r.control.min_pitch_table is None:
+        np.testing.assert_array_equal(mode[1:], above_fine)
+    else:
+        assert np.all(above_fine[mode[1:] == 1])
+        assert np.sum(above_fine & (mode[1:] == 0)) > 0   # shaved at rest
 
 
 def test_nrel_ramp_switching_without_jumps(ramps):
@@ -73,16 +87,24 @@ def test_nrel_ramp_switching_without_jumps(ramps):
     assert abs(np.median(pe) / 5e6 - 1) < 2e-3
 
 
-def test_baseline_region2_is_k_omega_squared(ramps):
-    r = ramps[("nrel-5mw", "baseline")]
+@pytest.mark.parametrize("controller", ["baseline-plain", "baseline"])
+def test_baseline_region2_is_k_omega_squared(ramps, controller):
+    r = ramps[("nrel-5mw", controller)]
     c = r.control
     K = region2_gain("nrel-5mw")
     assert c.K == K
     np.testing.assert_allclose(c.turbine.to_generator_torque(K) / 97 ** 2,
                                2.3105537, rtol=1e-7)
     # on the slow ramp, well below rated: T_g = K ω² exactly (the PI sits
-    # at its lower saturation)
+    # at its lower saturation), ω the measured speed or, with ROSCO's
+    # first-order filter (the default), the speed filtered by Tustin's
+    # rule (scipy's bilinear + lfilter, started at steady state)
     w, tg, v = r.signals["omega"], r.signals["Tg"], r.v
+    order, corner, _ = c.speed_filter
+    if order:
+        assert (order, corner) == (1, 1.5708)
+        b, a = signal.bilinear([corner], [1.0, corner], fs=1 / 0.05)
+        w, _ = signal.lfilter(b, a, w, zi=signal.lfilter_zi(b, a) * w[0])
     sel = (v > 5.0) & (v < 9.0)
     np.testing.assert_allclose(tg[sel], K * w[sel] ** 2, rtol=1e-12)
 
@@ -311,7 +333,8 @@ def test_a_users_block_replaces_the_torque_law():
     import dataclasses
     lam = windctl.optimal_tip_speed_ratio(turbine=NREL)[0]
     k = region2_gain(NREL)
-    c = dataclasses.replace(baseline_control(NREL), name="mine",
+    c = dataclasses.replace(baseline_control(NREL, BaselineParams.plain()),
+                            name="mine",
                             torque_mode="track", torque_gains=None,
                             torque_block=_users_torque_law(k), lam_opt=lam)
     r = run_envelope("rated-crossing", control=c, turbine=NREL,

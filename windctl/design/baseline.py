@@ -338,8 +338,9 @@ def peak_shaving_table(turbine=None, percent=0.8, rated_wind=None):
     coefficient.
 
     At ROSCO's 60 winds (29 from cut-in to rated, 31 from rated to
-    cut-out) the unshaved steady states (:func:`operating_point`) give the
-    thrust T = ½ ρ π R² V² Ct(λ, β); where T exceeds ``percent`` × its
+    cut-out) the unshaved steady states (below rated ROSCO's
+    λ = min(λ_opt, ω_rated R / V) at fine pitch, with no minimum speed;
+    above, :func:`operating_point`) give the thrust T = ½ ρ π R² V² Ct(λ, β); where T exceeds ``percent`` × its
     peak, Ct is capped at the value that gives that thrust; elsewhere at
     the largest Ct over the table's pitch grid at that λ.  The minimum
     pitch is the pitch at which Ct(λ, ·) on the grid reaches the cap
@@ -382,9 +383,18 @@ def peak_shaving_table(turbine=None, percent=0.8, rated_wind=None):
     v = np.concatenate([
         np.linspace(p.v_cut_in, v_r, ROSCO_SCHEDULE_POINTS)[:-1],
         np.linspace(v_r, p.v_cut_out, ROSCO_SCHEDULE_POINTS + 1)])
-    ops = [operating_point(float(x), p, envelope=False) for x in v]
-    lam = np.array([op.lam for op in ops])
-    ct_op = np.array([rotor.ct(op.lam, op.beta) for op in ops])
+    # below rated ROSCO's toolbox tracks min(λ_opt, ω_rated R / V) at fine
+    # pitch, with no minimum speed (λ stays on the table at cut-in)
+    lam_opt = optimal_tip_speed_ratio(p.pitch_min, p)[0]
+    lam = np.empty(v.size)
+    beta_op = np.full(v.size, float(p.pitch_min))
+    for i, x in enumerate(v):
+        if x < v_r:
+            lam[i] = min(lam_opt, p.omega_rated * p.radius / x)
+        else:
+            op = operating_point(float(x), p, envelope=False)
+            lam[i], beta_op[i] = op.lam, op.beta
+    ct_op = np.array([rotor.ct(a, b) for a, b in zip(lam, beta_op)])
     area = 0.5 * p.rho * np.pi * p.radius ** 2
     thrust = area * v ** 2 * ct_op
     t_max = percent * thrust.max()
