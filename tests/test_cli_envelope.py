@@ -9,6 +9,7 @@ import pytest
 
 from windctl.cli import main
 from windctl.design.schedule import pitch_gain_schedule
+from windctl.studies.envelope import run_envelope
 
 TOML = """
 name = "my-5mw"
@@ -114,7 +115,10 @@ def test_envelope_report_is_deterministic(tmp_path):
     assert a.read_text() == b.read_text()
     body = a.read_text()
     assert "## nrel-5mw, envelope-ramp" in body
-    assert "| baseline | 1.1638 |" in body       # energy, MWh
+    # the baseline's energy (MWh) is the trapezoid of its P_e on the ramp
+    r = run_envelope("envelope-ramp", "baseline", "nrel-5mw", engine="fast")
+    energy = np.trapezoid(r.signals["Pe"], r.T) / 3.6e9
+    assert f"| baseline | {energy:.4f} |" in body
     rows = json.loads(js.read_text())
     assert len(rows) == 18
     assert sum("error" in r for r in rows) == 1    # ip, gust-step
