@@ -17,7 +17,8 @@ from windctl import kernels
 from windctl.control.discon import (read_discon_in, rosco_control,
                                     rosco_test_case)
 from windctl.design.baseline import (BaselineParams, baseline_control,
-                                     peak_shaving_table, rosco_schedule_winds)
+                                     has_thrust_table, peak_shaving_table,
+                                     rosco_schedule_winds)
 from windctl.model.turbine import load_turbine
 from windctl.studies import scenarios
 from windctl.model.steady import operating_point
@@ -45,6 +46,64 @@ NREL = load_turbine("nrel-5mw")
 def discon():
     return read_discon_in(os.path.join(rosco_test_case("NREL-5MW"),
                                        "DISCON.IN"))
+
+
+# ------------------------------------------- the defaults are ROSCO's
+
+def _schema_default(name):
+    """The default of an option in ROSCO's toolbox schema."""
+    import yaml
+    from importlib import resources
+    text = resources.files("rosco.toolbox.inputs").joinpath(
+        "toolbox_schema.yaml").read_text()
+    found = []
+
+    def walk(node):
+        if isinstance(node, dict):
+            for k, v in node.items():
+                if k == name and isinstance(v, dict) and "default" in v:
+                    found.append(v["default"])
+                walk(v)
+    walk(yaml.safe_load(text))
+    return found[0]
+
+
+@needs_rosco
+def test_the_defaults_are_roscos(discon):
+    """BaselineParams() has ROSCO's features as its NREL-5MW DISCON.IN and
+    its toolbox's defaults set them; plain() turns them off."""
+    b = BaselineParams()
+    assert b.speed_filter == discon["F_LPFType"] == _schema_default(
+        "F_LPFType")
+    assert b.filter_corner == discon["F_LPFCornerFreq"]
+    assert b.smoothing and discon["SS_Mode"] == _schema_default("SS_Mode")
+    assert (b.smoothing_vs_gain, b.smoothing_pc_gain, b.smoothing_corner) \
+        == (discon["SS_VSGain"], discon["SS_PCGain"],
+            discon["F_SSCornerFreq"]) == (_schema_default("ss_vsgain"),
+                                          _schema_default("ss_pcgain"),
+                                          _schema_default("f_ss_cornerfreq"))
+    assert discon["PS_Mode"] == 1
+    assert b.peak_shaving == _schema_default("ps_percent")
+    assert b.wind_filter_corner == discon["F_WECornerFreq"] == \
+        _schema_default("f_we_cornerfreq")
+    c = baseline_control(NREL)
+    assert c.speed_filter[:2] == (1, 1.5708)
+    assert c.smoothing == (1.0, 0.05, 0.6283)
+    np.testing.assert_array_equal(c.min_pitch_table[1],
+                                  peak_shaving_table(NREL, 0.8)[1])
+    p = baseline_control(NREL, BaselineParams.plain())
+    assert (p.speed_filter[0], p.min_pitch_table, p.smoothing) == (0, None,
+                                                                   None)
+
+
+def test_no_peak_shaving_without_ct():
+    """The paper's analytic surface has no Ct: the default baseline has no
+    minimum-pitch table there (not an error), the filter and the smoothing
+    it has."""
+    assert has_thrust_table(NREL) and not has_thrust_table("paper-600kw")
+    c = baseline_control("paper-600kw")
+    assert c.min_pitch_table is None
+    assert c.speed_filter[0] == 1 and c.smoothing is not None
 
 
 # ------------------------------------------------- the schedule (defect 1)

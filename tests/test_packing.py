@@ -12,7 +12,7 @@ from windctl.control.ip import ip_design, ip_kernel_arrays, SLIDING_MIN_N
 from windctl.control.pi import pi_kernel_arrays
 from windctl.control.envelope import (controller_arrays, envelope_controller,
                                       STATE_POSITIONS)
-from windctl.design.baseline import baseline_control
+from windctl.design.baseline import BaselineParams, baseline_control
 from windctl.design.envelope import ip_envelope_control
 from windctl.model.turbine import load_turbine
 from windctl.sim.fast import envelope_response
@@ -173,10 +173,17 @@ def test_unknown_estimator_form_is_refused():
 
 # --- envelope ---------------------------------------------------------
 
-def test_envelope_baseline_packed_by_name():
-    c = baseline_control("nrel-5mw")
+@pytest.mark.parametrize("plain", [False, True])
+def test_envelope_baseline_packed_by_name(plain):
+    """The default baseline (ROSCO's features: first-order speed filter at
+    1.5708 rad/s, the peak-shaving table, set-point smoothing 1.0, 0.05,
+    0.6283 rad/s, as ROSCO's NREL-5MW DISCON.IN) and BaselineParams.plain()
+    (all three off)."""
+    c = baseline_control("nrel-5mw",
+                         BaselineParams.plain() if plain else None)
     p, dt = c.turbine, 0.05
     kp, ki = c.torque_gains
+    on = 0.0 if plain else 1.0
     assert_slots(kernels.EP_FIELDS, c.parameter_array(dt), dict(
         dt=dt, omega_rated=p.omega_rated, torque_rated=p.torque_rated,
         torque_max=p.torque_max, power_rated=p.power_rated,
@@ -188,11 +195,13 @@ def test_envelope_baseline_packed_by_name():
         if c.torque_law == "constant-power" else kernels.TLAW_TORQUE,
         torque_mode_code=kernels.TQ_BASELINE, torque_kp=kp, torque_ki=ki,
         pitch_kind=kernels.CTRL_PI, torque_kind=kernels.CTRL_PI,
-        alpha_scheduled=0.0, speed_filter_code=0.0,
+        alpha_scheduled=0.0,
+        speed_filter_code=kernels.LPF_NONE if plain else kernels.LPF_FIRST,
         speed_filter_corner=1.5708, speed_filter_damping=0.7,
-        min_pitch_code=0.0,
-        wind_filter_corner=0.20944, smoothing=0.0, smoothing_vs_gain=0.0,
-        smoothing_pc_gain=0.0, smoothing_corner=0.0))
+        min_pitch_code=on,
+        wind_filter_corner=0.20944, smoothing=on,
+        smoothing_vs_gain=1.0 * on, smoothing_pc_gain=0.05 * on,
+        smoothing_corner=0.6283 * on))
 
 
 def test_envelope_ip_packed_by_name():
