@@ -340,9 +340,10 @@ def peak_shaving_table(turbine=None, percent=0.8, rated_wind=None):
     At ROSCO's 60 winds (29 from cut-in to rated, 31 from rated to
     cut-out) the unshaved steady states (below rated ROSCO's
     λ = min(λ_opt, ω_rated R / V) at fine pitch, with no minimum speed;
-    above, :func:`operating_point`) give the thrust T = ½ ρ π R² V² Ct(λ, β); where T exceeds ``percent`` × its
-    peak, Ct is capped at the value that gives that thrust; elsewhere at
-    the largest Ct over the table's pitch grid at that λ.  The minimum
+    above, :func:`operating_point`) give the thrust
+    T = ½ ρ π R² V² Ct(λ, β); where T exceeds ``percent`` × its peak, Ct
+    is capped at the value that gives that thrust; elsewhere at the
+    largest Ct over the table's pitch grid at that λ.  The minimum
     pitch is the pitch at which Ct(λ, ·) on the grid reaches the cap
     (linear between the grid points), never below fine pitch.
 

@@ -46,8 +46,8 @@ entries                            windctl's value
                                    always: no wind-speed estimator
 ``SS_Mode``, ``SS_VSGain``,        with ``BaselineParams.smoothing`` (default):
 ``SS_PCGain``, ``F_SSCornerFreq``  1, its gains and corner frequency
-``PS_Mode``, ``PS_BldPitchMin_N``, with ``BaselineParams.peak_shaving`` (default,
-                                   on a turbine with Ct): 1,
+``PS_Mode``, ``PS_BldPitchMin_N``, with ``BaselineParams.peak_shaving``
+                                   (default, on a turbine with Ct): 1,
 ``PS_WindSpeeds``,                 the table of
 ``PS_BldPitchMin``,                :func:`~windctl.design.baseline.peak_shaving_table`
 ``F_WECornerFreq``                 (rad) and the wind filter (``WE_Mode`` 0:
