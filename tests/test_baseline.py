@@ -75,7 +75,12 @@ def test_the_defaults_are_roscos(discon):
     b = BaselineParams()
     assert b.speed_filter == discon["F_LPFType"] == _schema_default(
         "F_LPFType")
-    assert b.filter_corner == discon["F_LPFCornerFreq"]
+    # the corner: ROSCO's toolbox rule, a quarter of the blade edgewise
+    # frequency of its NREL5MW.yaml (6.2831853 rad/s), as in its DISCON.IN
+    order, corner, _ = b.speed_filter_of(NREL)
+    assert order == 1 and b.filter_corner is None
+    assert corner == discon["F_LPFCornerFreq"]
+    assert b.speed_filter_of("paper-600kw")[0] == 0    # no blade frequency
     assert b.smoothing and discon["SS_Mode"] == _schema_default("SS_Mode")
     assert (b.smoothing_vs_gain, b.smoothing_pc_gain, b.smoothing_corner) \
         == (discon["SS_VSGain"], discon["SS_PCGain"],
@@ -98,12 +103,15 @@ def test_the_defaults_are_roscos(discon):
 
 def test_no_peak_shaving_without_ct():
     """The paper's analytic surface has no Ct: the default baseline has no
-    minimum-pitch table there (not an error), the filter and the smoothing
-    it has."""
+    minimum-pitch table there (not an error); nor a speed filter (the
+    turbine states no blade edgewise frequency); the smoothing it has.
+    A corner given sets the filter."""
     assert has_thrust_table(NREL) and not has_thrust_table("paper-600kw")
     c = baseline_control("paper-600kw")
     assert c.min_pitch_table is None
-    assert c.speed_filter[0] == 1 and c.smoothing is not None
+    assert c.speed_filter[0] == 0 and c.smoothing is not None
+    c = baseline_control("paper-600kw", BaselineParams(filter_corner=3.0))
+    assert c.speed_filter[:2] == (1, 3.0)
 
 
 # ------------------------------------------------- the schedule (defect 1)

@@ -99,12 +99,17 @@ class BaselineParams:
     speed_filter : {0, 1, 2}
         Order of ROSCO's generator-speed low-pass filter (0: off), default
         1 (ROSCO's toolbox ``F_LPFType`` and its NREL-5MW DISCON.IN).
-    filter_corner, filter_damping : float
-        Its corner frequency (rad/s) and damping (second order only),
-        default 1.5708 (ROSCO's NREL-5MW ``F_LPFCornerFreq``: its
-        toolbox's blade edgewise frequency / 4, a frequency that windctl's
-        turbines do not carry) and 0.7 (ROSCO's toolbox for a second-order
-        filter).
+    filter_corner : float or None
+        Its corner frequency (rad/s); default None: as ROSCO's toolbox, a
+        quarter of the turbine's
+        :attr:`~windctl.TurbineParams.blade_edgewise_frequency` (1.5708
+        rad/s for the NREL 5MW, its DISCON.IN's ``F_LPFCornerFreq``), and
+        no filter on a turbine that does not state that frequency (the
+        paper's: windctl does not invent a blade mode; ROSCO's toolbox
+        would assume 4 rad/s, a 1 rad/s filter, which sets the paper
+        turbine's pitch loop oscillating, docs/rosco.md).
+    filter_damping : float
+        Its damping (second order only), default 0.7 (ROSCO's toolbox).
     peak_shaving : float or None
         ROSCO's ``ps_percent`` (fraction of the unshaved peak thrust), in
         (0, 1], or None (off); default 0.8 (ROSCO's toolbox).  Applied
@@ -128,9 +133,11 @@ class BaselineParams:
         and the peak-shaving table's): ROSCO's toolbox takes it as an
         input (``v_rated``, 11.4 m/s for the NREL 5MW: the turbine's
         nominal rated wind, not computed from its data); default None:
-        windctl's :func:`~windctl.model.steady.rated_wind_speed`, where
-        the steady power reaches P_rated (11.45 m/s for the NREL 5MW).
-        Set ROSCO's value to reproduce its tables exactly.
+        as ROSCO, the turbine's published rated wind
+        (:attr:`~windctl.TurbineParams.v_rated`, 11.4 m/s for the NREL
+        5MW), or where the turbine gives none windctl's
+        :func:`~windctl.model.steady.rated_wind_speed`, where the steady
+        power reaches P_rated (10.90 m/s for the paper's turbine).
 
     Raises
     ------
@@ -154,7 +161,7 @@ class BaselineParams:
     torque_law: str = "constant-power"
     schedule: str = "rosco"
     speed_filter: int = 1
-    filter_corner: float = 1.5708
+    filter_corner: float = None
     filter_damping: float = 0.7
     peak_shaving: float = 0.8
     wind_filter_corner: float = 0.20944
@@ -169,6 +176,8 @@ class BaselineParams:
         for name in ("zeta", "omega_n", "torque_zeta", "torque_omega_n",
                      "filter_corner", "filter_damping", "wind_filter_corner",
                      "smoothing_corner"):
+            if name == "filter_corner" and self.filter_corner is None:
+                continue
             object.__setattr__(self, name,
                                check_positive(name, getattr(self, name)))
         for name in ("smoothing_vs_gain", "smoothing_pc_gain"):
@@ -190,6 +199,25 @@ class BaselineParams:
         if self.rated_wind is not None:
             object.__setattr__(self, "rated_wind", check_positive(
                 "rated_wind", self.rated_wind))
+
+    def speed_filter_of(self, turbine=None):
+        """(order, corner in rad/s, damping) of the speed filter on
+        `turbine`: order 0 where no corner is given or derived (see
+        `filter_corner`).
+
+        Examples
+        --------
+        >>> b = BaselineParams()
+        >>> b.speed_filter_of("nrel-5mw"), b.speed_filter_of("paper-600kw")
+        ((1, 1.5708, 0.7), (0, 0.0, 0.7))
+        """
+        corner = self.filter_corner
+        if corner is None:
+            f = load_turbine(turbine).blade_edgewise_frequency
+            corner = None if f is None else f / 4.0
+        if corner is None or self.speed_filter == 0:
+            return 0, 0.0 if corner is None else corner, self.filter_damping
+        return self.speed_filter, corner, self.filter_damping
 
     @classmethod
     def plain(cls, **changes):
@@ -231,6 +259,14 @@ def torque_pi_gains(p, zeta, omega_n):
 
 def _v_rated(p):
     return rated_wind_speed(p)
+
+
+def _grid_rated(p, rated_wind):
+    """The rated wind of ROSCO's grids: `rated_wind`, else the turbine's
+    published one, else windctl's steady-state one."""
+    if rated_wind is not None:
+        return rated_wind
+    return p.v_rated if p.v_rated is not None else _v_rated(p)
 
 
 def baseline_control(turbine=None, params=None):
@@ -293,7 +329,7 @@ def baseline_control(turbine=None, params=None):
         torque_law=b.torque_law, K=region2_gain(p) * b.gearbox_efficiency,
         torque_gains=torque_pi_gains(p, b.torque_zeta, b.torque_omega_n),
         pitch_schedule=(sched.beta, sched.Kp, sched.Ki),
-        speed_filter=(b.speed_filter, b.filter_corner, b.filter_damping),
+        speed_filter=b.speed_filter_of(p),
         min_pitch_table=table, wind_filter_corner=b.wind_filter_corner,
         smoothing=((b.smoothing_vs_gain, b.smoothing_pc_gain,
                     b.smoothing_corner) if b.smoothing else None),
@@ -316,18 +352,19 @@ def has_thrust_table(turbine=None):
 def rosco_schedule_winds(turbine=None, rated_wind=None):
     """The winds (m/s) of ROSCO's pitch schedule: its toolbox's
     ``linspace(V_rated, V_cut-out, PC_GS_n + 1)[1:]``, PC_GS_n = 30,
-    V_rated `rated_wind` or windctl's (default).
+    V_rated `rated_wind` or, by default, the turbine's published one
+    (:attr:`~windctl.TurbineParams.v_rated`), else windctl's.
 
     Examples
     --------
     >>> v = rosco_schedule_winds("nrel-5mw")
     >>> v.size, round(float(v[0]), 3), float(v[-1])
-    (30, 11.903, 25.0)
+    (30, 11.853, 25.0)
     >>> round(float(rosco_schedule_winds("nrel-5mw", 11.4)[0]), 3)
     11.853
     """
     p = load_turbine(turbine)
-    v_r = _v_rated(p) if rated_wind is None else rated_wind
+    v_r = _grid_rated(p, rated_wind)
     return np.linspace(v_r, p.v_cut_out,
                        ROSCO_SCHEDULE_POINTS + 1)[1:]
 
@@ -380,7 +417,7 @@ def peak_shaving_table(turbine=None, percent=0.8, rated_wind=None):
     if not has_thrust_table(p):
         raise ValueError(f"peak shaving needs a rotor table with Ct; "
                          f"turbine {p.name!r} has none")
-    v_r = _v_rated(p) if rated_wind is None else rated_wind
+    v_r = _grid_rated(p, rated_wind)
     v = np.concatenate([
         np.linspace(p.v_cut_in, v_r, ROSCO_SCHEDULE_POINTS)[:-1],
         np.linspace(v_r, p.v_cut_out, ROSCO_SCHEDULE_POINTS + 1)])

@@ -216,10 +216,10 @@ def discon_in_values(turbine, params=None):
 def _rosco_options(b, c):
     """The entries of the baseline's ROSCO options that are on."""
     out = {}
-    if b.speed_filter:
-        out.update(F_LPFType=b.speed_filter, F_LPFCornerFreq=b.filter_corner,
-                   F_LPFDamping=(b.filter_damping if b.speed_filter == 2
-                                 else 0.0))
+    order, corner, damping = b.speed_filter_of(c.turbine)
+    if order:
+        out.update(F_LPFType=order, F_LPFCornerFreq=corner,
+                   F_LPFDamping=(damping if order == 2 else 0.0))
     if b.smoothing:
         out.update(SS_Mode=1, SS_VSGain=b.smoothing_vs_gain,
                    SS_PCGain=b.smoothing_pc_gain,

@@ -174,8 +174,13 @@ class TurbineParams:
         default 0: the part N² J_g of `inertia` that sits on the generator
         side (:attr:`rotor_inertia` is the rest).
     v_rated : float or None
-        The published rated wind speed (m/s), for information; the steady
-        state computes its own (:func:`windctl.model.steady.rated_wind_speed`).
+        The published rated wind speed (m/s): the steady state computes
+        its own (:func:`windctl.model.steady.rated_wind_speed`); the
+        baseline's ROSCO grids use this one, as ROSCO's toolbox does.
+    blade_edgewise_frequency : float or None
+        The blades' first edgewise natural frequency (rad/s), or None (not
+        stated).  The baseline's generator-speed filter is set at a
+        quarter of it, as ROSCO's toolbox sets ``F_LPFCornerFreq``.
     overspeed_factor : float
         The overspeed safety limit :attr:`omega_overspeed` as a multiple
         of ω_rated, default :data:`OVERSPEED_TRIP_FACTOR` (1.2, ROSCO's
@@ -242,6 +247,7 @@ class TurbineParams:
     name: str = field(default="paper-600kw", compare=False)
     generator_inertia: float = 0.0
     v_rated: float = None
+    blade_edgewise_frequency: float = None
     overspeed_factor: float = OVERSPEED_TRIP_FACTOR
     structure: str = "rigid"
     structural: StructureParams = None
@@ -276,9 +282,10 @@ class TurbineParams:
             "omega_min", self.omega_min, allow_zero=True))
         object.__setattr__(self, "generator_inertia", check_positive(
             "generator_inertia", self.generator_inertia, allow_zero=True))
-        if self.v_rated is not None:
-            object.__setattr__(self, "v_rated",
-                               check_positive("v_rated", self.v_rated))
+        for name in ("v_rated", "blade_edgewise_frequency"):
+            if getattr(self, name) is not None:
+                object.__setattr__(self, name,
+                                   check_positive(name, getattr(self, name)))
         if self.generator_efficiency > 1:
             raise ValueError(f"generator_efficiency must be in (0, 1], got "
                              f"{self.generator_efficiency!r}")

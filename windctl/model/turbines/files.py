@@ -18,7 +18,9 @@ degrees::
     # optional: rho, generator_inertia (HSS), gearbox_ratio, damping,
     # generator_efficiency, omega_min, torque_rate_max (rotor shaft),
     # pitch_rate_max (deg/s), v_rated, overspeed_factor (the overspeed
-    # safety limit / omega_rated, default TurbineParams's 1.2), structure
+    # safety limit / omega_rated, default TurbineParams's 1.2),
+    # blade_edgewise_frequency (rad/s: the baseline's speed filter at a
+    # quarter of it, as ROSCO's toolbox), structure
     # ("rigid", default, "drivetrain", "tower" or "full")
 
     [drivetrain]                     # optional section, low-speed shaft
@@ -55,7 +57,7 @@ FILE_DEFAULTS = {"rho": 1.225, "generator_inertia": 0.0,
                  "torque_rate_max": float("inf"),
                  "pitch_rate_max": float("inf"), "v_rated": None}
 # optional keys without a file default: TurbineParams's own applies
-_OPTIONAL = ("overspeed_factor",)
+_OPTIONAL = ("overspeed_factor", "blade_edgewise_frequency")
 _NUMERIC = _REQUIRED[1:] + tuple(FILE_DEFAULTS) + _OPTIONAL
 #: Keys of the optional sections of a turbine file, and their
 #: :class:`~windctl.model.structure.StructureParams` field.

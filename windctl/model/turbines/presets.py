@@ -61,7 +61,10 @@ def _nrel_5mw():
     Minimum speed: ROSCO's VS_MinOMSpd 34.643 rad/s on the generator, i.e.
     λ_opt V_cut-in / R (TP-500-38060's 6.9 rpm would put λ = 15.2 at
     cut-in, outside the table's 2…14.5).  pitch_max = 30° is the table's
-    edge (the actuator reaches 90°, the table does not).
+    edge (the actuator reaches 90°, the table does not).  Blade edgewise
+    frequency 6.2832 rad/s (1 Hz): ROSCO's ``NREL5MW.yaml``
+    (``bld_edgewise_freq`` 6.2831853), to the digits of its DISCON.IN's
+    filter corner, ``F_LPFCornerFreq`` 1.5708 = a quarter of it.
     """
     n = 97.0
     j_r, j_g = 38677040.613, 534.116
@@ -73,7 +76,8 @@ def _nrel_5mw():
         omega_min=34.64286 / n, torque_max=47403.0 * n,
         torque_rate_max=40e3 * n, pitch_min=0.0, pitch_max=30.0,
         pitch_rate_max=math.degrees(0.1745), v_cut_in=3.0, v_cut_out=25.0,
-        v_rated=11.4, rho=1.225, generator_efficiency=0.944)
+        v_rated=11.4, blade_edgewise_frequency=6.2832, rho=1.225,
+        generator_efficiency=0.944)
 
 
 #: NREL 5MW's structural parameters (:class:`~windctl.model.turbine.StructureParams`
