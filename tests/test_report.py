@@ -342,6 +342,28 @@ def test_tables_flag_unrealisable_runs_beside_the_realisable_reading():
     assert "10 deg/s pitch, 120 kN·m/s torque" in text
 
 
+def test_tables_mark_overspeeding_runs():
+    """A run whose rotor crossed the overspeed limit is marked in every
+    cell of its column, its events and peak are rows, and a note and the
+    report's paragraph name it."""
+    res = fake_results()
+    res["high-wind"]["pi"].update(overspeed_events=2.0, omega_max_ratio=1.3)
+    res["high-wind"]["ip"].update(overspeed_events=0.0, omega_max_ratio=1.1)
+    text = format_tables(res)
+    lines = text.splitlines()
+    # Table IX (high wind), the last of each row
+    row = [x for x in lines if x.startswith("overspeed events")][-1]
+    assert row.split()[2:] == ["–", "0", "–", "2‡"]
+    row = [x for x in lines if x.startswith("highest ω / ω_rated")][-1]
+    assert row.split()[-2:] == ["–", "1.300"]
+    mae = [x for x in lines if x.startswith("ω MAE")][-1]   # Table IX
+    assert mae.split()[6].endswith("‡") and not mae.split()[4].endswith("‡")
+    assert text.rstrip().splitlines()[-1].startswith(
+        "‡ the run's rotor crossed the turbine's overspeed safety limit")
+    report = report_text(res)
+    assert ("high-wind `pi` (2 event(s), peak 1.300 ω_rated)" in report)
+
+
 def test_report_gives_what_the_limits_cost():
     text = report_text(_with_realisable(fake_results()))
     assert "low-wind `pi` +10 %" in text and "low-wind `ip` +0 %" in text

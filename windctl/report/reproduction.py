@@ -35,7 +35,7 @@ from .plots import plot_result, save_figure
 
 __all__ = ["PAPER_TABLES", "PAPER_TABLE_NUMBERS", "PAPER_WINDOW",
            "PAPER_DURATION", "EXTRA_ROWS", "Run", "reproduce", "REALISABLE",
-           "REALISABLE_ENGINE", "UNREALISABLE_MARK",
+           "REALISABLE_ENGINE", "UNREALISABLE_MARK", "OVERSPEED_MARK",
            "format_tables", "write_report", "report_text"]
 
 #: The paper's metric tables, VI (low wind) and IX (high wind), by metric:
@@ -71,7 +71,9 @@ _ROW_NAMES = {"omega_mae": "ω MAE (rad/s)", "omega_std": "ω std (rad/s)",
               "pitch_rate_demand_max": "largest β rate (deg/s)",
               "torque_rate_demand_max_knm": "largest T_g rate (kN·m/s)",
               "rate_limited": "at a rate limit (β / T_g)",
-              "actuators_realisable": "actuators realisable"}
+              "actuators_realisable": "actuators realisable",
+              "overspeed_events": "overspeed events",
+              "omega_max_ratio": "highest ω / ω_rated"}
 #: for each metric: does a larger value win?
 _HIGHER_WINS = {"pt_mean_kw": True}
 
@@ -90,6 +92,10 @@ REALISABLE_ENGINE = "fast"
 #: (``actuators_realisable`` = 0.0,
 #: :func:`windctl.analysis.metrics.actuator_metrics`) in the tables.
 UNREALISABLE_MARK = "†"
+#: The mark of a run whose rotor crossed the turbine's overspeed safety
+#: limit (``overspeed_events`` > 0,
+#: :func:`windctl.analysis.metrics.overspeed_metrics`) in the tables.
+OVERSPEED_MARK = "‡"
 
 #: A run's T_g command counts as saturating when it is at a limit at
 #: least this fraction of the time.
@@ -403,7 +409,7 @@ def format_tables(results, markdown=False):
     if note:
         lines += [f"**{note}**" if markdown else note, ""]
     real = results.get(REALISABLE, {})
-    flagged = False
+    flagged = overspeed = False
     for scen in ("low-wind", "high-wind"):
         table = PAPER_TABLE_NUMBERS[scen]["metrics"]
         # (column, metrics of the run) in order: the paper's literal
@@ -443,14 +449,26 @@ def format_tables(results, markdown=False):
                 row.append(_demand_cell(m, metric))
             row += [""] * (len(head) - len(row))
             rows.append(tuple(row))
+        for metric in _SAFETY_ROWS:
+            row = [_ROW_NAMES[metric]]
+            for col, m in cols:
+                if col in paper_col:
+                    row.append("–")
+                row.append(_safety_cell(m, metric))
+            row += [""] * (len(head) - len(row))
+            rows.append(tuple(row))
         flagged = flagged or any(m.get("actuators_realisable") == 0.0
                                  for _, m in cols)
+        overspeed = overspeed or any(m.get("overspeed_events", 0) > 0
+                                     for _, m in cols)
         title = (f"Table {table} ({scen}; windctl {_span(window)}, paper "
                  f"{_span(PAPER_WINDOW)})")
         lines += ([f"### {title}", ""] if markdown else [title])
         lines += _table(rows, markdown) + [""]
     if flagged:
         lines += [_unrealisable_note(), ""]
+    if overspeed:
+        lines += [_overspeed_note(), ""]
     return "\n".join(lines)
 
 
@@ -460,11 +478,30 @@ _DEMAND_ROWS = ("pitch_rate_demand_max", "torque_rate_demand_max_knm",
                 "rate_limited", "actuators_realisable")
 
 
+#: The rows of Tables VI and IX below the demands: the overspeed safety
+#: events.
+_SAFETY_ROWS = ("overspeed_events", "omega_max_ratio")
+
+
 def _flagged(metrics, text):
-    """`text`, marked when the run's actuator demands are unrealisable."""
-    if metrics.get("actuators_realisable") == 0.0 and text != "–":
-        return text + UNREALISABLE_MARK
+    """`text`, marked when the run's actuator demands are unrealisable
+    and when its rotor overspeeds."""
+    if text == "–":
+        return text
+    if metrics.get("actuators_realisable") == 0.0:
+        text += UNREALISABLE_MARK
+    if metrics.get("overspeed_events", 0) > 0:
+        text += OVERSPEED_MARK
     return text
+
+
+def _safety_cell(m, metric):
+    if not m or metric not in m:
+        return "–"
+    if metric == "overspeed_events":
+        n = m[metric]
+        return f"{n:.0f}" + (OVERSPEED_MARK if n > 0 else "")
+    return f"{m[metric]:.3f}"
 
 
 def _winner_flagged(metric, runs):
@@ -574,6 +611,16 @@ def _unrealisable_note():
             "columns: the paper's literal reading (no rate limits); "
             "*realisable*: the controllers rate limited at the turbine's "
             f"limits (run on the {REALISABLE_ENGINE} engine).")
+
+
+def _overspeed_note():
+    t = TurbineParams()
+    return (f"{OVERSPEED_MARK} the run's rotor crossed the turbine's "
+            "overspeed safety limit (`overspeed_events` > 0: "
+            f"{t.overspeed_factor:g} x omega_rated = "
+            f"{t.omega_overspeed:.3g} rad/s, the convention of ROSCO's "
+            "shutdown threshold; a protection system would have tripped "
+            "the turbine there).")
 
 
 def _table(rows, markdown):
@@ -1026,6 +1073,18 @@ def report_text(results, fig_dir=None):
             f"actuator demands are not realisable ({UNREALISABLE_MARK}): "
             + (", ".join(flagged) if flagged else "none")
             + " (see *Realisable actuators* below).", ""]
+    over = [f"{scen} `{ctrl}` ({m['overspeed_events']:.0f} event(s), "
+            f"peak {m['omega_max_ratio']:.3f} ω_rated)"
+            for scen in ("low-wind", "high-wind")
+            for ctrl, m in results[scen].items()
+            if m.get("overspeed_events", 0) > 0]
+    parts += [f"**Overspeed ({OVERSPEED_MARK}).** Runs whose rotor crosses "
+              f"the overspeed safety limit ({turbine.overspeed_factor:g} "
+              f"ω_rated = {turbine.omega_overspeed:.3g} rad/s), where a "
+              "turbine's protection would trip: "
+              + (", ".join(over) if over else "none")
+              + ". Their rows in the tables are marked; a 'better' verdict "
+              "on such a run is not a verdict a turbine could act on.", ""]
     parts += _torque_loop_note(results, turbine)
     if all(results[s] for s in _FAULTS):
         parts += _fault_section(results, turbine)
