@@ -441,20 +441,13 @@ def format_tables(results, markdown=False):
             if len(head) > len(row):
                 row.append(_winner_flagged(metric, real[scen]))
             rows.append(tuple(row))
-        for metric in _DEMAND_ROWS:
+        for metric, cell in ([(x, _demand_cell) for x in _DEMAND_ROWS]
+                             + [(x, _safety_cell) for x in _SAFETY_ROWS]):
             row = [_ROW_NAMES[metric]]
             for col, m in cols:
                 if col in paper_col:
                     row.append("–")
-                row.append(_demand_cell(m, metric))
-            row += [""] * (len(head) - len(row))
-            rows.append(tuple(row))
-        for metric in _SAFETY_ROWS:
-            row = [_ROW_NAMES[metric]]
-            for col, m in cols:
-                if col in paper_col:
-                    row.append("–")
-                row.append(_safety_cell(m, metric))
+                row.append(cell(m, metric))
             row += [""] * (len(head) - len(row))
             rows.append(tuple(row))
         flagged = flagged or any(m.get("actuators_realisable") == 0.0
