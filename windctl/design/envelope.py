@@ -8,12 +8,14 @@ an :class:`~windctl.control.envelope.EnvelopeControl` (the baseline's is
 
 import numpy as np
 
-from ..control.envelope import EnvelopeControl
+from .._checks import check_choice, check_positive
+from ..control.envelope import EnvelopeControl, SPEED_FILTER_ORDERS
 from ..control.ip import IPParams
 from ..model.linear import torque_sensitivities
 from ..model.steady import (operating_point, optimal_tip_speed_ratio,
                             rated_wind_speed)
 from ..model.turbine import TurbineParams, load_turbine
+from .baseline import BaselineParams
 from .tuning import tune_loop
 
 __all__ = ["ip_envelope_control", "pi_envelope_control", "PAPER_ENVELOPE_IP"]
@@ -33,6 +35,18 @@ PAPER_ENVELOPE_IP = {"torque": dict(K_P=0.45, alpha=-5e-7, v=8.0),
                      "pitch": dict(K_P=4.0, alpha=-1.0, v=16.0)}
 
 
+def _speed_filter(order, corner, damping):
+    """The ``EnvelopeControl.speed_filter`` triple of the options, checked;
+    the corner frequency and damping default to the baseline's
+    (:class:`~windctl.design.baseline.BaselineParams`: ROSCO's NREL-5MW
+    ``F_LPFCornerFreq``)."""
+    check_choice("speed_filter", order, SPEED_FILTER_ORDERS)
+    corner = BaselineParams.filter_corner if corner is None else corner
+    damping = BaselineParams.filter_damping if damping is None else damping
+    return (order, check_positive("filter_corner", corner),
+            check_positive("filter_damping", damping))
+
+
 def _input_gains(p, v_torque, v_pitch):
     """(b_torque, b_pitch): ∂ω̇/∂T_g = −1/J and ∂ω̇/∂β = (∂T_t/∂β)/J."""
     op = operating_point(v_pitch, p)
@@ -40,7 +54,9 @@ def _input_gains(p, v_torque, v_pitch):
 
 
 def ip_envelope_control(turbine=None, window=20.0, torque_law="constant-power",
-                        estimator="algebraic", scheduled=False):
+                        estimator="algebraic", scheduled=False,
+                        speed_filter=0, filter_corner=None,
+                        filter_damping=None):
     """The paper's iPs across the envelope (torque iP below rated, pitch iP
     above) with the switching rule of this module.
 
@@ -54,10 +70,44 @@ def ip_envelope_control(turbine=None, window=20.0, torque_law="constant-power",
     region 3), scheduled on the pitch — issue 10, item 8 for the iP: the
     pitch gain b falls by an order of magnitude from rated to cut-out.
 
+    Parameters
+    ----------
+    turbine : TurbineParams or str, optional
+        Default the paper's turbine.
+    window : float
+        The iPs' estimation window τ (s), default 20.
+    torque_law : {"constant-power", "constant-torque"}
+        Region-3 torque law.
+    estimator : str
+        The iPs' estimator (:data:`windctl.control.ip.ESTIMATORS`).
+    scheduled : bool
+        Schedule the pitch iP's α on the pitch (default False).
+    speed_filter : {0, 1, 2}
+        Order of ROSCO's generator-speed low-pass filter in front of both
+        iPs (``EnvelopeControl.speed_filter``, the baseline's filter,
+        :func:`windctl.kernels.env_filtered`): 0 (off, default), 1 or 2.
+    filter_corner, filter_damping : float, optional
+        Its corner frequency (rad/s) and damping (second order only);
+        default the baseline's, 1.5708 rad/s (ROSCO's NREL-5MW
+        ``F_LPFCornerFreq``) and 0.7.
+
     Returns
     -------
     control : EnvelopeControl
+
+    Raises
+    ------
+    ValueError
+        If the filter's order is not 0, 1 or 2, or its corner frequency or
+        damping is not > 0.
+
+    Examples
+    --------
+    >>> c = ip_envelope_control("nrel-5mw", speed_filter=1)
+    >>> c.speed_filter
+    (1, 1.5708, 0.7)
     """
+    lpf = _speed_filter(speed_filter, filter_corner, filter_damping)
     p = load_turbine(turbine)
     paper = TurbineParams()
     bt0, bp0 = _input_gains(paper, 8.0, 16.0)
@@ -84,12 +134,14 @@ def ip_envelope_control(turbine=None, window=20.0, torque_law="constant-power",
         name="ip", turbine=p, torque_mode="track", torque_law=torque_law,
         torque_ip=torque, pitch_ip=pitch,
         lam_opt=optimal_tip_speed_ratio(p.pitch_min, p)[0],
-        pitch_alpha_schedule=alpha_sched, notes=dict(v_pitch=v_pitch))
+        pitch_alpha_schedule=alpha_sched, notes=dict(v_pitch=v_pitch),
+        speed_filter=lpf)
 
 
 def pi_envelope_control(turbine=None, torque_law="constant-power",
                         lags="default", scheduled=False, v_torque=None,
-                        v_pitch=None):
+                        v_pitch=None, speed_filter=0, filter_corner=None,
+                        filter_damping=None):
     """Ziegler–Nichols PIs across the envelope (torque PI tracking ω*,
     pitch PI on ω_rated) with the switching rule of this module.
 
@@ -101,11 +153,16 @@ def pi_envelope_control(turbine=None, torque_law="constant-power",
     pitch gains tuned at each integer wind speed of region 3 and scheduled
     on the pitch (issue 10,
     item 8: Ku falls with the wind, fixed gains lose their margin).
+    `speed_filter`, `filter_corner`, `filter_damping`: ROSCO's
+    generator-speed low-pass filter in front of both PIs, as
+    :func:`ip_envelope_control` (default off; the gains are tuned without
+    it).
 
     Returns
     -------
     control : EnvelopeControl
     """
+    lpf = _speed_filter(speed_filter, filter_corner, filter_damping)
     p = load_turbine(turbine)
     v_torque = round(_region2_mid(p)) if v_torque is None else v_torque
     v_pitch = round(_region3_mid(p)) if v_pitch is None else v_pitch
@@ -126,4 +183,5 @@ def pi_envelope_control(turbine=None, torque_law="constant-power",
         name="pi", turbine=p, torque_mode="track", torque_law=torque_law,
         torque_gains=(tq.Kp, tq.Ki), pitch_schedule=sched,
         lam_opt=optimal_tip_speed_ratio(p.pitch_min, p)[0],
-        notes=dict(v_torque=v_torque, winds=winds.tolist(), lags=lags))
+        notes=dict(v_torque=v_torque, winds=winds.tolist(), lags=lags),
+        speed_filter=lpf)

@@ -24,7 +24,11 @@ every controller (the wind depends on the mean, the class, the seed, the
 duration and dt only), so the paired differences remove the seed-to-seed
 variance the controllers share.
 
-A *controller* is a preset name (``ip``, ``pi``, ``pi-zn``) or, in a
+A *controller* is a preset name (``ip``, ``pi``, ``pi-zn``), a
+full-envelope controller with variant suffixes
+(:func:`windctl.studies.envelope.controller_variant`: ``ip+lpf``, the iP
+behind ROSCO's generator-speed low-pass filter; it runs the full-envelope
+loop) or, in a
 mapping ``label -> (preset, {path: value})``, a preset with changed
 parameters (the paths of :mod:`windctl.studies.sweep`: options such as
 ``window_reading`` or controller fields such as ``torque.K_P``), e.g. to
@@ -74,7 +78,7 @@ from ..sim.result import METRIC_NAMES, METRIC_UNITS
 from ..wind.turbulence import WIND_CLASSES
 from . import scenarios
 from .envelope import (ENVELOPE_CONTROLLERS, envelope_control, envelope_metrics,
-                       run_envelope)
+                       run_envelope, controller_variant)
 from .runner import run_tasks
 from .sweep import (MAX_RUNS, flatten_metrics, sweep, parse_values,
                     resolve_run)
@@ -171,8 +175,11 @@ def _arms(controllers):
     arms = {}
     for label, spec in items:
         preset, params = (spec, {}) if isinstance(spec, str) else spec
-        check_choice("controller", preset,
-                     tuple(scenarios.CONTROLLERS) + ("baseline", "rosco"))
+        if "+" in str(preset):
+            controller_variant(preset)       # a full-envelope variant
+        else:
+            check_choice("controller", preset,
+                         tuple(scenarios.CONTROLLERS) + ("baseline", "rosco"))
         if label in arms:
             raise ValueError(f"controller {label!r} is given twice")
         bad = {"scenario", "controller", "wind_mean", "seed"} & set(params)
@@ -207,7 +214,7 @@ def _winds(winds, turbine, envelope=False):
 def _envelope_arms(arms):
     """Check that every arm has a full-envelope form (no variants)."""
     for label, (preset, params) in arms.items():
-        if preset not in ENVELOPE_CONTROLLERS:
+        if str(preset).split("+")[0] not in ENVELOPE_CONTROLLERS:
             raise ValueError(
                 f"controller {preset!r} has no full-envelope form; with "
                 "another turbine than the paper's or with 'baseline' every "
@@ -696,7 +703,8 @@ class Comparison:
         The metrics of ``summary`` and ``paired``.
     info : dict
         The setup: controllers, winds, seeds, classes, duration, dt,
-        engine, turbine, confidence, V_ave, failed_runs,
+        engine, turbine (the name given, or ``"custom"``), turbine_name
+        (the turbine's own), structure, confidence, V_ave, failed_runs,
         practical_threshold.
     failures : pandas.DataFrame
         :func:`windctl.analysis.stats.failure_rates` per wind and
@@ -770,9 +778,11 @@ def compare(controllers=("ip", "pi"), winds=(8.0, 16.0), seeds=6,
     controllers : sequence of str, str or mapping
         Presets (``"ip,pi"`` or ``["ip", "pi", "pi-zn"]``), or
         ``{label: (preset, {path: value})}`` (see the module docstring).
-        With ``"baseline"`` (or another turbine than the paper's) every
-        controller runs the full-envelope loop: ``baseline``, ``ip``,
-        ``pi`` only, no variants.
+        With ``"baseline"``, a variant (``"ip+lpf"``) or another turbine
+        than the paper's every controller runs the full-envelope loop:
+        ``baseline``, ``ip``, ``pi``, ``rosco`` and the variants of
+        :data:`windctl.studies.envelope.CONTROLLER_VARIANTS` only, no
+        parameter paths.
     winds : sequence of float or str
         Mean wind speeds (m/s), or a range ``"4:24:2"``
         (:func:`windctl.studies.sweep.parse_values`).  Means within
@@ -863,7 +873,8 @@ def compare(controllers=("ip", "pi"), winds=(8.0, 16.0), seeds=6,
     p = _turbine(turbine)
     arms = _arms(controllers)
     envelope = (p != TurbineParams()
-                or any(a[0] in ("baseline", "rosco") for a in arms.values()))
+                or any(a[0] in ("baseline", "rosco") or "+" in a[0]
+                       for a in arms.values()))
     if envelope:
         _envelope_arms(arms)
     winds = _winds(winds, p, envelope)
@@ -942,6 +953,7 @@ def compare(controllers=("ip", "pi"), winds=(8.0, 16.0), seeds=6,
                 practical_threshold=threshold, window=tuple(base.window),
                 v_rated=scenarios.rated_wind_speed(p),
                 turbine=turbine if isinstance(turbine, str) else "custom",
+                turbine_name=p.name, structure=p.structure,
                 loop="envelope" if envelope else "load-case",
                 actuators=("realisable" if envelope
                            else base.actuators

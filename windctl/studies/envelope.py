@@ -34,13 +34,15 @@ speed tracking against the steady speed of the instantaneous wind, power
 error in region 3, time in each region, actuator travel and peak rates.
 """
 
+import dataclasses
+
 import numpy as np
 
 from .._checks import check_choice, check_positive
 from ..analysis.loads import structural_load_metrics
 from ..analysis.metrics import (actuator_metrics, error_stats,
                                 overspeed_metrics, travel)
-from ..design.baseline import baseline_control
+from ..design.baseline import BaselineParams, baseline_control
 from ..design.discon_in import rosco_envelope_control
 from ..design.envelope import ip_envelope_control, pi_envelope_control
 from ..model.steady import rated_wind_speed, region2_speed, REGIONS
@@ -54,10 +56,20 @@ from .scenarios import ScenarioOptions
 __all__ = ["ENVELOPE_SCENARIOS", "ENVELOPE_CONTROLLERS", "DEFAULT_DURATIONS",
            "ENVELOPE_SIGNALS", "envelope_wind", "envelope_control",
            "envelope_response", "envelope_metrics", "run_envelope",
-           "operating_region", "LOW_WIND_MARGIN", "lowest_wind"]
+           "operating_region", "LOW_WIND_MARGIN", "lowest_wind",
+           "CONTROLLER_VARIANTS", "controller_variant"]
 
 ENVELOPE_SCENARIOS = ("envelope-ramp", "rated-crossing", "gust-step")
 ENVELOPE_CONTROLLERS = ("baseline", "ip", "pi", "rosco")
+#: Named variants of the envelope controllers, written after the
+#: controller with ``+`` (``"ip+lpf"``, ``"baseline+nolpf"``): suffix ->
+#: options of :func:`envelope_control`.  ``lpf``: ROSCO's first-order
+#: generator-speed low-pass filter at the baseline's corner frequency
+#: (1.5708 rad/s); ``nolpf``: no speed filter (whatever the controller's
+#: default).
+CONTROLLER_VARIANTS = {"lpf": {"speed_filter": 1},
+                       "nolpf": {"speed_filter": 0}}
+
 DEFAULT_DURATIONS = {"envelope-ramp": 1200.0, "rated-crossing": 600.0,
                      "gust-step": 500.0}
 
@@ -124,11 +136,54 @@ def envelope_wind(scenario, t, turbine=None):
     return np.clip(levels[k], v_in, v_out)
 
 
+def controller_variant(name):
+    """The controller and the options of a name with variant suffixes.
+
+    Parameters
+    ----------
+    name : str
+        A controller of :data:`ENVELOPE_CONTROLLERS` (but ``"rosco"``),
+        then any suffixes ``+<variant>`` of :data:`CONTROLLER_VARIANTS`
+        (a later one overrides an earlier one's options).
+
+    Returns
+    -------
+    (controller, options) : (str, dict)
+
+    Raises
+    ------
+    ValueError
+        For an unknown controller or variant.
+
+    Examples
+    --------
+    >>> controller_variant("ip+lpf")
+    ('ip', {'speed_filter': 1})
+    >>> controller_variant("baseline")
+    ('baseline', {})
+    """
+    parts = [x.strip() for x in str(name).split("+")]
+    controller, variants = parts[0], parts[1:]
+    check_choice("controller", controller, ENVELOPE_CONTROLLERS)
+    options = {}
+    for v in variants:
+        if v not in CONTROLLER_VARIANTS:
+            raise ValueError(f"controller {name!r}: unknown variant {v!r}; "
+                             "allowed: " + ", ".join(CONTROLLER_VARIANTS))
+        options.update(CONTROLLER_VARIANTS[v])
+    if variants and controller == "rosco":
+        raise ValueError(f"controller {name!r}: ROSCO's compiled controller "
+                         "takes its filters from its DISCON.IN, no variant")
+    return controller, options
+
+
 def envelope_control(controller, turbine=None, **options):
     """The :class:`EnvelopeControl` of a controller name.
 
     ``"baseline"``: :func:`windctl.design.baseline.baseline_control`
-    (`options`: ``params=BaselineParams(...)``); ``"ip"``:
+    (`options`: ``params=BaselineParams(...)``, and fields of
+    :class:`~windctl.design.baseline.BaselineParams` such as
+    ``speed_filter=1``, which replace those of `params`); ``"ip"``:
     :func:`~windctl.design.envelope.ip_envelope_control`; ``"pi"``:
     :func:`~windctl.design.envelope.pi_envelope_control` (e.g.
     ``scheduled=True``); ``"rosco"``: ROSCO's compiled controller with
@@ -137,9 +192,25 @@ def envelope_control(controller, turbine=None, **options):
     :func:`windctl.design.discon_in.rosco_envelope_control` (a
     :class:`~windctl.control.discon.DisconControl`; `options`:
     ``infile=...``, ``params=BaselineParams(...)``, ``write=True`` or
-    entries of the DISCON.IN).
+    entries of the DISCON.IN).  A name may carry variant suffixes
+    (:func:`controller_variant`: ``"ip+lpf"``); `options` override them.
+
+    Examples
+    --------
+    >>> envelope_control("baseline+lpf", "nrel-5mw").speed_filter
+    (1, 1.5708, 0.7)
+    >>> envelope_control("pi", "nrel-5mw").speed_filter
+    (0, 1.5708, 0.7)
     """
-    check_choice("controller", controller, ENVELOPE_CONTROLLERS)
+    controller, variant = controller_variant(controller)
+    options = {**variant, **options}
+    if controller == "baseline":
+        names = {f.name for f in dataclasses.fields(BaselineParams)}
+        fields = {k: options.pop(k) for k in list(options) if k in names}
+        if fields:
+            params = options.pop("params", None)
+            options["params"] = dataclasses.replace(
+                BaselineParams() if params is None else params, **fields)
     factory = {"baseline": baseline_control, "ip": ip_envelope_control,
                "pi": pi_envelope_control,
                "rosco": rosco_envelope_control}[controller]
@@ -263,8 +334,8 @@ def run_envelope(scenario, controller="baseline", turbine="paper-600kw",
         One of :data:`ENVELOPE_SCENARIOS`, or with `wind` any label (e.g.
         ``"turbulent"``).
     controller : str
-        ``"baseline"``, ``"ip"``, ``"pi"`` or ``"rosco"``
-        (:func:`envelope_control`).
+        ``"baseline"``, ``"ip"``, ``"pi"`` or ``"rosco"``, with variant
+        suffixes (``"ip+lpf"``; :func:`envelope_control`).
     turbine : str, TurbineParams
         Default ``"paper-600kw"``.
     engine : {"control", "fast"}, optional
