@@ -164,6 +164,39 @@ def test_second_order_filter_is_the_bilinear_transform(corner, damping):
     np.testing.assert_allclose(y, ref, rtol=1e-12, atol=1e-12)
 
 
+@pytest.mark.parametrize("freq, num, den", [(13.967, 0.0, 0.25),
+                                             (2.0, 0.1, 0.5)])
+def test_notch_filter_is_the_bilinear_transform(freq, num, den):
+    """ROSCO's NotchFilter is (s² + 2β_num ω s + ω²)/(s² + 2β_den ω s + ω²)
+    by Tustin's rule: scipy's bilinear + lfilter, started at steady state,
+    give the same samples; with β_num = 0 a sine at ω_n is removed."""
+    dt = 0.05
+    rng = np.random.default_rng(3)
+    x = 1.2 + rng.standard_normal(400)
+    b, a = signal.bilinear([1.0, 2 * num * freq, freq ** 2],
+                           [1.0, 2 * den * freq, freq ** 2], fs=1 / dt)
+    ref, _ = signal.lfilter(b, a, x, zi=signal.lfilter_zi(b, a) * x[0])
+
+    def run(x):
+        y = np.empty_like(x)
+        x1 = x2 = y1 = y2 = math.nan
+        for k, xk in enumerate(x):
+            y[k] = kernels.notch_filter(xk, x1, x2, y1, y2, freq, num, den,
+                                        dt)
+            if k == 0:
+                x1 = y1 = xk                    # ROSCO's reset: all at x
+            x2, x1, y2, y1 = x1, xk, y1, y[k]
+        return y
+
+    np.testing.assert_allclose(run(x), ref, rtol=1e-12, atol=1e-12)
+    if num == 0.0:
+        # the digital notch sits at the pre-warped frequency of ω_n
+        wd = 2 / dt * math.atan(freq * dt / 2)
+        t = dt * np.arange(4000)
+        y = run(np.sin(wd * t))
+        assert np.max(np.abs(y[-400:])) < 1e-6
+
+
 def test_smoothing_shift_is_roscos_formula():
     c = baseline_control(NREL, BaselineParams.rosco())
     ep = c.parameter_array(0.05)

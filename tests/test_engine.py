@@ -336,6 +336,33 @@ def test_engines_agree_on_the_structured_turbine(structure, controller):
                                        rtol=1e-12, atol=1e-9, err_msg=name)
 
 
+@pytest.mark.parametrize("controller", ["ip+lpf+notch", "ip+lpf"])
+def test_engines_agree_with_the_speed_filters(controller):
+    """The speed low-pass and notch filters in front of the envelope iP,
+    baseline and PI on the full structure (the controller measures the
+    generator speed): both engines, sample by sample, 15 s across rated."""
+    t = dataclasses.replace(load_turbine("nrel-5mw"), structure="full")
+    c = envelope_control(controller, t)
+    assert (c.speed_filter[0] == 1) == ("lpf" in controller)
+    assert (c.notch is not None) == ("notch" in controller)
+    T = 0.05 * np.arange(301)
+    v = envelope_wind("rated-crossing", T, t)
+    ref = simulate(Loop("envelope", {"envelope": c}, t, 0.05), T, v,
+                   engine="control")
+    plain = simulate(Loop("envelope", {"envelope": envelope_control(
+        controller.split("+")[0] + "+nolpf", t)}, t, 0.05), T, v,
+        engine="fast")
+    # the filters change the run (they are not inert)
+    assert np.max(np.abs(plain.outputs["Tg"] - ref.outputs["Tg"])) > 1.0
+    for jit in (False, True):
+        if jit and not HAS_NUMBA:
+            continue
+        fast = fast_envelope_response(c, T, v, jit=jit)
+        for name in ref.output_labels:
+            np.testing.assert_allclose(fast.outputs[name], ref.outputs[name],
+                                       rtol=1e-12, atol=1e-9, err_msg=name)
+
+
 def _nrel_loops(structure):
     """The paper's low- and high-wind loops on NREL 5MW with `structure`
     and PIs sized for it (1200 samples around 8 and 16 m/s)."""

@@ -356,3 +356,82 @@ def test_law_block_checks():
     with pytest.raises(ValueError, match="inputs must be among"):
         dataclasses.replace(base, torque_mode="track", torque_gains=None,
                             torque_block=wrong)
+
+
+# ------------------------------------------------ speed and notch filters
+
+@pytest.mark.parametrize("factory", ["ip", "pi"])
+def test_ip_and_pi_take_the_baselines_speed_filter(factory):
+    """speed_filter is off by default; on, it is the baseline's filter (its
+    corner and damping: ROSCO's NREL-5MW values) unless given."""
+    from windctl.design.envelope import pi_envelope_control
+    make = dict(ip=ip_envelope_control, pi=pi_envelope_control)[factory]
+    b = BaselineParams()
+    assert make("nrel-5mw").speed_filter[0] == 0
+    assert make("nrel-5mw", speed_filter=1).speed_filter == (
+        1, b.filter_corner, b.filter_damping)
+    assert make("nrel-5mw", speed_filter=2, filter_corner=3.0,
+                filter_damping=0.5).speed_filter == (2, 3.0, 0.5)
+    # the gains do not depend on the filter
+    on, off = make("nrel-5mw", speed_filter=1), make("nrel-5mw")
+    assert on.torque_ip == off.torque_ip and on.torque_gains == \
+        off.torque_gains
+
+
+@pytest.mark.parametrize("kw, match", [
+    (dict(speed_filter=3), "unknown speed_filter 3"),
+    (dict(speed_filter=1, filter_corner=-1.0), "filter_corner"),
+    (dict(speed_filter=2, filter_damping=0.0), "filter_damping"),
+])
+def test_ip_speed_filter_refuses_bad_values(kw, match):
+    with pytest.raises(ValueError, match=match):
+        ip_envelope_control("nrel-5mw", **kw)
+
+
+def test_controller_variants():
+    from windctl.studies.envelope import controller_variant
+    assert controller_variant("pi+lpf+notch") == (
+        "pi", {"speed_filter": 1, "notch": "drivetrain"})
+    assert controller_variant("baseline+lpf+nolpf") == (
+        "baseline", {"speed_filter": 0})
+    c = envelope_control("baseline+lpf", NREL)
+    assert c.speed_filter[0] == 1 and c.notes["params"].speed_filter == 1
+    with pytest.raises(ValueError, match="unknown variant 'fast'; allowed: "
+                                         "lpf, nolpf, notch"):
+        controller_variant("ip+fast")
+    with pytest.raises(ValueError, match="unknown controller 'pid'"):
+        controller_variant("pid+lpf")
+    with pytest.raises(ValueError, match="ROSCO's compiled controller"):
+        controller_variant("rosco+lpf")
+
+
+def test_drivetrain_notch_is_the_two_mass_frequency():
+    """At the free–free two-mass frequency √(k (J_r + N² J_g)/(J_r N² J_g))
+    of NREL 5MW's structural data, ROSCO's β (0, 0.25); a rigid turbine's
+    controller carries the same notch."""
+    from windctl.design.envelope import drivetrain_notch
+    import dataclasses
+    s = NREL.structural
+    jr, jg = NREL.rotor_inertia, NREL.gearbox_ratio ** 2 * \
+        NREL.generator_inertia
+    w = np.sqrt(s.shaft_stiffness * (jr + jg) / (jr * jg))
+    assert drivetrain_notch(NREL) == pytest.approx((w, 0.0, 0.25),
+                                                   rel=1e-14)
+    full = dataclasses.replace(NREL, structure="full")
+    assert envelope_control("ip+notch", full).notch == \
+        envelope_control("ip+notch", NREL).notch
+    with pytest.raises(ValueError, match="beta_den"):
+        drivetrain_notch(NREL, beta_den=0.0)
+
+
+@pytest.mark.parametrize("notch, match", [
+    ((100.0, 0.0, 0.25), r"the notch frequency 100 rad/s is above the "
+                         r"Nyquist frequency pi/dt = 62.8319 rad/s of dt = "
+                         r"0.05 s; dt < 0.0314159 s resolves it"),
+    ((10.0, -0.1, 0.25), "F_NotchBetaNum"),
+    ((10.0, 0.0, float("nan")), "F_NotchBetaDen"),
+    ((0.0, 0.0, 0.25), "notch frequency"),
+])
+def test_notch_refuses_bad_values(notch, match):
+    with pytest.raises(ValueError, match=match):
+        envelope_control("ip", NREL, notch=notch).parameter_array(0.05)

@@ -192,7 +192,8 @@ def test_envelope_baseline_packed_by_name():
         speed_filter_corner=1.5708, speed_filter_damping=0.7,
         min_pitch_code=0.0,
         wind_filter_corner=0.20944, smoothing=0.0, smoothing_vs_gain=0.0,
-        smoothing_pc_gain=0.0, smoothing_corner=0.0))
+        smoothing_pc_gain=0.0, smoothing_corner=0.0, notch=0.0,
+        notch_frequency=0.0, notch_beta_num=0.0, notch_beta_den=0.0))
 
 
 def test_envelope_ip_packed_by_name():

@@ -1161,7 +1161,10 @@ def run_loop(loop_kind, t, v, beta_in, pitch_lo, pitch_hi, omega0, tp,
 # (rad/s) and damping, min_pitch_code 1.0 for the minimum-pitch table
 # (pw, pb) on the wind low-pass filtered at wind_filter_corner (rad/s),
 # smoothing 1.0 for set-point smoothing with its gains and corner
-# frequency (SS_VSGain, SS_PCGain, F_SSCornerFreq)
+# frequency (SS_VSGain, SS_PCGain, F_SSCornerFreq), notch 1.0 for
+# ROSCO's notch filter on the (low-pass filtered) speed, with its
+# frequency (rad/s) and damping constants (F_NotchFreqs, F_NotchBetaNum,
+# F_NotchBetaDen)
 EP_FIELDS = ("dt", "omega_rated", "torque_rated", "torque_max",
              "power_rated", "generator_efficiency", "pitch_min", "pitch_max",
              "torque_step", "pitch_step", "K", "omega_min", "speed_gain",
@@ -1170,7 +1173,8 @@ EP_FIELDS = ("dt", "omega_rated", "torque_rated", "torque_max",
              "speed_filter_code", "speed_filter_corner",
              "speed_filter_damping", "min_pitch_code", "wind_filter_corner",
              "smoothing", "smoothing_vs_gain", "smoothing_pc_gain",
-             "smoothing_corner")
+             "smoothing_corner", "notch", "notch_frequency",
+             "notch_beta_num", "notch_beta_den")
 EP_DT = EP_FIELDS.index("dt")
 EP_WRATED = EP_FIELDS.index("omega_rated")
 EP_TRATED = EP_FIELDS.index("torque_rated")
@@ -1200,6 +1204,10 @@ EP_SS = EP_FIELDS.index("smoothing")
 EP_SS_VS = EP_FIELDS.index("smoothing_vs_gain")
 EP_SS_PC = EP_FIELDS.index("smoothing_pc_gain")
 EP_SS_W = EP_FIELDS.index("smoothing_corner")
+EP_NOTCH = EP_FIELDS.index("notch")
+EP_NOTCH_W = EP_FIELDS.index("notch_frequency")
+EP_NOTCH_BN = EP_FIELDS.index("notch_beta_num")
+EP_NOTCH_BD = EP_FIELDS.index("notch_beta_den")
 EP_SIZE = len(EP_FIELDS)
 TLAW_POWER, TLAW_TORQUE = 0, 1          # region-3 torque law
 TQ_BASELINE, TQ_TRACK = 0, 1            # below-rated torque law
@@ -1219,7 +1227,8 @@ ES_FIELDS = ("tg", "beta", "torque_integral", "pitch_integral",
              "min_speed_integral",
              "speed_x1", "speed_x2", "speed_y1", "speed_y2",
              "pitchf_x1", "pitchf_x2", "pitchf_y1", "pitchf_y2",
-             "wind_x1", "wind_y1", "shift_x1", "shift_y1")
+             "wind_x1", "wind_y1", "shift_x1", "shift_y1",
+             "notch_x1", "notch_x2", "notch_y1", "notch_y2")
 ES_TG = ES_FIELDS.index("tg")
 ES_BETA = ES_FIELDS.index("beta")
 ES_QI = ES_FIELDS.index("torque_integral")
@@ -1238,6 +1247,7 @@ ES_WX1 = ES_FIELDS.index("wind_x1")
 ES_WY1 = ES_FIELDS.index("wind_y1")
 ES_DX1 = ES_FIELDS.index("shift_x1")
 ES_DY1 = ES_FIELDS.index("shift_y1")
+ES_NX1 = ES_FIELDS.index("notch_x1")
 ES_SIZE = len(ES_FIELDS)
 #: The controller arguments of :func:`env_output`, :func:`env_update` and
 #: :func:`run_envelope`, in order (built by
@@ -1315,6 +1325,24 @@ def low_pass_second(x, x1, x2, y1, y2, corner, damping, dt):
 
 
 @kernel
+def notch_filter(x, x1, x2, y1, y2, frequency, beta_num, beta_den, dt):
+    """ROSCO's notch filter (``NotchFilter``, Filters.f90):
+    H(s) = (s² + 2β_num ω_n s + ω_n²)/(s² + 2β_den ω_n s + ω_n²) by the
+    bilinear transform s = K (z − 1)/(z + 1), K = 2/dt, from the last two
+    inputs (x1, x2) and outputs (y1, y2); at the first call (y1 NaN)
+    y = x."""
+    if y1 != y1:
+        return x
+    k2 = (2.0 / dt) * (2.0 / dt)
+    w2 = frequency * frequency
+    kn = 2.0 * frequency * beta_num * (2.0 / dt)
+    kd = 2.0 * frequency * beta_den * (2.0 / dt)
+    den = k2 + kd + w2
+    return ((k2 + kn + w2) * x + (2.0 * w2 - 2.0 * k2) * (x1 - y1)
+            + (k2 - kn + w2) * x2 - (k2 - kd + w2) * y2) / den
+
+
+@kernel
 def _filter_at(kind, x, es, i, corner, damping, dt):
     """The filter of order `kind` (``LPF_*``) whose state starts at
     ``es[i]`` (x1, x2, y1, y2) at input x."""
@@ -1344,7 +1372,8 @@ def env_filtered(ep, pw, pb, es, omega, v):
     Returns
     -------
     (omega_f, beta_f, v_f, beta_min, shift) : floats
-        The speed for the laws (ω itself without a speed filter), the
+        The speed for the laws (ω low-pass filtered, then notch filtered,
+        each when on; ω itself without either), the
         pitch for the gain schedule (ROSCO's second-order filter of the
         previous pitch at a quarter of the speed filter's corner, damping
         0.7, when the speed filter is on; else the previous pitch), the
@@ -1356,6 +1385,10 @@ def env_filtered(ep, pw, pb, es, omega, v):
     dt = ep[EP_DT]
     kind = int(ep[EP_LPF])
     wf = _filter_at(kind, omega, es, ES_SX1, ep[EP_LPF_W], ep[EP_LPF_Z], dt)
+    if ep[EP_NOTCH] != 0.0:
+        wf = notch_filter(wf, es[ES_NX1], es[ES_NX1 + 1], es[ES_NX1 + 2],
+                          es[ES_NX1 + 3], ep[EP_NOTCH_W], ep[EP_NOTCH_BN],
+                          ep[EP_NOTCH_BD], dt)
     if kind == LPF_NONE:
         bf = es[ES_BETA]
     else:
@@ -1516,8 +1549,15 @@ def env_update(ep, sb, skp, ski, pw, pb, es, p_prm, p_a, p_b, p_ybuf,
                                       else 0.0), beta)
     if int(ep[EP_QKIND]) == CTRL_IP:
         _ctrl_update(CTRL_IP, q_prm, q_ybuf, q_ubuf, q_st, wf, w_ref, tg)
+    if ep[EP_NOTCH] != 0.0:
+        # the notch's input is the low-pass filter's output (ω without it)
+        wl = _filter_at(int(ep[EP_LPF]), omega, es, ES_SX1, ep[EP_LPF_W],
+                        ep[EP_LPF_Z], ep[EP_DT])
+        _filter_push(es, ES_NX1, wl, wf)
+    else:
+        wl = wf
     if int(ep[EP_LPF]) != LPF_NONE:
-        _filter_push(es, ES_SX1, omega, wf)
+        _filter_push(es, ES_SX1, omega, wl)
         _filter_push(es, ES_PX1, es[ES_BETA], bf)
     if ep[EP_MINPITCH] != 0.0:
         es[ES_WX1] = v

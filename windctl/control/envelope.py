@@ -137,6 +137,13 @@ class EnvelopeControl:
         ROSCO's set-point smoothing (``SS_VSGain``, ``SS_PCGain``,
         ``F_SSCornerFreq`` in rad/s) in place of the switching rule; None
         (default): the switching rule.
+    notch : (float, float, float) or None
+        ROSCO's notch filter on the measured speed after the low-pass
+        filter (``F_NotchType = 1``: ``F_NotchFreqs`` in rad/s,
+        ``F_NotchBetaNum``, ``F_NotchBetaDen``;
+        :func:`windctl.kernels.notch_filter`), e.g. at the drivetrain
+        mode; None (default): no notch.  Its frequency must lie below the
+        sample rate's Nyquist frequency π/dt.
     """
 
     name: str
@@ -157,6 +164,7 @@ class EnvelopeControl:
     min_pitch_table: tuple = None
     wind_filter_corner: float = 0.20944
     smoothing: tuple = None
+    notch: tuple = None
 
     def __post_init__(self):
         if self.torque_mode not in ("baseline", "track"):
@@ -194,6 +202,11 @@ class EnvelopeControl:
             check_positive("smoothing gain SS_VSGain", vs, allow_zero=True)
             check_positive("smoothing gain SS_PCGain", pc, allow_zero=True)
             check_positive("smoothing corner frequency", w)
+        if self.notch is not None:
+            w, num, den = self.notch
+            check_positive("notch frequency", w)
+            check_positive("notch F_NotchBetaNum", num, allow_zero=True)
+            check_positive("notch F_NotchBetaDen", den)
 
     def parameter_array(self, dt):
         """The :data:`windctl.kernels.EP_FIELDS` float array of the kernels
@@ -205,6 +218,13 @@ class EnvelopeControl:
         order, corner, damping = self.speed_filter
         vs, pc, w_ss = (0.0, 0.0, 0.0) if self.smoothing is None \
             else self.smoothing
+        w_n, b_num, b_den = (0.0, 0.0, 0.0) if self.notch is None \
+            else self.notch
+        if w_n >= math.pi / dt:
+            raise ValueError(
+                f"the notch frequency {w_n:g} rad/s is above the Nyquist "
+                f"frequency pi/dt = {math.pi / dt:g} rad/s of dt = {dt:g} s; "
+                f"dt < {math.pi / w_n:g} s resolves it")
         return kernels.pack_params(
             p, kernels.EP_FIELDS, dt=dt,
             torque_step=p.torque_rate_max * dt,
@@ -224,7 +244,9 @@ class EnvelopeControl:
             min_pitch_code=self.min_pitch_table is not None,
             wind_filter_corner=self.wind_filter_corner,
             smoothing=self.smoothing is not None, smoothing_vs_gain=vs,
-            smoothing_pc_gain=pc, smoothing_corner=w_ss)
+            smoothing_pc_gain=pc, smoothing_corner=w_ss,
+            notch=self.notch is not None, notch_frequency=w_n,
+            notch_beta_num=b_num, notch_beta_den=b_den)
 
 
 def _law_kind(block, ip):

@@ -6,6 +6,9 @@ an :class:`~windctl.control.envelope.EnvelopeControl` (the baseline's is
 :func:`windctl.design.baseline.baseline_control`).
 """
 
+import dataclasses
+import math
+
 import numpy as np
 
 from .._checks import check_choice, check_positive
@@ -18,7 +21,12 @@ from ..model.turbine import TurbineParams, load_turbine
 from .baseline import BaselineParams
 from .tuning import tune_loop
 
-__all__ = ["ip_envelope_control", "pi_envelope_control", "PAPER_ENVELOPE_IP"]
+__all__ = ["ip_envelope_control", "pi_envelope_control", "PAPER_ENVELOPE_IP",
+           "drivetrain_notch", "NOTCH_BETAS"]
+
+#: ROSCO's damping constants of its notch filter (``F_NotchBetaNum``,
+#: ``F_NotchBetaDen``: its toolbox's values, ``rosco.toolbox.controller``).
+NOTCH_BETAS = (0.0, 0.25)
 
 
 def _region3_mid(p):
@@ -185,3 +193,45 @@ def pi_envelope_control(turbine=None, torque_law="constant-power",
         lam_opt=optimal_tip_speed_ratio(p.pitch_min, p)[0],
         notes=dict(v_torque=v_torque, winds=winds.tolist(), lags=lags),
         speed_filter=lpf)
+
+
+def drivetrain_notch(turbine, beta_num=NOTCH_BETAS[0],
+                     beta_den=NOTCH_BETAS[1]):
+    """ROSCO's notch filter at the turbine's drivetrain mode: the
+    ``EnvelopeControl.notch`` triple (ω_n in rad/s, β_num, β_den).
+
+    ω_n is the free–free two-mass drivetrain frequency of the turbine's
+    structural data (:meth:`~windctl.model.turbine.TurbineParams.structural_frequencies`,
+    taken with the drivetrain on whatever the turbine's `structure`, so
+    that a rigid turbine's controller carries the same notch).
+
+    Parameters
+    ----------
+    turbine : TurbineParams or str
+        With structural data (shaft stiffness, generator inertia).
+    beta_num, beta_den : float
+        ``F_NotchBetaNum`` (>= 0: the notch's depth, 0 a zero at ω_n) and
+        ``F_NotchBetaDen`` (> 0: its width); default ROSCO's
+        :data:`NOTCH_BETAS`.
+
+    Returns
+    -------
+    (frequency, beta_num, beta_den) : (float, float, float)
+
+    Raises
+    ------
+    ValueError
+        If the turbine has no drivetrain data, or a β is out of range.
+
+    Examples
+    --------
+    >>> w, bn, bd = drivetrain_notch("nrel-5mw")
+    >>> round(w / (2 * np.pi), 3), bn, bd                 # Hz
+    (2.223, 0.0, 0.25)
+    """
+    p = load_turbine(turbine)
+    if p.structure not in ("drivetrain", "full"):
+        p = dataclasses.replace(p, structure="drivetrain")
+    w = 2 * math.pi * p.structural_frequencies()["drivetrain"]
+    return (w, check_positive("beta_num", beta_num, allow_zero=True),
+            check_positive("beta_den", beta_den))

@@ -44,7 +44,8 @@ from ..analysis.metrics import (actuator_metrics, error_stats,
                                 overspeed_metrics, travel)
 from ..design.baseline import BaselineParams, baseline_control
 from ..design.discon_in import rosco_envelope_control
-from ..design.envelope import ip_envelope_control, pi_envelope_control
+from ..design.envelope import (ip_envelope_control, pi_envelope_control,
+                               drivetrain_notch)
 from ..model.steady import rated_wind_speed, region2_speed, REGIONS
 from ..model.turbine import load_turbine
 from ..sim.loops import Loop, ENVELOPE_SIGNALS
@@ -66,9 +67,11 @@ ENVELOPE_CONTROLLERS = ("baseline", "ip", "pi", "rosco")
 #: options of :func:`envelope_control`.  ``lpf``: ROSCO's first-order
 #: generator-speed low-pass filter at the baseline's corner frequency
 #: (1.5708 rad/s); ``nolpf``: no speed filter (whatever the controller's
-#: default).
+#: default); ``notch``: ROSCO's notch filter on the speed at the
+#: drivetrain mode (:func:`windctl.design.envelope.drivetrain_notch`).
 CONTROLLER_VARIANTS = {"lpf": {"speed_filter": 1},
-                       "nolpf": {"speed_filter": 0}}
+                       "nolpf": {"speed_filter": 0},
+                       "notch": {"notch": "drivetrain"}}
 
 DEFAULT_DURATIONS = {"envelope-ramp": 1200.0, "rated-crossing": 600.0,
                      "gust-step": 500.0}
@@ -194,6 +197,9 @@ def envelope_control(controller, turbine=None, **options):
     ``infile=...``, ``params=BaselineParams(...)``, ``write=True`` or
     entries of the DISCON.IN).  A name may carry variant suffixes
     (:func:`controller_variant`: ``"ip+lpf"``); `options` override them.
+    ``notch=(ω_n, β_num, β_den)`` or ``notch="drivetrain"``
+    (:func:`windctl.design.envelope.drivetrain_notch`) adds ROSCO's notch
+    filter on the speed to any of the first three.
 
     Examples
     --------
@@ -204,6 +210,7 @@ def envelope_control(controller, turbine=None, **options):
     """
     controller, variant = controller_variant(controller)
     options = {**variant, **options}
+    notch = options.pop("notch", None)
     if controller == "baseline":
         names = {f.name for f in dataclasses.fields(BaselineParams)}
         fields = {k: options.pop(k) for k in list(options) if k in names}
@@ -214,7 +221,16 @@ def envelope_control(controller, turbine=None, **options):
     factory = {"baseline": baseline_control, "ip": ip_envelope_control,
                "pi": pi_envelope_control,
                "rosco": rosco_envelope_control}[controller]
-    return factory(turbine, **options)
+    control = factory(turbine, **options)
+    if notch is None:
+        return control
+    if controller == "rosco":
+        raise ValueError("ROSCO's compiled controller takes its notch from "
+                         "its DISCON.IN (F_NotchType), not from notch=")
+    if isinstance(notch, str):
+        check_choice("notch", notch, ("drivetrain",))
+        notch = drivetrain_notch(control.turbine)
+    return dataclasses.replace(control, notch=tuple(map(float, notch)))
 
 
 def envelope_response(control, T, v, engine=None, substeps=1, jit=None):
