@@ -220,7 +220,9 @@ def test_cli_tiny_grid(tmp_path, capsys):
     (["--winds", "10:12:1"], "rated wind speed"),
     (["--turbine", "vestas-v90"], "unknown turbine"),
     (["--paper"], "--paper needs --report"),
-    (["--report", "x.md"], "--report is written by --paper only"),
+    (["--report", "x.md"], "--report is written by --paper, or on a "
+                           "structured turbine (--structure drivetrain, "
+                           "tower or full"),
     (["--out", "/nonexistent/dir/x.csv"], "does not exist"),
 ])
 def test_cli_errors(argv, match, capsys):
