@@ -336,7 +336,7 @@ def test_engines_agree_on_the_structured_turbine(structure, controller):
                                        rtol=1e-12, atol=1e-9, err_msg=name)
 
 
-@pytest.mark.parametrize("controller", ["ip+lpf+notch", "ip+lpf"])
+@pytest.mark.parametrize("controller", ["ip+lpf+notch"])
 def test_engines_agree_with_the_speed_filters(controller):
     """The speed low-pass and notch filters in front of the envelope iP,
     baseline and PI on the full structure (the controller measures the

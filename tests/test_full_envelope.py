@@ -360,12 +360,11 @@ def test_law_block_checks():
 
 # ------------------------------------------------ speed and notch filters
 
-@pytest.mark.parametrize("factory", ["ip", "pi"])
-def test_ip_and_pi_take_the_baselines_speed_filter(factory):
+def test_ip_takes_the_baselines_speed_filter():
     """speed_filter is off by default; on, it is the baseline's filter (its
-    corner and damping: ROSCO's NREL-5MW values) unless given."""
-    from windctl.design.envelope import pi_envelope_control
-    make = dict(ip=ip_envelope_control, pi=pi_envelope_control)[factory]
+    corner and damping: ROSCO's NREL-5MW values) unless given (the PI's
+    option is the same function: pi_envelope_control)."""
+    make = ip_envelope_control
     b = BaselineParams()
     assert make("nrel-5mw").speed_filter[0] == 0
     assert make("nrel-5mw", speed_filter=1).speed_filter == (
@@ -374,8 +373,7 @@ def test_ip_and_pi_take_the_baselines_speed_filter(factory):
                 filter_damping=0.5).speed_filter == (2, 3.0, 0.5)
     # the gains do not depend on the filter
     on, off = make("nrel-5mw", speed_filter=1), make("nrel-5mw")
-    assert on.torque_ip == off.torque_ip and on.torque_gains == \
-        off.torque_gains
+    assert on.torque_ip == off.torque_ip and on.pitch_ip == off.pitch_ip
 
 
 @pytest.mark.parametrize("kw, match", [

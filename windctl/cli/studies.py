@@ -15,9 +15,11 @@ from ..sim.result import METRIC_UNITS
 from ..report.envelope import (VARIANTS, envelope_comparison,
                                envelope_markdown, plot_envelope,
                                safety_flags)
+from ..report.loads import write_loads_report
+from ..analysis.loads import STRUCTURAL_LOADS
 from ..analysis.stats import PRACTICAL_THRESHOLD
 from ..studies.compare import (compare, paper_comparison, write_paper_report,
-                               FAILED_RUNS)
+                               FAILED_RUNS, DEFAULT_METRICS)
 from ..studies.scenarios import SCENARIOS
 from ..studies.sweep import (MAX_MAGNITUDE, MAX_RUNS, parse_vary,
                              resolve_run, sweep)
@@ -28,7 +30,7 @@ from .options import (add_structure, structured_turbine,
                       positive_int)
 
 __all__ = ["add_parsers", "cmd_sweep", "cmd_compare", "cmd_envelope",
-           "ENVELOPE_TURBINES"]
+           "ENVELOPE_TURBINES", "loads_command"]
 
 #: The turbines of ``windctl envelope`` without ``--turbine``.
 ENVELOPE_TURBINES = ("paper-600kw", "nrel-5mw")
@@ -125,8 +127,10 @@ def cmd_compare(args, out):
     if args.paper and not args.report:
         raise ValueError("--paper needs --report FILE.md (the Markdown "
                          "section it writes)")
-    if args.report and not args.paper:
-        raise ValueError("--report is written by --paper only")
+    if args.report and not args.paper and args.structure == "rigid":
+        raise ValueError("--report is written by --paper, or on a "
+                         "structured turbine (--structure drivetrain, tower "
+                         "or full: the verdicts on physical loads)")
     for option, path, ext in (("--out", args.out, (".csv",)),
                               ("--report", args.report, (".md",))):
         if path is not None:
@@ -153,8 +157,22 @@ def cmd_compare(args, out):
         kw["jobs"] = args.jobs
         where = f"{args.jobs or os.cpu_count()} worker process(es)"
     try:
+        rigid = None
         if args.paper:
             res = paper_comparison(**kw)
+        elif args.report:
+            # the loads report: the structured turbine's comparison and
+            # the same on the rigid turbine, its reference
+            metrics = DEFAULT_METRICS + ("omega_std",)
+            res = compare(args.controllers, args.winds,
+                          turbine=structured_turbine(args.turbine,
+                                                     args.structure),
+                          baseline=args.baseline,
+                          metrics=metrics + tuple(STRUCTURAL_LOADS), **kw)
+            rigid = compare(args.controllers, args.winds,
+                            turbine=structured_turbine(args.turbine,
+                                                       "rigid"),
+                            baseline=args.baseline, metrics=metrics, **kw)
         else:
             res = compare(args.controllers, args.winds,
                           turbine=structured_turbine(args.turbine,
@@ -174,9 +192,28 @@ def cmd_compare(args, out):
     if args.figures:
         paths = save_comparison_figures(res, args.figures)
         out.write(f"{len(paths)} figures written to {args.figures}/\n")
-    if args.report:
+    if args.report and args.paper:
         write_paper_report(res, args.report)
         out.write(f"report written to {args.report}\n")
+    elif args.report:
+        write_loads_report(res, rigid, args.report, loads_command(args, seeds))
+        out.write(f"report written to {args.report} (the verdicts on "
+                  "physical loads, beside the rigid turbine's "
+                  f"{len(rigid.table)} runs)\n")
+
+
+def loads_command(args, seeds):
+    """The ``windctl compare`` command line of a loads report (its first
+    line), from the parsed arguments."""
+    extra = "" if args.baseline is None else f" --baseline {args.baseline}"
+    if args.failed_runs != "energy":
+        extra += f" --failed-runs {args.failed_runs}"
+    if args.practical_threshold != PRACTICAL_THRESHOLD:
+        extra += f" --practical-threshold {args.practical_threshold:g}"
+    return (f"windctl compare --turbine {args.turbine} --structure "
+            f"{args.structure} --controllers {args.controllers} --winds "
+            f"{args.winds} --seeds {seeds} --duration {args.duration:g} "
+            f"--class {args.turbulence_class}{extra} --report {args.report}")
 
 
 def cmd_envelope(args, out):
@@ -342,7 +379,10 @@ def add_parsers(subparsers):
                    help="comma list of ip, pi, pi-zn, baseline, rosco "
                         "(default ip,pi); the full-envelope loop: baseline, "
                         "ip, pi, rosco (ROSCO's compiled controller, on a "
-                        "turbine with a DISCON.IN)")
+                        "turbine with a DISCON.IN), and baseline, ip, pi "
+                        "with variant suffixes: +lpf (ROSCO's "
+                        "generator-speed low-pass filter, 1.5708 rad/s), "
+                        "+nolpf (none), e.g. ip+lpf")
     p.add_argument("--winds", default="4:24:2",
                    help="mean winds, m/s: START:STOP:STEP (STOP included) "
                         "or a comma list (default 4:24:2); means within "
@@ -366,7 +406,11 @@ def add_parsers(subparsers):
                    help="the paper's comparisons (7, 8, 9, 16, 20 m/s; ip, "
                         "pi and the open choices) over --seeds (use 20)")
     p.add_argument("--report", metavar="FILE.md",
-                   help="with --paper: write the Markdown verdict")
+                   help="with --paper: write the Markdown verdict; with "
+                        "--structure drivetrain|tower|full: run the same "
+                        "comparison on the rigid turbine too and write the "
+                        "verdicts on physical loads (shaft and tower-base "
+                        "DELs) against the rigid T_g command DEL")
     p.add_argument("--failed-runs", choices=FAILED_RUNS, default="energy",
                    help="how a failed run counts in the energy metrics and "
                         "AEP: energy (default: the energy it produced "

@@ -203,10 +203,11 @@ def envelope_control(controller, turbine=None, **options):
 
     Examples
     --------
-    >>> envelope_control("baseline+lpf", "nrel-5mw").speed_filter
+    >>> envelope_control("ip+lpf", "nrel-5mw").speed_filter
     (1, 1.5708, 0.7)
-    >>> envelope_control("pi", "nrel-5mw").speed_filter
-    (0, 1.5708, 0.7)
+    >>> c = envelope_control("ip+notch", "nrel-5mw")
+    >>> c.speed_filter[0], round(c.notch[0], 3), c.notch[1:]   # rad/s
+    (0, 13.967, (0.0, 0.25))
     """
     controller, variant = controller_variant(controller)
     options = {**variant, **options}

@@ -1,0 +1,153 @@
+"""The verdicts on physical loads (windctl.report.loads) and the committed
+report docs/structural-loads.md."""
+
+import dataclasses
+import os
+import pathlib
+import re
+import shlex
+
+import numpy as np
+import pytest
+
+from windctl.cli import main
+from windctl.model.turbine import load_turbine
+from windctl.report.loads import (loads_markdown, write_loads_report,
+                                  verdict, REPORT_METRICS)
+from windctl.studies.compare import compare, DEFAULT_METRICS
+from windctl.analysis.loads import STRUCTURAL_LOADS
+
+pytest.importorskip("rainflow")
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+REPORT = ROOT / "docs" / "structural-loads.md"
+NREL = load_turbine("nrel-5mw")
+FULL = dataclasses.replace(NREL, structure="full")
+METRICS = DEFAULT_METRICS + ("omega_std",)
+
+
+@pytest.fixture(scope="module")
+def pair():
+    kw = dict(winds=[16.0], seeds=2, duration=20.0, jobs=1, progress=False)
+    arms = "ip,ip+lpf,pi"
+    return (compare(arms, turbine=FULL,
+                    metrics=METRICS + tuple(STRUCTURAL_LOADS), **kw),
+            compare(arms, turbine=NREL, metrics=METRICS, **kw))
+
+
+def _row(text, first_cells):
+    """The cells of the Markdown table row that starts with `first_cells`."""
+    for line in text.splitlines():
+        cells = [c.strip() for c in line.strip("|").split("|")]
+        if cells[:len(first_cells)] == first_cells:
+            return cells
+    raise AssertionError(f"no row {first_cells}")
+
+
+def test_verdict_cells_are_the_paired_differences(pair):
+    """The shaft-DEL cell of 'pi vs ip' is the mean over the seeds of
+    T_lss(pi) − T_lss(ip), over the mean of ip's, computed here from the
+    runs' table; the rigid cell the same on the T_g command DEL."""
+    s, r = pair
+    text = loads_markdown(s, r)
+    cells = _row(text, ["16", "`pi` vs `ip`"])
+
+    def diff(c, m):
+        t = c.table.sort_values("seed")
+        a = t[t["controller"] == "pi"][m].to_numpy()
+        b = t[t["controller"] == "ip"][m].to_numpy()
+        return np.mean(a - b), np.mean(a - b) / np.mean(b)
+
+    for cell, (c, m) in zip((cells[2], cells[3], cells[5]),
+                            ((r, "tg_del_knm"), (s, "T_lss_del_knm"),
+                             (s, "M_tower_base_del_mnm"))):
+        d, rel = diff(c, m)
+        assert cell.startswith(f"{d:+.3g} ") and f"({rel:+.1%})" in cell
+    words = [c.split(", ")[-1] for c in (cells[2], cells[3], cells[5])]
+    assert all(w in ("lower", "higher", "not resolved",
+                     "resolved, below threshold") for w in words)
+    change = {("lower", "higher"): "**reverses**",
+              ("higher", "lower"): "**reverses**",
+              ("lower", "lower"): "holds", ("higher", "higher"): "holds"}
+    if (words[0], words[1]) in change:
+        assert cells[4] == change[(words[0], words[1])]
+    # the filter's row: ip+lpf against ip
+    assert _row(text, ["16", "`ip+lpf` vs `ip`"])
+    # one means row per controller, with the rigid T_g DEL last
+    t = r.table[(r.table["controller"] == "pi")]
+    assert _row(text, ["16", "`pi`"])[-1].startswith(
+        f"{t['tg_del_knm'].mean():.4g} ± ")
+    assert len(_row(text, ["16", "`ip`"])) == 4 + len(REPORT_METRICS) + 1
+
+
+def test_verdict_words():
+    assert verdict(dict(mean_diff=2.0, resolved=True, practical=True)) \
+        == "higher"
+    assert verdict(dict(mean_diff=-2.0, resolved=True, practical=False)) \
+        == "resolved, below threshold"
+
+
+def test_report_refuses_mismatched_comparisons(pair):
+    s, r = pair
+    with pytest.raises(ValueError, match="structured must be a comparison "
+                                         "on a structured turbine"):
+        loads_markdown(r, r)
+    with pytest.raises(ValueError, match="rigid must be a comparison on the "
+                                         "rigid turbine, got structure "
+                                         "'full'"):
+        loads_markdown(s, s)
+    with pytest.raises(TypeError, match="rigid must be a Comparison, got "
+                                        "dict"):
+        loads_markdown(s, {})
+
+
+def test_cli_writes_the_loads_report(tmp_path, capsys):
+    path = tmp_path / "loads.md"
+    assert main(["compare", "--turbine", "nrel-5mw", "--structure", "full",
+                 "--controllers", "ip,ip+notch", "--winds", "16",
+                 "--seeds", "2", "--duration", "20", "--jobs", "1",
+                 "--report", str(path)]) == 0
+    out = capsys.readouterr().out
+    assert f"report written to {path} (the verdicts on physical loads" in out
+    text = path.read_text(encoding="utf-8")
+    assert text.startswith("# Controller verdicts on physical loads")
+    assert (f"`windctl compare --turbine nrel-5mw --structure full "
+            f"--controllers ip,ip+notch --winds 16 --seeds 2 --duration 20 "
+            f"--class B --report {path}`") in text
+    assert "| 16 | `ip+notch` vs `ip` |" in text
+
+
+def _command():
+    m = re.search(r"Generated by `(windctl compare [^`]+)`",
+                  REPORT.read_text(encoding="utf-8"))
+    return shlex.split(m.group(1))[1:]
+
+
+def test_committed_report_numbers_come_from_the_code():
+    """A cheap subset of the committed report's command: the rigid
+    turbine's T_g command DEL of one controller at one wind over the
+    report's seeds (the last column of its means row)."""
+    argv = _command()
+    opt = dict(zip(argv[1::2], argv[2::2]))
+    assert argv[0] == "compare" and opt["--structure"] == "full"
+    seeds = int(opt["--seeds"])
+    r = compare(["baseline+nolpf"], winds=[20.0], seeds=seeds,
+                duration=float(opt["--duration"]), turbine=NREL,
+                turbulence_class=opt["--class"], metrics=("tg_del_knm",),
+                jobs=1, progress=False)
+    s = r.summary.iloc[0]
+    h = (s["ci_high"] - s["ci_low"]) / 2
+    row = _row(REPORT.read_text(encoding="utf-8"), ["20", "`baseline+nolpf`"])
+    assert row[-1] == f"{s['mean']:.4g} ± {h:.2g}"
+
+
+@pytest.mark.skipif(not os.environ.get("WINDCTL_SLOW"), reason="the "
+                    "report's whole command (about 1.5 min on 2 cores): set "
+                    "WINDCTL_SLOW=1")
+def test_committed_report_is_what_its_command_writes(tmp_path, monkeypatch):
+    argv = _command()
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "docs").mkdir()
+    assert main(argv) == 0
+    assert (tmp_path / "docs" / "structural-loads.md").read_text(
+        encoding="utf-8") == REPORT.read_text(encoding="utf-8")
