@@ -1248,6 +1248,9 @@ ES_WY1 = ES_FIELDS.index("wind_y1")
 ES_DX1 = ES_FIELDS.index("shift_x1")
 ES_DY1 = ES_FIELDS.index("shift_y1")
 ES_NX1 = ES_FIELDS.index("notch_x1")
+ES_NX2 = ES_FIELDS.index("notch_x2")
+ES_NY1 = ES_FIELDS.index("notch_y1")
+ES_NY2 = ES_FIELDS.index("notch_y2")
 ES_SIZE = len(ES_FIELDS)
 #: The controller arguments of :func:`env_output`, :func:`env_update` and
 #: :func:`run_envelope`, in order (built by
@@ -1386,8 +1389,8 @@ def env_filtered(ep, pw, pb, es, omega, v):
     kind = int(ep[EP_LPF])
     wf = _filter_at(kind, omega, es, ES_SX1, ep[EP_LPF_W], ep[EP_LPF_Z], dt)
     if ep[EP_NOTCH] != 0.0:
-        wf = notch_filter(wf, es[ES_NX1], es[ES_NX1 + 1], es[ES_NX1 + 2],
-                          es[ES_NX1 + 3], ep[EP_NOTCH_W], ep[EP_NOTCH_BN],
+        wf = notch_filter(wf, es[ES_NX1], es[ES_NX2], es[ES_NY1],
+                          es[ES_NY2], ep[EP_NOTCH_W], ep[EP_NOTCH_BN],
                           ep[EP_NOTCH_BD], dt)
     if kind == LPF_NONE:
         bf = es[ES_BETA]
