@@ -166,6 +166,12 @@ def _change(rigid_word, load_word):
     return "**appears**" if a is None else "**vanishes**"
 
 
+#: What each structure adds to the rigid turbine.
+_STRUCTURES = {"drivetrain": "drivetrain torsion",
+               "tower": "the tower's first fore-aft mode",
+               "full": "drivetrain torsion and the tower's first fore-aft "
+                       "mode"}
+
 #: The sentence of each change of verdict.
 _CHANGE_TEXT = {"**reverses**": "the verdict reverses",
                 "**appears**": "a difference appears that the T_g command "
@@ -230,7 +236,7 @@ def loads_markdown(structured, rigid, command=None):
     L.append("## Setup\n")
     L.append(
         f"* Turbine {i['turbine_name']}, structure `{i['structure']}` "
-        "(drivetrain torsion and/or tower fore-aft first mode), beside the "
+        f"({_STRUCTURES[i['structure']]}), beside the "
         "same turbine rigid (one mass): the same controllers, the same "
         f"turbulent records (IEC class {i['turbulence_class']}, seeds 0 … "
         f"{n - 1}, {i['duration']:g} s at dt = {i['dt']:g} s, metrics over "
