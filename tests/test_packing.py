@@ -201,7 +201,8 @@ def test_envelope_baseline_packed_by_name(plain):
         min_pitch_code=on,
         wind_filter_corner=0.20944, smoothing=on,
         smoothing_vs_gain=1.0 * on, smoothing_pc_gain=0.05 * on,
-        smoothing_corner=0.6283 * on))
+        smoothing_corner=0.6283 * on, notch=0.0, notch_frequency=0.0,
+        notch_beta_num=0.0, notch_beta_den=0.0))
 
 
 def test_envelope_ip_packed_by_name():
