@@ -390,8 +390,14 @@ def test_ip_takes_the_baselines_speed_filter():
     make = ip_envelope_control
     b = BaselineParams()
     assert make("nrel-5mw").speed_filter[0] == 0
-    assert make("nrel-5mw", speed_filter=1).speed_filter == (
-        1, b.filter_corner, b.filter_damping)
+    assert make("nrel-5mw", speed_filter=1).speed_filter == \
+        b.speed_filter_of("nrel-5mw") == (1, 1.5708, 0.7)
+    # a turbine that states no blade edgewise frequency needs a corner
+    with pytest.raises(ValueError, match="needs filter_corner: the turbine "
+                       "states no blade_edgewise_frequency"):
+        make("paper-600kw", speed_filter=1)
+    assert make("paper-600kw", speed_filter=1,
+                filter_corner=2.0).speed_filter == (1, 2.0, 0.7)
     assert make("nrel-5mw", speed_filter=2, filter_corner=3.0,
                 filter_damping=0.5).speed_filter == (2, 3.0, 0.5)
     # the gains do not depend on the filter
