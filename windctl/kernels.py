@@ -58,6 +58,7 @@ __all__ = ["kernel", "compiled", "numba_available", "cp_analytic",
            "domain_value",
            "turbine_step", "struct_rates", "struct_outputs", "struct_step",
            "struct_domain", "struct_domain_value", "struct_store",
+           "struct_pitch", "pitch_saturate",
            "limit", "ip_estimate", "ip_law",
            "ip_sliding_sums", "ip_sliding_push", "ip_sliding_estimate",
            "pi_law", "pi_integral", "torque_fault", "power_measurement",
@@ -115,10 +116,14 @@ TP_SIZE = len(TP_FIELDS)
 # code: 0 rigid, bit 1 the drivetrain torsion, bit 2 the tower fore-aft
 # mode (3 both); rotor_inertia J_r and generator_inertia N² J_g on the
 # low-speed shaft (kg·m²); shaft k (N·m/rad) and c (N·m·s/rad); tower
-# modal mass (kg), k (N/m), c (N·s/m); hub_height H (m) of the thrust
+# modal mass (kg), k (N/m), c (N·s/m); hub_height H (m) of the thrust;
+# bit 4 the second-order pitch actuator: its natural frequency ω_n
+# (rad/s), damping ratio ζ, angle range [pitch_min, pitch_max] (deg) and
+# rate bound pitch_rate_max (deg/s, inf: none)
 SP_FIELDS = ("code", "rotor_inertia", "generator_inertia", "shaft_stiffness",
              "shaft_damping", "tower_mass", "tower_stiffness",
-             "tower_damping", "hub_height")
+             "tower_damping", "hub_height", "pitch_omega_n", "pitch_zeta",
+             "pitch_min", "pitch_max", "pitch_rate_max")
 SP_CODE = SP_FIELDS.index("code")
 SP_JR = SP_FIELDS.index("rotor_inertia")
 SP_JG = SP_FIELDS.index("generator_inertia")
@@ -128,20 +133,29 @@ SP_MT = SP_FIELDS.index("tower_mass")
 SP_KT = SP_FIELDS.index("tower_stiffness")
 SP_CT = SP_FIELDS.index("tower_damping")
 SP_HUB = SP_FIELDS.index("hub_height")
+SP_PWN = SP_FIELDS.index("pitch_omega_n")
+SP_PZETA = SP_FIELDS.index("pitch_zeta")
+SP_PMIN = SP_FIELDS.index("pitch_min")
+SP_PMAX = SP_FIELDS.index("pitch_max")
+SP_PRATE = SP_FIELDS.index("pitch_rate_max")
 SP_SIZE = len(SP_FIELDS)
 SP_DRIVETRAIN = 1
 SP_TOWER = 2
+SP_PITCH = 4
 # --- the structured turbine's state (one layout for every structure) ---
-XS_FIELDS = ("omega", "omega_g", "twist", "x_top", "xd_top")
+XS_FIELDS = ("omega", "omega_g", "twist", "x_top", "xd_top", "beta",
+             "beta_rate")
 XS_OMEGA = XS_FIELDS.index("omega")
 XS_OMEGA_G = XS_FIELDS.index("omega_g")
 XS_TWIST = XS_FIELDS.index("twist")
 XS_X = XS_FIELDS.index("x_top")
 XS_XD = XS_FIELDS.index("xd_top")
+XS_BETA = XS_FIELDS.index("beta")
+XS_BETA_RATE = XS_FIELDS.index("beta_rate")
 XS_SIZE = len(XS_FIELDS)
 # --- the structured turbine's extra outputs ----------------------------
 SROW_SIGNALS = ("omega_g", "T_lss", "x_top", "xd_top", "xdd_top", "thrust",
-                "M_tower_base")
+                "M_tower_base", "beta_cmd", "beta_rate")
 SROW_OMEGA_G = SROW_SIGNALS.index("omega_g")
 SROW_TLSS = SROW_SIGNALS.index("T_lss")
 SROW_X = SROW_SIGNALS.index("x_top")
@@ -149,6 +163,8 @@ SROW_XD = SROW_SIGNALS.index("xd_top")
 SROW_XDD = SROW_SIGNALS.index("xdd_top")
 SROW_THRUST = SROW_SIGNALS.index("thrust")
 SROW_MTB = SROW_SIGNALS.index("M_tower_base")
+SROW_BETA_CMD = SROW_SIGNALS.index("beta_cmd")
+SROW_BETA_RATE = SROW_SIGNALS.index("beta_rate")
 N_SROWS = len(SROW_SIGNALS)
 
 # --- iP parameter array (windctl.control.ip.ip_kernel_arrays) ----------
@@ -665,11 +681,40 @@ def turbine_step(omega, v, tg, beta, dt, substeps, tp, kind, coeffs):
 # =====================================================================
 
 @kernel
+def struct_pitch(s, beta, sp):
+    """The pitch angle the rotor sees (deg): with the pitch-actuator bit
+    the actuator's angle state clipped to [pitch_min, pitch_max], else
+    the command `beta` itself."""
+    if int(sp[SP_CODE]) & SP_PITCH:
+        return min(max(s[XS_BETA], sp[SP_PMIN]), sp[SP_PMAX])
+    return beta
+
+
+@kernel
+def pitch_saturate(s, sp):
+    """Project the pitch actuator's state onto its limits in place (after
+    each RK4 step): the rate to ±pitch_rate_max, the angle to
+    [pitch_min, pitch_max] with a rate pointing out of a stop set to 0
+    (a rate back into the range is kept)."""
+    r = sp[SP_PRATE]
+    s[XS_BETA_RATE] = min(max(s[XS_BETA_RATE], -r), r)
+    if s[XS_BETA] <= sp[SP_PMIN]:
+        s[XS_BETA] = sp[SP_PMIN]
+        if s[XS_BETA_RATE] < 0.0:
+            s[XS_BETA_RATE] = 0.0
+    elif s[XS_BETA] >= sp[SP_PMAX]:
+        s[XS_BETA] = sp[SP_PMAX]
+        if s[XS_BETA_RATE] > 0.0:
+            s[XS_BETA_RATE] = 0.0
+
+
+@kernel
 def struct_outputs(s, v, tg, beta, tp, kind, coeffs, sp, ct_coeffs):
     """The structured turbine's algebraic signals at state `s`
     (``XS_FIELDS``) with (V, T_g, β), no domain checks.
 
-    The rotor sees the relative wind V_rel = V − ẋ (tower bit set, else
+    With the pitch-actuator bit β is the command and the rotor sees the
+    actuator's angle (:func:`struct_pitch`).  The rotor sees the relative wind V_rel = V − ẋ (tower bit set, else
     V); the shaft torque is T_lss = k θ + c (ω − ω_g) (drivetrain bit,
     else the rigid shaft's J_g' ω̇ + T_g with J_g' = N² J_g); the thrust
     F = ½ ρ π R² C_t(λ, β) V_rel² (tower bit, else 0).
@@ -683,6 +728,7 @@ def struct_outputs(s, v, tg, beta, tp, kind, coeffs, sp, ct_coeffs):
     code = int(sp[SP_CODE])
     w = s[XS_OMEGA]
     vrel = v - s[XS_XD] if code & SP_TOWER else v
+    beta = struct_pitch(s, beta, sp)
     lam, tt, pt = turbine_aero(w, vrel, beta, tp, kind, coeffs)
     if code & SP_DRIVETRAIN:
         t_lss = sp[SP_KS] * s[XS_TWIST] + sp[SP_CS] * (w - s[XS_OMEGA_G])
@@ -711,9 +757,11 @@ def struct_rates(s, v, tg, beta, tp, kind, coeffs, sp, ct_coeffs, ds):
         J_r ω̇   = T_t(ω, V_rel, β) − K_t ω − T_lss
         J_g' ω̇_g = T_lss − T_g,          θ̇ = ω − ω_g
         m ẍ     = F(ω, V_rel, β) − c ẋ − k x
+        β̈       = ω_n² (β_cmd − β) − 2 ζ ω_n β̇   (pitch-actuator bit)
 
     Without the drivetrain bit the shaft is rigid (ω_g = ω, θ̇ = 0,
-    J_t ω̇ = T_t − K_t ω − T_g); without the tower bit ẋ = ẍ = 0."""
+    J_t ω̇ = T_t − K_t ω − T_g); without the tower bit ẋ = ẍ = 0; without
+    the pitch-actuator bit β̇ = β̈ = 0 (the rotor sees the command)."""
     out = struct_outputs(s, v, tg, beta, tp, kind, coeffs, sp, ct_coeffs)
     ds[XS_OMEGA] = out[6]
     ds[XS_OMEGA_G] = out[7]
@@ -723,19 +771,30 @@ def struct_rates(s, v, tg, beta, tp, kind, coeffs, sp, ct_coeffs, ds):
         ds[XS_TWIST] = 0.0
     ds[XS_X] = s[XS_XD]
     ds[XS_XD] = out[5]
+    if int(sp[SP_CODE]) & SP_PITCH:
+        wn = sp[SP_PWN]
+        ds[XS_BETA] = s[XS_BETA_RATE]
+        ds[XS_BETA_RATE] = wn * wn * (beta - s[XS_BETA]) \
+            - 2.0 * sp[SP_PZETA] * wn * s[XS_BETA_RATE]
+    else:
+        ds[XS_BETA] = 0.0
+        ds[XS_BETA_RATE] = 0.0
 
 
 @kernel
 def struct_domain(s, v, tg, beta, tp, sp):
-    """:func:`turbine_domain` of the rotor at the relative wind."""
+    """:func:`turbine_domain` of the rotor at the relative wind and the
+    pitch it sees (:func:`struct_pitch`)."""
     vrel = v - s[XS_XD] if int(sp[SP_CODE]) & SP_TOWER else v
-    return turbine_domain(s[XS_OMEGA], vrel, tg, beta, tp)
+    return turbine_domain(s[XS_OMEGA], vrel, tg, struct_pitch(s, beta, sp),
+                          tp)
 
 
 @kernel
 def struct_domain_value(code, s, v, tg, beta, sp):
     vrel = v - s[XS_XD] if int(sp[SP_CODE]) & SP_TOWER else v
-    return domain_value(code, s[XS_OMEGA], vrel, tg, beta)
+    return domain_value(code, s[XS_OMEGA], vrel, tg,
+                        struct_pitch(s, beta, sp))
 
 
 @kernel
@@ -743,7 +802,9 @@ def struct_step(s, v, tg, beta, dt, substeps, tp, kind, coeffs, sp,
                 ct_coeffs, wk):
     """Advance the structured state `s` in place over one sample with
     (V, T_g, β) held: `substeps` steps of classical RK4, as
-    :func:`turbine_step` (`wk`: scratch, shape (5, XS_SIZE)).
+    :func:`turbine_step` (`wk`: scratch, shape (5, XS_SIZE)); with the
+    pitch-actuator bit its state is projected onto its limits after each
+    step (:func:`pitch_saturate`).
 
     Returns
     -------
@@ -783,13 +844,16 @@ def struct_step(s, v, tg, beta, dt, substeps, tp, kind, coeffs, sp,
         struct_rates(y, v, tg, beta, tp, kind, coeffs, sp, ct_coeffs, k4)
         for j in range(n):
             s[j] = s[j] + h / 6 * (k1[j] + 2 * k2[j] + 2 * k3[j] + k4[j])
+        if int(sp[SP_CODE]) & SP_PITCH:
+            pitch_saturate(s, sp)
     return DOM_OK, 0.0, dt
 
 
 @kernel
-def struct_store(sout, k, s, t_lss, thrust, xdd, tp, sp):
+def struct_store(sout, k, s, t_lss, thrust, xdd, tp, sp, beta):
     """The structured turbine's extra outputs at sample k (``SROW_*``);
-    the tower-base moment M = H (F − m ẍ) = H (k x + c ẋ)."""
+    the tower-base moment M = H (F − m ẍ) = H (k x + c ẋ); `beta` the
+    pitch command (``beta_cmd``), with the actuator's rate β̇."""
     sout[SROW_OMEGA_G, k] = s[XS_OMEGA_G]
     sout[SROW_TLSS, k] = t_lss
     sout[SROW_X, k] = s[XS_X]
@@ -797,6 +861,8 @@ def struct_store(sout, k, s, t_lss, thrust, xdd, tp, sp):
     sout[SROW_XDD, k] = xdd
     sout[SROW_THRUST, k] = thrust
     sout[SROW_MTB, k] = sp[SP_HUB] * (thrust - sp[SP_MT] * xdd)
+    sout[SROW_BETA_CMD, k] = beta
+    sout[SROW_BETA_RATE, k] = s[XS_BETA_RATE]
 
 
 # =====================================================================
@@ -1100,7 +1166,7 @@ def run_loop(loop_kind, t, v, beta_in, pitch_lo, pitch_hi, omega0, tp,
                         struct_domain_value(code, xs, vk, tg, beta, sp), 0.0)
             lam, tt, pt, t_lss, thrust, xdd, dw, dwg = struct_outputs(
                 xs, vk, tg, beta, tp, cp_kind, cp_coeffs, sp, ct_coeffs)
-            struct_store(sout, k, xs, t_lss, thrust, xdd, tp, sp)
+            struct_store(sout, k, xs, t_lss, thrust, xdd, tp, sp, beta)
         else:
             code = turbine_domain(omega, vk, tg, beta, tp)
             if code != DOM_OK:
@@ -1116,7 +1182,8 @@ def run_loop(loop_kind, t, v, beta_in, pitch_lo, pitch_hi, omega0, tp,
         out[ROW_PT, k] = pt
         out[ROW_TG_CMD, k] = tg_cmd
         out[ROW_TG, k] = tg
-        out[ROW_BETA, k] = beta
+        out[ROW_BETA, k] = struct_pitch(xs, beta, sp) if structured \
+            else beta
         out[ROW_TT, k] = tt
         out[ROW_LAMBDA, k] = lam
         out[ROW_PITCH_F, k] = pitch_f
@@ -1593,7 +1660,7 @@ def run_envelope(t, v, omega0, tp, cp_kind, cp_coeffs, substeps, ep, sb,
                     0.0
             lam, tt, pt, t_lss, thrust, xdd, dw, dwg = struct_outputs(
                 xs, vk, tg, beta, tp, cp_kind, cp_coeffs, sp, ct_coeffs)
-            struct_store(sout, k, xs, t_lss, thrust, xdd, tp, sp)
+            struct_store(sout, k, xs, t_lss, thrust, xdd, tp, sp, beta)
         else:
             code = turbine_domain(omega, vk, tg, beta, tp)
             if code != DOM_OK:
@@ -1605,7 +1672,8 @@ def run_envelope(t, v, omega0, tp, cp_kind, cp_coeffs, substeps, ep, sb,
         out[EROW_PE, k] = tp[TP_EFFICIENCY] * tg * w_meas
         out[EROW_PT, k] = pt
         out[EROW_TG, k] = tg
-        out[EROW_BETA, k] = beta
+        out[EROW_BETA, k] = struct_pitch(xs, beta, sp) if structured \
+            else beta
         out[EROW_TT, k] = tt
         out[EROW_LAMBDA, k] = lam
         out[EROW_MODE, k] = mode

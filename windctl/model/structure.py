@@ -28,7 +28,7 @@ from .. import kernels
 from .._checks import check_positive, check_choice
 
 __all__ = ["StructureParams", "STRUCTURES", "STRUCTURE_CODES",
-           "STRUCTURE_UNITS",
+           "STRUCTURE_UNITS", "PITCH_ACTUATORS",
            "structure_states", "structure_signals"]
 
 #: The turbine's structural degrees of freedom (:attr:`TurbineParams.structure`):
@@ -39,12 +39,21 @@ STRUCTURES = ("rigid", "drivetrain", "tower", "full")
 STRUCTURE_CODES = {"rigid": 0, "drivetrain": kernels.SP_DRIVETRAIN,
                     "tower": kernels.SP_TOWER,
                     "full": kernels.SP_DRIVETRAIN | kernels.SP_TOWER}
+#: The pitch actuator (:attr:`TurbineParams.pitch_actuator`): ``"ideal"``
+#: (default: the rotor sees the command) or ``"second-order"``
+#: (β̈ = ω_n² (β_cmd − β) − 2 ζ ω_n β̇ inside the angle and rate limits,
+#: :func:`windctl.kernels.struct_rates`, :func:`windctl.kernels.pitch_saturate`).
+PITCH_ACTUATORS = ("ideal", "second-order")
 _STATES = {"rigid": ("omega",),
            "drivetrain": ("omega", "omega_g", "twist"),
            "tower": ("omega", "x_top", "xd_top"),
-           "full": kernels.XS_FIELDS}
+           "full": ("omega", "omega_g", "twist", "x_top", "xd_top")}
+_PITCH_STATES = ("beta", "beta_rate")
+_PITCH_SIGNALS = ("beta_cmd", "beta_rate")
+_TOWER_SIGNALS = ("omega_g", "T_lss", "x_top", "xd_top", "xdd_top",
+                  "thrust", "M_tower_base")
 _SIGNALS = {"rigid": (), "drivetrain": ("omega_g", "T_lss"),
-            "tower": kernels.SROW_SIGNALS, "full": kernels.SROW_SIGNALS}
+            "tower": _TOWER_SIGNALS, "full": _TOWER_SIGNALS}
 
 
 #: The unit of each structural signal (:func:`structure_signals`) and
@@ -52,37 +61,53 @@ _SIGNALS = {"rigid": (), "drivetrain": ("omega_g", "T_lss"),
 #: shaft (ω_g,HSS / N).
 STRUCTURE_UNITS = {"omega_g": "rad/s", "twist": "rad", "T_lss": "N*m",
                    "x_top": "m", "xd_top": "m/s", "xdd_top": "m/s^2",
-                   "thrust": "N", "M_tower_base": "N*m"}
+                   "thrust": "N", "M_tower_base": "N*m",
+                   "beta_cmd": "deg", "beta_rate": "deg/s"}
 
 
-def structure_states(structure):
+def structure_states(structure, pitch_actuator="ideal"):
     """The state names of the turbine block with `structure`
     (:data:`STRUCTURES`): ``omega`` (rad/s); with the drivetrain
     ``omega_g`` (generator speed on the low-speed shaft, rad/s) and
     ``twist`` (shaft twist θ, rad); with the tower ``x_top`` (m),
-    ``xd_top`` (m/s).
+    ``xd_top`` (m/s); with the second-order `pitch_actuator`
+    (:data:`PITCH_ACTUATORS`) ``beta`` (deg) and ``beta_rate`` (deg/s).
 
     Examples
     --------
     >>> structure_states("full")
     ('omega', 'omega_g', 'twist', 'x_top', 'xd_top')
+    >>> structure_states("rigid", "second-order")
+    ('omega', 'beta', 'beta_rate')
     """
-    return _STATES[check_choice("structure", structure, STRUCTURES)]
+    states = _STATES[check_choice("structure", structure, STRUCTURES)]
+    if check_choice("pitch_actuator", pitch_actuator,
+                    PITCH_ACTUATORS) == "second-order":
+        states += _PITCH_STATES
+    return states
 
 
-def structure_signals(structure):
-    """The turbine block's outputs beyond :data:`TURBINE_OUTPUTS` with
-    `structure`: none (rigid); ``omega_g`` (rad/s, on the low-speed
-    shaft), ``T_lss`` (N·m) with the drivetrain; and with the tower
-    ``x_top`` (m), ``xd_top`` (m/s), ``xdd_top`` (m/s²), ``thrust`` (N),
-    ``M_tower_base`` (N·m) as well.
+def structure_signals(structure, pitch_actuator="ideal"):
+    """A loop's signals beyond its rigid ones with `structure`: none
+    (rigid); ``omega_g`` (rad/s, on the low-speed shaft), ``T_lss`` (N·m)
+    with the drivetrain; and with the tower ``x_top`` (m), ``xd_top``
+    (m/s), ``xdd_top`` (m/s²), ``thrust`` (N), ``M_tower_base`` (N·m) as
+    well; with the second-order `pitch_actuator` the controller's command
+    ``beta_cmd`` (deg) and the actuator's rate ``beta_rate`` (deg/s)
+    (``beta`` is then the actuator's angle, the one the rotor sees).
 
     Examples
     --------
     >>> structure_signals("drivetrain")
     ('omega_g', 'T_lss')
+    >>> structure_signals("rigid", "second-order")
+    ('beta_cmd', 'beta_rate')
     """
-    return _SIGNALS[check_choice("structure", structure, STRUCTURES)]
+    signals = _SIGNALS[check_choice("structure", structure, STRUCTURES)]
+    if check_choice("pitch_actuator", pitch_actuator,
+                    PITCH_ACTUATORS) == "second-order":
+        signals += _PITCH_SIGNALS
+    return signals
 
 
 @dataclass(frozen=True)
@@ -115,6 +140,11 @@ class StructureParams:
         Height H (m) of the thrust and of the lumped tower-top mass above
         the tower base: the tower-base fore-aft moment is
         M = H (F − m ẍ) = H (k x + c ẋ).
+    pitch_frequency : float or None
+        Natural frequency ω_n of the second-order pitch actuator (rad/s),
+        > 0 (:attr:`TurbineParams.pitch_actuator`).
+    pitch_damping_ratio : float or None
+        Its damping ratio ζ, > 0.
 
     Raises
     ------
@@ -136,10 +166,13 @@ class StructureParams:
     tower_damping: float = None
     tower_damping_ratio: float = None
     hub_height: float = None
+    pitch_frequency: float = None
+    pitch_damping_ratio: float = None
 
     def __post_init__(self):
         for name in ("shaft_stiffness", "shaft_damping", "tower_mass",
-                     "tower_stiffness", "tower_frequency", "hub_height"):
+                     "tower_stiffness", "tower_frequency", "hub_height",
+                     "pitch_frequency", "pitch_damping_ratio"):
             value = getattr(self, name)
             if value is not None:
                 object.__setattr__(self, name, check_positive(name, value))
@@ -181,4 +214,11 @@ class StructureParams:
         if structure in ("tower", "full"):
             need += ("tower_mass", "tower_stiffness", "tower_damping",
                      "hub_height")
+        return tuple(n for n in need if getattr(self, n) is None)
+
+    def missing_pitch(self, pitch_actuator):
+        """The names of the parameters that `pitch_actuator`
+        (:data:`PITCH_ACTUATORS`) needs and that are not given."""
+        need = ("pitch_frequency", "pitch_damping_ratio") \
+            if pitch_actuator == "second-order" else ()
         return tuple(n for n in need if getattr(self, n) is None)

@@ -51,6 +51,7 @@ from .._checks import (check_finite, check_positive, check_choice,
 from .aero import CpCoefficients, BETA_MIN, tip_speed_ratio
 from .rotor import AnalyticSurface, is_rotor_surface
 from .structure import (StructureParams, STRUCTURES, STRUCTURE_CODES,
+                        PITCH_ACTUATORS,
                         structure_states, structure_signals)
 from .turbines import PRESETS, preset, read_turbine_file
 
@@ -196,6 +197,15 @@ class TurbineParams:
     structural : StructureParams or None
         The structural parameters (default None: none given); a structure
         other than rigid needs its own.
+    pitch_actuator : str
+        The pitch actuator (:data:`PITCH_ACTUATORS`): default ``"ideal"``,
+        the rotor sees the pitch command; ``"second-order"``:
+        β̈ = ω_n² (β_cmd − β) − 2 ζ ω_n β̇ (ω_n, ζ: the `structural`
+        ``pitch_frequency``, ``pitch_damping_ratio``), its state projected
+        after each RK4 step onto |β̇| <= `pitch_rate_max` and β in
+        [`pitch_min`, `pitch_max`], a rate out of a stop set to 0
+        (:func:`windctl.kernels.pitch_saturate`).  The loops' ``beta`` is
+        then the actuator's angle, ``beta_cmd`` the controller's command.
 
     Generator-side helpers: the gearbox maps ω_g = N ω and T_g,hss = T_g/N
     (:meth:`to_generator_speed`, :meth:`to_rotor_speed`,
@@ -245,6 +255,7 @@ class TurbineParams:
     overspeed_factor: float = OVERSPEED_TRIP_FACTOR
     structure: str = "rigid"
     structural: StructureParams = None
+    pitch_actuator: str = "ideal"
 
     def __post_init__(self):
         if not isinstance(self.name, str) or not self.name:
@@ -352,8 +363,16 @@ class TurbineParams:
         object.__setattr__(self, "_cp_coeffs", coeffs)
         self._check_structure()
 
+    @property
+    def structured(self):
+        """True when the turbine block carries more than the rigid ω: a
+        structure other than rigid or the second-order pitch actuator."""
+        return self.structure != "rigid" \
+            or self.pitch_actuator != "ideal"
+
     def _check_structure(self):
         check_choice("structure", self.structure, STRUCTURES)
+        check_choice("pitch_actuator", self.pitch_actuator, PITCH_ACTUATORS)
         if self.structural is not None and not isinstance(
                 self.structural, StructureParams):
             raise TypeError("structural must be a StructureParams or None, "
@@ -390,6 +409,18 @@ class TurbineParams:
                     f"structure {self.structure!r} needs generator_inertia "
                     "> 0 (the generator side of the shaft), got 0")
             sp[kernels.SP_CODE] = STRUCTURE_CODES[self.structure]
+        if self.pitch_actuator != "ideal":
+            missing = (StructureParams() if s is None else s).missing_pitch(
+                self.pitch_actuator)
+            if missing:
+                raise ValueError(
+                    f"pitch_actuator {self.pitch_actuator!r} needs "
+                    f"{', '.join(missing)} (TurbineParams.structural, or "
+                    "the turbine file's [pitch_actuator] section)")
+            sp[kernels.SP_CODE] += kernels.SP_PITCH
+        sp[kernels.SP_PMIN] = self.pitch_min
+        sp[kernels.SP_PMAX] = self.pitch_max
+        sp[kernels.SP_PRATE] = self.pitch_rate_max
         sp[kernels.SP_JR] = self.rotor_inertia
         sp[kernels.SP_JG] = self.gearbox_ratio ** 2 * self.generator_inertia
         if s is not None:
@@ -398,7 +429,9 @@ class TurbineParams:
                                (kernels.SP_MT, "tower_mass"),
                                (kernels.SP_KT, "tower_stiffness"),
                                (kernels.SP_CT, "tower_damping"),
-                               (kernels.SP_HUB, "hub_height")):
+                               (kernels.SP_HUB, "hub_height"),
+                               (kernels.SP_PWN, "pitch_frequency"),
+                               (kernels.SP_PZETA, "pitch_damping_ratio")):
                 value = getattr(s, name)
                 sp[slot] = math.nan if value is None else value
         sp.flags.writeable = False
@@ -416,7 +449,8 @@ class TurbineParams:
         modes, ``{name: f}``: the free–free two-mass drivetrain
         √(k (J_r + J_g')/(J_r J_g'))/2π with J_g' = N² J_g, and the tower
         √(k/m)/2π (no aerodynamics; :func:`windctl.model.linear.modes`
-        gives the linearised modes with the aerodynamic damping).
+        gives the linearised modes with the aerodynamic damping), and the
+        second-order pitch actuator's ω_n/2π (``"pitch actuator"``).
 
         Examples
         --------
@@ -436,6 +470,8 @@ class TurbineParams:
         if self.structure in ("tower", "full"):
             out["tower"] = math.sqrt(s.tower_stiffness / s.tower_mass) \
                 / (2 * math.pi)
+        if self.pitch_actuator == "second-order":
+            out["pitch actuator"] = s.pitch_frequency / (2 * math.pi)
         return out
 
     def check_step(self, h):
@@ -838,7 +874,7 @@ def structure_kernel_state(x, turbine):
     """The kernels' state (``kernels.XS_FIELDS``) of the block's state `x`
     (:func:`~windctl.model.structure.structure_states`)."""
     s = np.zeros(kernels.XS_SIZE)
-    names = structure_states(turbine.structure)
+    names = structure_states(turbine.structure, turbine.pitch_actuator)
     for name, value in zip(names, x):
         s[kernels.XS_FIELDS.index(name)] = float(value)
     if "omega_g" not in names:
@@ -848,7 +884,8 @@ def structure_kernel_state(x, turbine):
 
 def _block_state(s, turbine):
     return np.array([s[kernels.XS_FIELDS.index(n)]
-                     for n in structure_states(turbine.structure)])
+                     for n in structure_states(turbine.structure,
+                                               turbine.pitch_actuator)])
 
 
 def _check_struct(t, s, v, tg, beta, turbine):
@@ -886,9 +923,12 @@ def structured_outputs(t, x, u, turbine):
     lam, tt, pt, t_lss, thrust, xdd, _, _ = kernels.struct_outputs(
         s, v, tg, beta, tp, kind, coeffs, sp, ctc)
     sout = np.zeros((kernels.N_SROWS, 1))
-    kernels.struct_store(sout, 0, s, t_lss, thrust, xdd, tp, sp)
+    kernels.struct_store(sout, 0, s, t_lss, thrust, xdd, tp, sp, beta)
     extra = [sout[kernels.SROW_SIGNALS.index(n), 0]
              for n in structure_signals(turbine.structure)]
+    if turbine.pitch_actuator != "ideal":
+        extra += [kernels.struct_pitch(s, beta, sp),
+                  s[kernels.XS_BETA_RATE]]
     return np.array([s[kernels.XS_OMEGA], turbine.generator_efficiency * tg
                      * s[kernels.XS_OMEGA_G], pt, tt, lam] + extra)
 
@@ -909,7 +949,8 @@ def structured_step(t, x, u, turbine, dt, substeps=1):
 
 def steady_structure_state(turbine, omega, v, tg, beta):
     """The structured block's state at a steady point (ω, V, T_g, β):
-    ω_g = ω, shaft twist T_g/k, tower x = F/k_t at rest (ẋ = 0).
+    ω_g = ω, shaft twist T_g/k, tower x = F/k_t at rest (ẋ = 0), the
+    pitch actuator at β at rest.
 
     Returns
     -------
@@ -918,6 +959,7 @@ def steady_structure_state(turbine, omega, v, tg, beta):
     """
     s = np.zeros(kernels.XS_SIZE)
     s[kernels.XS_OMEGA] = s[kernels.XS_OMEGA_G] = float(omega)
+    s[kernels.XS_BETA] = float(beta)
     st = turbine.structural
     if turbine.structure in ("drivetrain", "full"):
         s[kernels.XS_TWIST] = float(tg) / st.shaft_stiffness
@@ -996,7 +1038,7 @@ def turbine_system(turbine=None, dt=0, substeps=1, name="turbine"):
         raise ValueError(
             f"substeps must be a positive integer, got {substeps!r}")
 
-    if p.structure != "rigid":
+    if p.structured:
         if dt > 0:
             p.check_step(dt / substeps)
 
@@ -1010,10 +1052,14 @@ def turbine_system(turbine=None, dt=0, substeps=1, name="turbine"):
             def updfcn(t, x, u, params):
                 return structured_step(t, x, u, p, dt, substeps)
 
-        sys = ct.nlsys(updfcn, outfcn, inputs=list(TURBINE_INPUTS),
-                       states=list(structure_states(p.structure)),
+        inputs, extra = list(TURBINE_INPUTS), []
+        if p.pitch_actuator != "ideal":     # β the actuator's, β_cmd in
+            inputs[-1], extra = "beta_cmd", ["beta", "beta_rate"]
+        sys = ct.nlsys(updfcn, outfcn, inputs=inputs,
+                       states=list(structure_states(p.structure,
+                                                    p.pitch_actuator)),
                        outputs=list(TURBINE_OUTPUTS)
-                       + list(structure_signals(p.structure)),
+                       + list(structure_signals(p.structure)) + extra,
                        dt=dt, name=name)
         sys.windctl_initial_state = functools.partial(structure_start, p)
         return sys

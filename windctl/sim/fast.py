@@ -148,9 +148,9 @@ def _run(loop_kind, T, v, beta, p, substeps, ref, refs, fault, pitch,
     out = np.full((kernels.N_ROWS, T.size), np.nan)
     sp, ct_coeffs = p.structure_params()
     xs = np.zeros(kernels.XS_SIZE)
-    sout = np.full((kernels.N_SROWS, T.size if p.structure != "rigid"
+    sout = np.full((kernels.N_SROWS, T.size if p.structured
                     else 1), np.nan)
-    if p.structure != "rigid":
+    if p.structured:
         p.check_step(float(T[1] - T[0]) / substeps)
         try:
             x0 = structure_start(p, signals)
@@ -180,7 +180,7 @@ def _run(loop_kind, T, v, beta, p, substeps, ref, refs, fault, pitch,
         raise ModelDomainError(name, float(value),
                                "the block produced a non-finite value", t,
                                block=_BLOCKS[block])
-    if p.structure != "rigid":
+    if p.structured:
         return np.vstack([out, sout])
     return out
 
@@ -278,7 +278,8 @@ def low_wind_response(torque, T, v, beta, signals, dt=DEFAULT_DT,
                 sensor0=0.0)
     out = _run(kernels.LOOP_LOW, T, v, beta, p, substeps, ref, refs,
                _fault(fault), dummy, q, jit, pitch_range, signals)
-    labels = list(LOW_WIND_OUTPUTS) + list(structure_signals(p.structure)) \
+    labels = list(LOW_WIND_OUTPUTS) \
+        + list(structure_signals(p.structure, p.pitch_actuator)) \
         + (["beta"] if optimal_pitch else []) \
         + (["torque_F"] if isinstance(torque, IPParams) else [])
     if optimal_pitch:
@@ -336,7 +337,8 @@ def high_wind_response(pitch, torque, T, v, signals, dt=DEFAULT_DT,
     out = _run(kernels.LOOP_HIGH, T, v, np.zeros_like(T), p, substeps,
                (0.0, -1.0, 0.0), refs, _fault(fault), c_pitch, c_torque,
                jit, signals=signals)
-    labels = list(HIGH_WIND_OUTPUTS) + list(structure_signals(p.structure)) \
+    labels = list(HIGH_WIND_OUTPUTS) \
+        + list(structure_signals(p.structure, p.pitch_actuator)) \
         + [
         f"{n}_F" for n, c in (("pitch", pitch), ("torque", torque))
         if isinstance(c, IPParams)]
@@ -353,11 +355,11 @@ def _structure_arrays(p, T, w0, v0, tg0, b0, dt, substeps):
     step dt/substeps checked against the structure's modes."""
     sp, ct_coeffs = p.structure_params()
     xs = np.zeros(kernels.XS_SIZE)
-    if p.structure != "rigid":
+    if p.structured:
         p.check_step(dt / substeps)
         xs = structure_kernel_state(
             steady_structure_state(p, w0, v0, tg0, b0), p)
-    sout = np.full((kernels.N_SROWS, T.size if p.structure != "rigid"
+    sout = np.full((kernels.N_SROWS, T.size if p.structured
                     else 1), np.nan)
     return sp, ct_coeffs, xs, np.zeros((5, kernels.XS_SIZE)), sout
 
@@ -400,7 +402,7 @@ def envelope_response(control, T, v, substeps=1, jit=None, name="envelope",
                                             *struct)
     if code != kernels.DOM_OK:
         raise domain_error(code, float(T[i]) + offset, value, p)
-    extra = list(structure_signals(p.structure))
+    extra = list(structure_signals(p.structure, p.pitch_actuator))
     Y = out[[_EROWS[s] for s in ENVELOPE_SIGNALS]]
     if extra:
         Y = np.vstack([Y, struct[-1][[_SROWS[s] for s in extra]]])
@@ -442,7 +444,7 @@ def library_response(control, T, v, substeps=1, jit=None,
     tp, kind, coeffs = p.kernel_params()
     eta, substeps = p.generator_efficiency, int(substeps)
     w, tg, beta = envelope_start(control, v[0])
-    if p.structure != "rigid":
+    if p.structured:
         return _structured_library_response(control, T, v, dt, substeps, k,
                                             w, tg, beta, name)
     out = np.empty((len(ENVELOPE_SIGNALS), T.size))
@@ -497,7 +499,7 @@ def _structured_library_response(control, T, v, dt, substeps, k, w, tg,
                     code, xs, vi, tg, beta, sp), p)
             lam, tt, pt, t_lss, thrust, xdd, _, _ = k.struct_outputs(
                 xs, vi, tg, beta, tp, kind, coeffs, sp, ctc)
-            k.struct_store(sout, i, xs, t_lss, thrust, xdd, tp, sp)
+            k.struct_store(sout, i, xs, t_lss, thrust, xdd, tp, sp, beta)
             w_g = float(xs[kernels.XS_OMEGA_G])
             out[:, i] = (xs[kernels.XS_OMEGA], w_ref, eta * tg * w_g, pt, tg,
                          beta, tt, lam, float(beta > fine))
@@ -511,7 +513,7 @@ def _structured_library_response(control, T, v, dt, substeps, k, w, tg,
             tg, beta = demands
     finally:
         lib.close()
-    extra = list(structure_signals(p.structure))
+    extra = list(structure_signals(p.structure, p.pitch_actuator))
     Y = np.vstack([out, sout[[_SROWS[s] for s in extra]]])
     return ct.TimeResponseData(T, Y, None, np.atleast_2d(v),
                                output_labels=list(ENVELOPE_SIGNALS) + extra,

@@ -143,6 +143,7 @@ def low_wind_loop(torque, dt=DEFAULT_DT, turbine=None, fault=None,
     """
     dt = check_positive("dt", dt)
     p = load_turbine(turbine)
+    _check_actuator("low", p)
     ctrl = _controller(torque, dt, "omega", "omega_ref", "Tg_cmd", "torque")
     blocks = [turbine_system(p, dt=dt, substeps=substeps),
               optimal_speed_reference(p, dt=dt, filter_tau=reference_filter),
@@ -188,11 +189,12 @@ def high_wind_loop(pitch, torque, dt=DEFAULT_DT, turbine=None, fault=None,
                            "torque")
     blocks = [turbine_system(p, dt=dt, substeps=substeps),
               rated_reference(p, omega_ref, power_ref),
-              _measuring(c_pitch, p), c_torque, torque_actuator(fault),
-              _measuring(power_sensor(dt, p), p)]
+              _commanding(_measuring(c_pitch, p), p), c_torque,
+              torque_actuator(fault), _measuring(power_sensor(dt, p), p)]
     return ct.interconnect(
         blocks, inputs=["v"],
-        outputs=list(HIGH_WIND_OUTPUTS) + list(structure_signals(p.structure))
+        outputs=list(HIGH_WIND_OUTPUTS)
+        + list(structure_signals(p.structure, p.pitch_actuator))
         + _extra_outputs(c_pitch, c_torque),
         name=name)
 
@@ -218,10 +220,22 @@ def _measuring(block, turbine):
     return renamed
 
 
+def _commanding(block, turbine):
+    """`block` with its output ``beta`` renamed ``beta_cmd`` when the
+    turbine has the second-order pitch actuator (whose output ``beta`` is
+    the angle the rotor sees; a shallow copy as :func:`_measuring`)."""
+    if turbine.pitch_actuator == "ideal" or "beta" not in block.output_labels:
+        return block
+    renamed = copy.copy(block)
+    renamed.update_names(outputs=["beta_cmd" if n == "beta" else n
+                                  for n in block.output_labels])
+    return renamed
+
+
 def _turbine_x0(turbine, w0, v0, tg0, b0):
     """The turbine block's initial state at the steady point (ω, V, T_g,
     β): ``[ω]`` for the rigid turbine."""
-    if turbine.structure == "rigid":
+    if not turbine.structured:
         return [w0]
     return list(steady_structure_state(turbine, w0, v0, tg0, b0))
 
@@ -278,9 +292,11 @@ def envelope_loop(control, dt, v0, substeps=1, name="envelope"):
     laws = [_measuring(b, p) for b in (control.torque_block,
                                        control.pitch_block)
             if b is not None]
-    loop = ct.interconnect([turb, _measuring(ctrl, p), *laws], inputs=["v"],
+    loop = ct.interconnect([turb, _commanding(_measuring(ctrl, p), p),
+                            *laws], inputs=["v"],
                            outputs=list(ENVELOPE_SIGNALS)
-                           + list(structure_signals(p.structure)),
+                           + list(structure_signals(p.structure,
+                                                    p.pitch_actuator)),
                            name=name)
     loop.windctl_x0 = np.concatenate(
         [_turbine_x0(p, w0, v0, tg0, b0), ctrl.windctl_x0]
@@ -296,6 +312,7 @@ def _library_loop(control, dt, v0, substeps, name):
     closed by :func:`windctl.sim.run.simulate` after the run."""
     w0, tg0, b0 = envelope_start(control, v0)
     p = control.turbine
+    _check_actuator("library", p)
     turb = turbine_system(p, dt=dt, substeps=substeps)
     lib = control.open(dt)
     ctrl = discon_controller(lib, w0, tg0, b0)
@@ -307,6 +324,20 @@ def _library_loop(control, dt, v0, substeps, name):
                                       ctrl.windctl_x0])
     loop.windctl_library = lib
     return loop
+
+
+def _check_actuator(kind, turbine):
+    """Refuse the second-order pitch actuator in the low-wind loop (its
+    pitch is held or set statically) and with a controller library
+    (``kind`` ``"library"``: ROSCO has its own, the DISCON.IN's
+    ``PA_Mode``)."""
+    if turbine.pitch_actuator == "ideal" or kind not in ("low", "library"):
+        return
+    where = "the low-wind loop (its pitch is held or set statically; " \
+        "use the high-wind or envelope loop)" if kind == "low" else \
+        "a controller library (ROSCO's own is its DISCON.IN's PA_Mode)"
+    raise ValueError(f"pitch_actuator {turbine.pitch_actuator!r} is not "
+                     f"available in {where}")
 
 
 @dataclass(frozen=True, eq=False)
@@ -366,6 +397,9 @@ class Loop:
                 or sorted(self.controllers) != sorted(need):
             raise ValueError(f"a {self.kind!r} loop needs the controllers "
                              f"{need}, got {self.controllers!r}")
+        _check_actuator("library" if isinstance(
+            self.controllers.get("envelope"), DisconControl) else self.kind,
+            self.turbine)
 
     @property
     def inputs(self):

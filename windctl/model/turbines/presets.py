@@ -90,11 +90,19 @@ def _nrel_5mw():
 #:   347,460 kg (a uniform cantilever's tip-mass equivalent), 431,903 kg;
 #:   structural damping ratio 1 % (the report's ElastoDyn tower damping,
 #:   section 6); hub height 90 m (Table 1-1; the tower is 87.6 m, the
-#:   thrust and the lumped mass sit at the hub).
+#:   thrust and the lumped mass sit at the hub);
+#: * pitch actuator (used only with ``pitch_actuator="second-order"``):
+#:   ω_n = 3.14 rad/s (0.5 Hz), ζ = 0.707.  The report defines no pitch
+#:   actuator (FAST's blade pitch follows the command); these are the
+#:   values of ROSCO's NREL-5MW example DISCON.IN (``PA_CornerFreq``,
+#:   ``PA_Damping``, ROSCO's Examples/Test_Cases/NREL-5MW, shipped with
+#:   the ``rosco`` package; there ``PA_Mode`` = 0, off): a convention,
+#:   not a measured property of the machine.
 NREL_5MW_STRUCTURE = dict(
     shaft_stiffness=867637000.0, shaft_damping=6215000.0,
     tower_mass=240000.0 + 110000.0 + 33.0 / 140.0 * 347460.0,
-    tower_frequency=0.324, tower_damping_ratio=0.01, hub_height=90.0)
+    tower_frequency=0.324, tower_damping_ratio=0.01, hub_height=90.0,
+    pitch_frequency=3.14, pitch_damping_ratio=0.707)
 
 _BUILDERS = {"paper-600kw": _paper_600kw, "nrel-5mw": _nrel_5mw}
 
