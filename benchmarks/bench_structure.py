@@ -1,4 +1,5 @@
-"""The fast engine's cost of the structure: rigid vs drivetrain, tower, full.
+"""The fast engine's cost of the structure: rigid vs drivetrain, tower, full,
+and of the second-order pitch actuator (rigid and full).
 
     python benchmarks/bench_structure.py [--repeat 5] [--duration 600]
 
@@ -6,7 +7,9 @@ In one process, the NREL 5MW envelope loop with the baseline controller on
 a 600 s turbulent wind (IEC class B, 14 m/s mean, seed 0) at dt = 0.05 s,
 on the compiled kernels (numba; the plain kernels with --plain): the
 wall time (best of `--repeat`, after one warm-up run that compiles) of
-each structure and its ratio to the rigid turbine's, of the engine alone
+each structure (and of the rigid and full turbines with the second-order
+pitch actuator, ``+pitch``) and its ratio to the rigid turbine's, of the
+engine alone
 (:func:`windctl.sim.fast.envelope_response`, the controller built once)
 and of the whole run (:func:`windctl.studies.envelope.run_envelope`: the
 controller's design, the run, its metrics and DELs).  The
@@ -50,8 +53,14 @@ def main(argv=None):
                                   turbulence_class="B")
     T, v = scenarios.load_case_wind("turbulent", o)
     engine, whole = {}, {}
-    for structure in STRUCTURES:
-        t = dataclasses.replace(nrel, structure=structure)
+    configs = [(s, "ideal") for s in STRUCTURES] + [
+        ("rigid", "second-order"), ("full", "second-order")]
+    names = []
+    for structure, actuator in configs:
+        name = structure + ("+pitch" if actuator != "ideal" else "")
+        names.append(name)
+        t = dataclasses.replace(nrel, structure=structure,
+                                pitch_actuator=actuator)
         control = envelope_control("baseline", t)
 
         def run():
@@ -62,18 +71,18 @@ def main(argv=None):
             return envelope_response(control, T, v)
 
         run()                                   # compile / warm up
-        engine[structure] = best_time(step, args.repeat)
-        whole[structure] = best_time(run, args.repeat)
+        engine[name] = best_time(step, args.repeat)
+        whole[name] = best_time(run, args.repeat)
     kind = "plain Python" if args.plain else "compiled"
     print(f"NREL 5MW, baseline, {args.duration:g} s turbulent run at "
           f"dt = 0.05 s, fast engine ({kind}), best of {args.repeat}:")
     print(f"  {'structure':<11} {'engine (ms)':>12} {'ratio':>6} "
           f"{'whole run (ms)':>15} {'ratio':>6}")
-    for structure in STRUCTURES:
-        print(f"  {structure:<11} {1e3 * engine[structure]:12.1f} "
-              f"{engine[structure] / engine['rigid']:6.2f} "
-              f"{1e3 * whole[structure]:15.1f} "
-              f"{whole[structure] / whole['rigid']:6.2f}")
+    for name in names:
+        print(f"  {name:<11} {1e3 * engine[name]:12.1f} "
+              f"{engine[name] / engine['rigid']:6.2f} "
+              f"{1e3 * whole[name]:15.1f} "
+              f"{whole[name] / whole['rigid']:6.2f}")
 
 
 if __name__ == "__main__":

@@ -375,3 +375,57 @@ def test_engines_agree_on_the_structured_paper_loops(structure):
                 np.testing.assert_allclose(
                     fast.outputs[name], ref.outputs[name], rtol=1e-12,
                     atol=1e-9, err_msg=f"{loop.kind} {name}")
+
+
+# --- the second-order pitch actuator -----------------------------------------
+
+@pytest.mark.parametrize("structure", ["rigid", "full"])
+@pytest.mark.parametrize("controller", ["baseline", "ip", "pi"])
+def test_engines_agree_with_the_pitch_actuator(structure, controller):
+    """NREL 5MW's envelope loop with the second-order pitch actuator on
+    both engines, 30 s across rated, to the rigid loop's tolerances;
+    ``beta`` (the actuator's angle) differs from ``beta_cmd``."""
+    t = dataclasses.replace(load_turbine("nrel-5mw"), structure=structure,
+                            pitch_actuator="second-order")
+    c = envelope_control(controller, t)
+    T = 0.05 * np.arange(601)
+    v = envelope_wind("rated-crossing", T, t)
+    ref = simulate(Loop("envelope", {"envelope": c}, t, 0.05), T, v,
+                   engine="control")
+    extra = list(structure_signals(structure, "second-order"))
+    assert ref.output_labels[-2:] == ["beta_cmd", "beta_rate"]
+    assert ref.output_labels[-len(extra):] == extra
+    assert np.max(np.abs(ref.outputs["beta"] - ref.outputs["beta_cmd"])) \
+        > 0.1
+    for jit in (False, True):
+        if jit and not HAS_NUMBA:
+            continue
+        fast = fast_envelope_response(c, T, v, jit=jit)
+        assert fast.output_labels == ref.output_labels
+        for name in ref.output_labels:
+            np.testing.assert_allclose(fast.outputs[name], ref.outputs[name],
+                                       rtol=1e-12, atol=1e-9, err_msg=name)
+
+
+@pytest.mark.parametrize("structure", ["rigid", "full"])
+def test_engines_agree_on_the_high_wind_loop_with_the_pitch_actuator(
+        structure):
+    t = dataclasses.replace(load_turbine("nrel-5mw"), structure=structure,
+                            pitch_actuator="second-order")
+    T, loops = _nrel_loops(structure)
+    high, v, _ = loops[1]
+    high = dataclasses.replace(high, turbine=t)
+    ref = simulate(high, T, v, engine="control")
+    assert ref.output_labels[-2:] == ["beta_cmd", "beta_rate"] or \
+        {"beta_cmd", "beta_rate"} <= set(ref.output_labels)
+    assert np.max(np.abs(ref.outputs["beta"] - ref.outputs["beta_cmd"])) \
+        > 0.01
+    for jit in (False, True):
+        if jit and not HAS_NUMBA:
+            continue
+        fast = loop_response(high, T, v, jit=jit)
+        assert fast.output_labels == ref.output_labels
+        for name in ref.output_labels:
+            np.testing.assert_allclose(
+                fast.outputs[name], ref.outputs[name], rtol=1e-12,
+                atol=1e-9, err_msg=f"high {name}")

@@ -25,7 +25,8 @@ from windctl.model.turbines.presets import NREL_5MW_STRUCTURE
 from windctl.studies.envelope import (envelope_control, envelope_wind,
                                       run_envelope)
 from windctl.sim.fast import envelope_response
-from windctl.sim.loops import Loop, envelope_loop, wiring
+from windctl.control import PIParams
+from windctl.sim.loops import Loop, envelope_loop, low_wind_loop, wiring
 from windctl.sim.run import simulate
 
 NREL = load_turbine("nrel-5mw")
@@ -143,7 +144,8 @@ hub_height = 90.0
 """)
     t = load_turbine(str(path))
     assert t.structure == "full"
-    assert t.structural == NREL.structural
+    assert t.structural == dataclasses.replace(
+        NREL.structural, pitch_omega_n=None, pitch_damping_ratio=None)
     path.write_text(path.read_text().replace("hub_height = 90.0",
                                              "hub_height = -90.0"))
     with pytest.raises(ValueError, match="t.toml: hub_height must be "
@@ -440,3 +442,183 @@ def test_roscos_library_on_the_structured_turbine_both_engines():
     assert a.output_labels[-1] == "M_tower_base"
     np.testing.assert_allclose(b.outputs, a.outputs, rtol=1e-13, atol=1e-9)
     assert np.ptp(a.outputs[a.output_labels.index("x_top")]) > 0.05
+
+
+# --- the second-order pitch actuator ----------------------------------------
+
+def with_actuator(structure="rigid", turbine=NREL, **changes):
+    return dataclasses.replace(turbine, structure=structure,
+                               pitch_actuator="second-order", **changes)
+
+
+def _actuator_response(t, beta0, beta_cmd, n=401, dt=0.05, substeps=20,
+                       v=16.0):
+    """The sampled turbine block with the actuator, the command stepped
+    from `beta0` to `beta_cmd` at t = 0, the rotor held near its steady
+    point (T_g at the steady torque)."""
+    op = operating_point(v, t)
+    sys = turbine_system(t, dt=dt, substeps=substeps)
+    T = dt * np.arange(n)
+    x0 = steady_structure_state(t, op.omega, v, op.Tg, beta0)
+    U = [np.full_like(T, v), np.full_like(T, op.Tg),
+         np.full_like(T, beta_cmd)]
+    return T, ct.input_output_response(sys, T, U, X0=x0)
+
+
+def test_nrel_5mw_actuator_values_are_roscos_example():
+    s = NREL.structural
+    assert (s.pitch_omega_n, s.pitch_damping_ratio) == (3.14, 0.707)
+    assert NREL.pitch_actuator == "ideal"          # off by default
+    assert TurbineParams().pitch_actuator == "ideal"
+
+
+def test_the_actuator_block_signals_and_states():
+    sys = turbine_system(with_actuator("full"), dt=0.05)
+    assert sys.input_labels == ["v", "Tg", "beta_cmd"]
+    assert sys.state_labels[-2:] == ["beta", "beta_rate"]
+    assert sys.output_labels[-2:] == ["beta", "beta_rate"]
+
+
+def test_small_step_is_the_closed_form_second_order_response():
+    """A 1 deg command step (no limit reached) against
+    1 - e^(-zeta wn t) (cos wd t + zeta/sqrt(1 - zeta^2) sin wd t)."""
+    t = with_actuator()
+    op = operating_point(16.0, t)
+    T, r = _actuator_response(t, op.beta, op.beta + 1.0)
+    wn, z = 3.14, 0.707
+    wd = wn * math.sqrt(1 - z * z)
+    step = 1 - np.exp(-z * wn * T) * (np.cos(wd * T) + z / math.sqrt(
+        1 - z * z) * np.sin(wd * T))
+    np.testing.assert_allclose(r.outputs["beta"], op.beta + step,
+                               rtol=0, atol=1e-9)
+    rate = wn / math.sqrt(1 - z * z) * np.exp(-z * wn * T) * np.sin(wd * T)
+    np.testing.assert_allclose(r.outputs["beta_rate"], rate, rtol=0,
+                               atol=1e-8)
+
+
+def test_the_actuator_stays_inside_its_rate_and_angle_limits():
+    t = with_actuator()
+    op = operating_point(16.0, t)
+    # a 12 deg step: the unlimited peak rate would be ~ 12 wn e^(..) > 20
+    T, r = _actuator_response(t, op.beta, op.beta + 12.0)
+    rate = r.outputs["beta_rate"]
+    assert np.max(np.abs(rate)) == pytest.approx(t.pitch_rate_max,
+                                                 rel=1e-12)
+    assert np.all(np.abs(rate) <= t.pitch_rate_max * (1 + 1e-12))
+    # the angle never moves faster than the rate bound over a sample
+    assert np.all(np.abs(np.diff(r.outputs["beta"]))
+                  <= t.pitch_rate_max * 0.05 * (1 + 1e-9))
+    # a command beyond the stop: held at pitch_max with the rate zeroed
+    T, r = _actuator_response(t, 29.0, 40.0, v=24.0)
+    b = r.outputs["beta"]
+    assert b.max() == t.pitch_max
+    stop = np.flatnonzero(b == t.pitch_max)
+    assert stop.size > 100 and np.all(r.outputs["beta_rate"][stop] == 0.0)
+
+
+@pytest.mark.parametrize("structure", ["rigid", "full"])
+@pytest.mark.parametrize("v", [8.0, 16.0])
+def test_the_linearised_actuator_mode_is_the_closed_form(structure, v):
+    t = with_actuator(structure)
+    lin = modes(v, t)
+    pitch = [m for m in lin if m.name == "pitch actuator"]
+    assert len(pitch) == 1
+    np.testing.assert_allclose(pitch[0].frequency * 2 * np.pi, 3.14,
+                               rtol=1e-6)
+    np.testing.assert_allclose(pitch[0].damping_ratio, 0.707, rtol=1e-6)
+    # the other modes are those of the turbine without the actuator
+    if structure == "full":
+        ref = {m.name: m for m in modes(v, structured("full"))}
+        for m in lin:
+            if m.name in ("tower", "drivetrain"):
+                np.testing.assert_allclose(m.frequency, ref[m.name].frequency,
+                                           rtol=1e-6)
+
+
+@pytest.mark.parametrize("name, value, match", [
+    ("pitch_omega_n", 0.0, "pitch_omega_n must be positive, got 0.0"),
+    ("pitch_omega_n", -3.0, "pitch_omega_n must be positive"),
+    ("pitch_omega_n", math.nan, "pitch_omega_n must be finite"),
+    ("pitch_damping_ratio", 0.0, "pitch_damping_ratio must be positive"),
+    ("pitch_damping_ratio", -0.7, "pitch_damping_ratio must be positive"),
+    ("pitch_damping_ratio", math.nan, "pitch_damping_ratio must be finite"),
+])
+def test_bad_actuator_parameters_are_refused(name, value, match):
+    with pytest.raises(ValueError, match=match):
+        StructureParams(**{name: value})
+
+
+def test_the_actuator_needs_its_parameters_and_a_resolving_step():
+    with pytest.raises(ValueError, match="unknown pitch_actuator 'third"):
+        dataclasses.replace(NREL, pitch_actuator="third-order")
+    with pytest.raises(ValueError, match="pitch_actuator 'second-order' "
+                                         "needs pitch_omega_n, pitch_damping"):
+        dataclasses.replace(TurbineParams(), pitch_actuator="second-order")
+    fast = with_actuator(structural=dataclasses.replace(
+        NREL.structural, pitch_omega_n=2 * np.pi * 12.0))
+    with pytest.raises(ValueError, match=r"the pitch actuator mode \(12 Hz\) "
+                                         r"is not resolved .* use "
+                                         r"dt/substeps <= 0.03 s"):
+        turbine_system(fast, dt=0.05)
+    turbine_system(fast, dt=0.05, substeps=2)
+
+
+def test_the_low_wind_loop_refuses_the_actuator():
+    t = with_actuator()
+    with pytest.raises(ValueError, match="not available in the low-wind "
+                                         "loop"):
+        Loop("low", {"torque": PIParams(Kp=3e7, Ki=1e7)}, t, 0.05)
+    with pytest.raises(ValueError, match="not available in the low-wind "
+                                         "loop"):
+        low_wind_loop(PIParams(Kp=3e7, Ki=1e7), turbine=t)
+
+
+def test_turbine_file_pitch_actuator_section(tmp_path):
+    path = tmp_path / "t.toml"
+    path.write_text(f"""
+cp_table = "{data_file('Cp_Ct_Cq.NREL5MW.txt')}"
+radius = 63.0
+rotor_inertia = 38677040.6
+power_rated = 5e6
+omega_rated = 1.26711
+torque_max = 4598091.0
+pitch_min = 0.0
+pitch_max = 30.0
+v_cut_in = 3.0
+v_cut_out = 25.0
+pitch_rate_max = 8.0
+
+[pitch_actuator]
+model = "second-order"
+omega_n = 6.0
+damping_ratio = 0.5
+""")
+    t = load_turbine(str(path))
+    assert t.pitch_actuator == "second-order"
+    assert (t.structural.pitch_omega_n,
+            t.structural.pitch_damping_ratio) == (6.0, 0.5)
+    m = [m for m in modes(12.0, t) if m.name == "pitch actuator"][0]
+    np.testing.assert_allclose(m.frequency * 2 * np.pi, 6.0, rtol=1e-6)
+    bad = path.read_text().replace("damping_ratio = 0.5",
+                                   "damping_ratio = -0.5")
+    path.write_text(bad)
+    with pytest.raises(ValueError, match="pitch_damping_ratio must be "
+                                         "positive"):
+        load_turbine(str(path))
+
+
+def test_cli_run_and_modes_with_the_pitch_actuator(tmp_path):
+    path = tmp_path / "r.csv"
+    status, text = run(["run", "rated-crossing", "--turbine", "nrel-5mw",
+                        "--pitch-actuator", "second-order", "--duration",
+                        "20", "--engine", "fast", "--csv", str(path)])
+    assert status == 0 and "second-order pitch actuator" in text
+    header = path.read_text().splitlines()[0]
+    assert "beta_cmd (deg)" in header and "beta_rate (deg/s)" in header
+    status, text = run(["modes", "--turbine", "nrel-5mw", "--structure",
+                        "rigid", "--pitch-actuator", "second-order",
+                        "--wind", "12", "--json"])
+    assert status == 0
+    got = {m["name"]: m for m in json.loads(text)["modes"]}
+    np.testing.assert_allclose(got["pitch actuator"]["damping_ratio"], 0.707,
+                               rtol=1e-6)

@@ -759,6 +759,10 @@ def struct_rates(s, v, tg, beta, tp, kind, coeffs, sp, ct_coeffs, ds):
         m ẍ     = F(ω, V_rel, β) − c ẋ − k x
         β̈       = ω_n² (β_cmd − β) − 2 ζ ω_n β̇   (pitch-actuator bit)
 
+    where the angle integrates the rate state clipped to ±pitch_rate_max
+    and zero where it points out of a stop (:func:`pitch_saturate`
+    projects the state after each step).
+
     Without the drivetrain bit the shaft is rigid (ω_g = ω, θ̇ = 0,
     J_t ω̇ = T_t − K_t ω − T_g); without the tower bit ẋ = ẍ = 0; without
     the pitch-actuator bit β̇ = β̈ = 0 (the rotor sees the command)."""
@@ -773,7 +777,12 @@ def struct_rates(s, v, tg, beta, tp, kind, coeffs, sp, ct_coeffs, ds):
     ds[XS_XD] = out[5]
     if int(sp[SP_CODE]) & SP_PITCH:
         wn = sp[SP_PWN]
-        ds[XS_BETA] = s[XS_BETA_RATE]
+        r = sp[SP_PRATE]
+        rate = min(max(s[XS_BETA_RATE], -r), r)
+        if (s[XS_BETA] <= sp[SP_PMIN] and rate < 0.0) \
+                or (s[XS_BETA] >= sp[SP_PMAX] and rate > 0.0):
+            rate = 0.0
+        ds[XS_BETA] = rate
         ds[XS_BETA_RATE] = wn * wn * (beta - s[XS_BETA]) \
             - 2.0 * sp[SP_PZETA] * wn * s[XS_BETA_RATE]
     else:

@@ -40,7 +40,7 @@ from ..config import ENGINES
 from ..design.baseline import BaselineParams, SCHEDULES
 from ..design.schedule import TORQUE_LAWS
 from ..model.steady import MAX_WIND_SPEED
-from ..model.structure import STRUCTURES
+from ..model.structure import STRUCTURES, PITCH_ACTUATORS
 from ..model.turbine import load_turbine
 from ..model.turbines import PRESETS
 
@@ -274,12 +274,20 @@ def add_structure(parser, default="rigid", note=None):
         text += f"; default {default}"
     parser.add_argument("--structure", choices=STRUCTURES, default=default,
                         help=text)
+    parser.add_argument(
+        "--pitch-actuator", choices=PITCH_ACTUATORS, default=None,
+        help="the pitch actuator: ideal (the rotor sees the command) or "
+             "second-order (natural frequency and damping from the turbine's "
+             "structural data, inside its angle and rate limits; beta is then "
+             "its angle, beta_cmd the command); default the turbine's own")
 
 
-def structured_turbine(turbine, structure):
-    """`turbine` (a name, a file or None) with `structure`: the turbine
-    itself (unchanged, as given) when `structure` is None or the one it
-    has, else a :class:`~windctl.model.turbine.TurbineParams` with it.
+def structured_turbine(turbine, structure, pitch_actuator=None):
+    """`turbine` (a name, a file or None) with `structure` and
+    `pitch_actuator` (:data:`~windctl.model.structure.PITCH_ACTUATORS`):
+    the turbine itself (unchanged, as given) when each is None or the one
+    it has, else a :class:`~windctl.model.turbine.TurbineParams` with
+    them.
 
     Raises
     ------
@@ -287,16 +295,20 @@ def structured_turbine(turbine, structure):
         If the turbine lacks the structure's parameters (the message names
         them, or the missing Ct table).
     """
-    if structure is None:
+    if structure is None and pitch_actuator is None:
         return turbine
     p = load_turbine(turbine)
-    if p.structure == structure:
+    change = {k: v for k, v in (("structure", structure),
+                                ("pitch_actuator", pitch_actuator))
+              if v is not None and getattr(p, k) != v}
+    if not change:
         return turbine
     try:
-        return dataclasses.replace(p, structure=structure)
+        return dataclasses.replace(p, **change)
     except ValueError as err:
-        raise ValueError(f"--structure {structure} on {p.name}: {err}") \
-            from None
+        flags = " ".join(f"--{k.replace('_', '-')} {v}"
+                         for k, v in change.items())
+        raise ValueError(f"{flags} on {p.name}: {err}") from None
 
 
 def add_engine(parser, name):

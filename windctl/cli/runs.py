@@ -43,9 +43,11 @@ def _run_envelope_scenario(args, out):
     options = {} if params is None else {"params": params}
     dt = args.dt or 0.05
     label = args.turbine or "paper-600kw"
-    turbine = structured_turbine(label, args.structure)
+    turbine = structured_turbine(label, args.structure, args.pitch_actuator)
     if args.structure != "rigid":
         label += f" ({args.structure} structure)"
+    if args.pitch_actuator is not None:
+        label += f" ({args.pitch_actuator} pitch actuator)"
     if args.wind is not None:
         T, v = wind_file_series(args.wind, dt, args.duration)
         scenario = os.path.basename(args.wind)
@@ -102,9 +104,11 @@ def cmd_run(args, out):
     options = {name: value for name, value in (
         ("dt", args.dt), ("duration", args.duration),
         ("fault_time", args.fault_time)) if value is not None}
-    if args.turbine is not None or args.structure != "rigid":
+    if args.turbine is not None or args.structure != "rigid" \
+            or args.pitch_actuator is not None:
         options["turbine"] = load_turbine(structured_turbine(
-            args.turbine or "paper-600kw", args.structure))
+            args.turbine or "paper-600kw", args.structure,
+            args.pitch_actuator))
     if args.controller is None:
         args.controller = "ip"
     options.update((k, v) for k, v in (("wind_mean", args.wind_mean),
@@ -228,7 +232,9 @@ def add_parsers(subparsers):
                    help="write the time series (time, v, omega, omega_ref, "
                         "Pe, Pt, Tg, beta, Tg_cmd, and with --structure "
                         "omega_g, T_lss, x_top, xd_top, xdd_top, thrust, "
-                        "M_tower_base; SI units, named in the header)")
+                        "M_tower_base, with --pitch-actuator second-order "
+                        "beta_cmd, beta_rate; SI units, named in the "
+                        "header)")
     p.add_argument("--plot", metavar="FILE.png",
                    help="write a paper-style figure (.png or .pdf)")
     p.add_argument("--wind-mean", type=positive_float, default=None,

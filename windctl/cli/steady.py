@@ -276,9 +276,10 @@ def cmd_tune(args, out):
 def cmd_modes(args, out):
     """``windctl modes``: the linearised turbine's modes at one wind
     (:func:`windctl.model.linear.modes`), as a table or JSON."""
-    turbine = structured_turbine(args.turbine, args.structure)
+    turbine = structured_turbine(args.turbine, args.structure,
+                                 args.pitch_actuator)
     p = load_turbine(turbine)
-    if p.structure == "rigid":
+    if not p.structured:
         raise ValueError("--structure rigid has no structural mode: give "
                          "drivetrain, tower or full")
     p.check_wind(args.wind, "--wind")

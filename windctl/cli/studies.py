@@ -38,8 +38,10 @@ def cmd_sweep(args, out):
     """``windctl sweep``: a scenario over a grid of parameters, one CSV
     row per run."""
     check_output_file(args.out, "--out", (".csv",))
-    if args.structure != "rigid":
-        raise ValueError(f"--structure {args.structure}: the sweep's "
+    if args.structure != "rigid" or args.pitch_actuator is not None:
+        flag = f"--structure {args.structure}" if args.structure != "rigid" \
+            else f"--pitch-actuator {args.pitch_actuator}"
+        raise ValueError(f"{flag}: the sweep's "
                          "scenarios run the paper's turbine, which has no "
                          "structural data (no Ct table, no generator "
                          "inertia)")
@@ -118,10 +120,11 @@ def _check_sweep_values(args, axes):
 def cmd_compare(args, out):
     """``windctl compare``: controllers over turbulent seeds, the summary
     on `out`, the runs as CSV, figures and (``--paper``) the report."""
-    if args.paper and args.structure != "rigid":
+    if args.paper and (args.structure != "rigid"
+                       or args.pitch_actuator is not None):
         raise ValueError("--paper runs the paper's rigid turbine; "
-                         "--structure needs another turbine (--turbine "
-                         "nrel-5mw)")
+                         "--structure and --pitch-actuator need another "
+                         "turbine (--turbine nrel-5mw)")
     if args.paper and not args.report:
         raise ValueError("--paper needs --report FILE.md (the Markdown "
                          "section it writes)")
@@ -158,7 +161,8 @@ def cmd_compare(args, out):
         else:
             res = compare(args.controllers, args.winds,
                           turbine=structured_turbine(args.turbine,
-                                                     args.structure),
+                                                     args.structure,
+                                                     args.pitch_actuator),
                           baseline=args.baseline, **kw)
     except ImportError as err:      # an optional extra is missing
         raise ValueError(str(err)) from None
@@ -191,10 +195,11 @@ def cmd_envelope(args, out):
     turbines = args.turbine or ENVELOPE_TURBINES
     _check_envelope_dt(turbines, args.dt)
     for turbine in turbines:             # refused before any run
-        structured_turbine(turbine, args.structure)
+        structured_turbine(turbine, args.structure, args.pitch_actuator)
     rows, runs = envelope_comparison(
         turbines=turbines, dt=args.dt, return_runs=True,
-        structure=None if args.structure == "rigid" else args.structure)
+        structure=None if args.structure == "rigid" else args.structure,
+        pitch_actuator=args.pitch_actuator)
     text = envelope_markdown(rows)
     if args.report == "-":
         out.write(text)

@@ -140,7 +140,7 @@ class StructureParams:
         Height H (m) of the thrust and of the lumped tower-top mass above
         the tower base: the tower-base fore-aft moment is
         M = H (F − m ẍ) = H (k x + c ẋ).
-    pitch_frequency : float or None
+    pitch_omega_n : float or None
         Natural frequency ω_n of the second-order pitch actuator (rad/s),
         > 0 (:attr:`TurbineParams.pitch_actuator`).
     pitch_damping_ratio : float or None
@@ -166,13 +166,13 @@ class StructureParams:
     tower_damping: float = None
     tower_damping_ratio: float = None
     hub_height: float = None
-    pitch_frequency: float = None
+    pitch_omega_n: float = None
     pitch_damping_ratio: float = None
 
     def __post_init__(self):
         for name in ("shaft_stiffness", "shaft_damping", "tower_mass",
                      "tower_stiffness", "tower_frequency", "hub_height",
-                     "pitch_frequency", "pitch_damping_ratio"):
+                     "pitch_omega_n", "pitch_damping_ratio"):
             value = getattr(self, name)
             if value is not None:
                 object.__setattr__(self, name, check_positive(name, value))
@@ -219,6 +219,6 @@ class StructureParams:
     def missing_pitch(self, pitch_actuator):
         """The names of the parameters that `pitch_actuator`
         (:data:`PITCH_ACTUATORS`) needs and that are not given."""
-        need = ("pitch_frequency", "pitch_damping_ratio") \
+        need = ("pitch_omega_n", "pitch_damping_ratio") \
             if pitch_actuator == "second-order" else ()
         return tuple(n for n in need if getattr(self, n) is None)

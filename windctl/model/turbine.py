@@ -201,7 +201,7 @@ class TurbineParams:
         The pitch actuator (:data:`PITCH_ACTUATORS`): default ``"ideal"``,
         the rotor sees the pitch command; ``"second-order"``:
         β̈ = ω_n² (β_cmd − β) − 2 ζ ω_n β̇ (ω_n, ζ: the `structural`
-        ``pitch_frequency``, ``pitch_damping_ratio``), its state projected
+        ``pitch_omega_n``, ``pitch_damping_ratio``), its state projected
         after each RK4 step onto |β̇| <= `pitch_rate_max` and β in
         [`pitch_min`, `pitch_max`], a rate out of a stop set to 0
         (:func:`windctl.kernels.pitch_saturate`).  The loops' ``beta`` is
@@ -430,7 +430,7 @@ class TurbineParams:
                                (kernels.SP_KT, "tower_stiffness"),
                                (kernels.SP_CT, "tower_damping"),
                                (kernels.SP_HUB, "hub_height"),
-                               (kernels.SP_PWN, "pitch_frequency"),
+                               (kernels.SP_PWN, "pitch_omega_n"),
                                (kernels.SP_PZETA, "pitch_damping_ratio")):
                 value = getattr(s, name)
                 sp[slot] = math.nan if value is None else value
@@ -471,7 +471,7 @@ class TurbineParams:
             out["tower"] = math.sqrt(s.tower_stiffness / s.tower_mass) \
                 / (2 * math.pi)
         if self.pitch_actuator == "second-order":
-            out["pitch actuator"] = s.pitch_frequency / (2 * math.pi)
+            out["pitch actuator"] = s.pitch_omega_n / (2 * math.pi)
         return out
 
     def check_step(self, h):

@@ -36,7 +36,7 @@ VARIANTS = {
 def envelope_comparison(turbines=("paper-600kw", "nrel-5mw"),
                         scenarios=ENVELOPE_SCENARIOS, variants=None,
                         dt=0.05, jit=None, engine=None, return_runs=False,
-                        structure=None):
+                        structure=None, pitch_actuator=None):
     """Run the comparison.
 
     Parameters
@@ -46,6 +46,10 @@ def envelope_comparison(turbines=("paper-600kw", "nrel-5mw"),
         (:data:`windctl.model.structure.STRUCTURES`; default None: each
         turbine's own, rigid for the presets); its load DELs are then in
         the rows' metrics.
+    pitch_actuator : str, optional
+        Every turbine with this pitch actuator
+        (:data:`windctl.model.structure.PITCH_ACTUATORS`; default None:
+        each turbine's own, ideal for the presets).
     return_runs : bool, optional
         Also return the runs themselves (default False), to draw them
         (:func:`plot_envelope`) without running them again.
@@ -71,6 +75,9 @@ def envelope_comparison(turbines=("paper-600kw", "nrel-5mw"),
         p = load_turbine(name)
         if structure is not None and structure != p.structure:
             p = dataclasses.replace(p, structure=structure)
+        if pitch_actuator is not None \
+                and pitch_actuator != p.pitch_actuator:
+            p = dataclasses.replace(p, pitch_actuator=pitch_actuator)
         controls = {}
         for label in labels:
             kind, opts = VARIANTS[label]

@@ -31,8 +31,17 @@ degrees::
     damping_ratio = 0.01             # - (or damping, N s/m)
     hub_height = 90.0                # m
 
+    [pitch_actuator]                 # optional section, 2nd-order actuator
+    model = "second-order"           # optional: "ideal" (default) or
+                                     # "second-order" (the turbine's default)
+    omega_n = 3.14                   # rad/s, natural frequency
+    damping_ratio = 0.707            # -
+
 The sections give :class:`windctl.model.structure.StructureParams`
-(``shaft_*``, ``tower_*``, ``hub_height``); a structure needs its own.
+(``shaft_*``, ``tower_*``, ``hub_height``, ``pitch_*``); a structure needs
+its own.  The ``[pitch_actuator]``'s ``model`` is the turbine's
+:attr:`~windctl.model.turbine.TurbineParams.pitch_actuator` (without it
+the actuator's parameters are kept for ``--pitch-actuator second-order``).
 
 Unknown keys, missing keys and bad values are refused with a
 ``ValueError`` naming the file and the key.
@@ -66,6 +75,8 @@ SECTION_KEYS = {
               "frequency": "tower_frequency", "damping": "tower_damping",
               "damping_ratio": "tower_damping_ratio",
               "hub_height": "hub_height"},
+    "pitch_actuator": {"omega_n": "pitch_omega_n",
+                       "damping_ratio": "pitch_damping_ratio"},
 }
 #: Keys a turbine file may hold.
 TURBINE_FILE_KEYS = ("name", "cp_table", "structure") + _NUMERIC \
@@ -132,6 +143,7 @@ def read_turbine_file(path):
             raise ValueError(f"{path}: {key} must be a number, got "
                              f"{data[key]!r}")
     structural = {}
+    pitch_actuator = "ideal"
     for section, keys in SECTION_KEYS.items():
         if section not in data:
             continue
@@ -139,6 +151,9 @@ def read_turbine_file(path):
         if not isinstance(values, dict):
             raise ValueError(f"{path}: {section} must be a section "
                              f"([{section}]), got {values!r}")
+        if section == "pitch_actuator":
+            values = dict(values)
+            pitch_actuator = values.pop("model", "ideal")
         for key, value in values.items():
             if key not in keys:
                 raise ValueError(
@@ -173,5 +188,6 @@ def read_turbine_file(path):
                          f"{j_g!r}")
     kwargs["inertia"] = j_r + kwargs["gearbox_ratio"] ** 2 * j_g
     kwargs.update(name=name, rotor=TableSurface(table))
-    kwargs.update(structure=structure, structural=structural)
+    kwargs.update(structure=structure, structural=structural,
+                  pitch_actuator=pitch_actuator)
     return kwargs

@@ -102,7 +102,7 @@ NREL_5MW_STRUCTURE = dict(
     shaft_stiffness=867637000.0, shaft_damping=6215000.0,
     tower_mass=240000.0 + 110000.0 + 33.0 / 140.0 * 347460.0,
     tower_frequency=0.324, tower_damping_ratio=0.01, hub_height=90.0,
-    pitch_frequency=3.14, pitch_damping_ratio=0.707)
+    pitch_omega_n=3.14, pitch_damping_ratio=0.707)
 
 _BUILDERS = {"paper-600kw": _paper_600kw, "nrel-5mw": _nrel_5mw}
 
