@@ -281,12 +281,13 @@ def cmd_modes(args, out):
     p = load_turbine(turbine)
     if not p.structured:
         raise ValueError("--structure rigid has no structural mode: give "
-                         "drivetrain, tower or full")
+                         "drivetrain, tower or full (or --pitch-actuator "
+                         "second-order)")
     p.check_wind(args.wind, "--wind")
     found = modes(args.wind, p)
     if args.json:
         json.dump({"turbine": p.name, "structure": p.structure,
-                   "wind": args.wind, "units": MODE_UNITS,
+                   "pitch_actuator": p.pitch_actuator, "wind": args.wind, "units": MODE_UNITS,
                    "modes": [dict(name=m.name, frequency=m.frequency,
                                   damping_ratio=m.damping_ratio,
                                   pole_real=m.pole.real,
@@ -294,11 +295,14 @@ def cmd_modes(args, out):
                   out, indent=2)
         out.write("\n")
         return
-    out.write(f"modes of {p.name} ({p.structure} structure) linearised at "
-              f"V = {args.wind:g} m/s\n")
-    out.write(f"{'mode':<12}{'frequency (Hz)':>16}{'damping ratio':>15}\n")
+    actuator = "" if p.pitch_actuator == "ideal" \
+        else f", {p.pitch_actuator} pitch actuator"
+    out.write(f"modes of {p.name} ({p.structure} structure{actuator}) "
+              f"linearised at V = {args.wind:g} m/s\n")
+    w = max([12] + [len(m.name) + 2 for m in found])
+    out.write(f"{'mode':<{w}}{'frequency (Hz)':>16}{'damping ratio':>15}\n")
     for m in found:
-        out.write(f"{m.name:<12}{m.frequency:>16.4f}"
+        out.write(f"{m.name:<{w}}{m.frequency:>16.4f}"
                   f"{m.damping_ratio:>15.4f}\n")
 
 
