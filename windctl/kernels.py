@@ -714,9 +714,10 @@ def struct_outputs(s, v, tg, beta, tp, kind, coeffs, sp, ct_coeffs):
     (``XS_FIELDS``) with (V, T_g, β), no domain checks.
 
     With the pitch-actuator bit β is the command and the rotor sees the
-    actuator's angle (:func:`struct_pitch`).  The rotor sees the relative wind V_rel = V − ẋ (tower bit set, else
-    V); the shaft torque is T_lss = k θ + c (ω − ω_g) (drivetrain bit,
-    else the rigid shaft's J_g' ω̇ + T_g with J_g' = N² J_g); the thrust
+    actuator's angle (:func:`struct_pitch`).  The rotor sees the relative
+    wind V_rel = V − ẋ (tower bit set, else V); the shaft torque is
+    T_lss = k θ + c (ω − ω_g) (drivetrain bit, else the rigid shaft's
+    J_g' ω̇ + T_g with J_g' = N² J_g); the thrust
     F = ½ ρ π R² C_t(λ, β) V_rel² (tower bit, else 0).
 
     Returns

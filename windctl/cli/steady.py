@@ -287,7 +287,8 @@ def cmd_modes(args, out):
     found = modes(args.wind, p)
     if args.json:
         json.dump({"turbine": p.name, "structure": p.structure,
-                   "pitch_actuator": p.pitch_actuator, "wind": args.wind, "units": MODE_UNITS,
+                   "pitch_actuator": p.pitch_actuator, "wind": args.wind,
+                   "units": MODE_UNITS,
                    "modes": [dict(name=m.name, frequency=m.frequency,
                                   damping_ratio=m.damping_ratio,
                                   pole_real=m.pole.real,

@@ -42,7 +42,8 @@ STRUCTURE_CODES = {"rigid": 0, "drivetrain": kernels.SP_DRIVETRAIN,
 #: The pitch actuator (:attr:`TurbineParams.pitch_actuator`): ``"ideal"``
 #: (default: the rotor sees the command) or ``"second-order"``
 #: (β̈ = ω_n² (β_cmd − β) − 2 ζ ω_n β̇ inside the angle and rate limits,
-#: :func:`windctl.kernels.struct_rates`, :func:`windctl.kernels.pitch_saturate`).
+#: :func:`windctl.kernels.struct_rates`,
+#: :func:`windctl.kernels.pitch_saturate`).
 PITCH_ACTUATORS = ("ideal", "second-order")
 _STATES = {"rigid": ("omega",),
            "drivetrain": ("omega", "omega_g", "twist"),
