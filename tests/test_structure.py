@@ -622,3 +622,32 @@ def test_cli_run_and_modes_with_the_pitch_actuator(tmp_path):
     got = {m["name"]: m for m in json.loads(text)["modes"]}
     np.testing.assert_allclose(got["pitch actuator"]["damping_ratio"], 0.707,
                                rtol=1e-6)
+
+
+@pytest.mark.parametrize("argv, match", [
+    (["envelope", "--pitch-actuator", "second-order"],
+     "--pitch-actuator second-order on paper-600kw: pitch_actuator "
+     "'second-order' needs pitch_omega_n, pitch_damping_ratio"),
+    (["run", "low-wind", "--turbine", "nrel-5mw", "--pitch-actuator",
+      "second-order"], "not available in the low-wind loop"),
+    (["sweep", "low-wind", "--vary", "torque.K_P=1,2", "--out", "x.csv",
+      "--pitch-actuator", "second-order"],
+     "--pitch-actuator second-order: the sweep's scenarios run the paper's "
+     "turbine"),
+    (["modes", "--structure", "rigid", "--wind", "12"],
+     "give drivetrain, tower or full (or --pitch-actuator second-order)"),
+])
+def test_cli_pitch_actuator_refusals(argv, match, capsys):
+    status, _ = run(argv)
+    assert status == 2
+    assert match in capsys.readouterr().err
+
+
+def test_cli_compare_with_the_pitch_actuator(tmp_path):
+    path = tmp_path / "c.csv"
+    status, text = run(["compare", "--turbine", "nrel-5mw",
+                        "--pitch-actuator", "second-order", "--controllers",
+                        "baseline", "--winds", "16", "--seeds", "1",
+                        "--duration", "30", "--jobs", "1", "--out",
+                        str(path)])
+    assert status == 0 and "0 failed" in text
