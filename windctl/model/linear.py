@@ -332,9 +332,10 @@ class Mode:
     Attributes
     ----------
     name : str
-        ``"drivetrain"`` or ``"tower"`` (an oscillatory mode, named after
-        the closed-form frequency it is nearest to), ``"rotor"`` (the real
-        pole of the rotor speed, the rigid model's −B/J).
+        ``"drivetrain"``, ``"tower"`` or ``"pitch actuator"`` (an
+        oscillatory mode, named after the closed-form frequency it is
+        nearest to), ``"rotor"`` (the real pole of the rotor speed, the
+        rigid model's −B/J).
     frequency : float
         Undamped natural frequency |s|/2π (Hz) (of a real pole: its |s|/2π).
     damping_ratio : float
@@ -353,7 +354,9 @@ def linearize_structure(v, turbine, structure=None):
     """The continuous turbine block linearised at its steady point at wind
     `v` (:func:`control.linearize` of :func:`windctl.turbine_system` at
     the steady state :func:`~windctl.model.turbine.steady_structure_state`,
-    inputs (V, T_g, β) held).
+    inputs (V, T_g, β) held; with the second-order pitch actuator β is its
+    command, and the actuator's mode has exactly its ω_n and ζ: it drives
+    the rotor and is not driven by it).
 
     Parameters
     ----------
