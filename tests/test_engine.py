@@ -408,24 +408,31 @@ def test_engines_agree_with_the_pitch_actuator(structure, controller):
 
 
 @pytest.mark.parametrize("structure", ["rigid", "full"])
-def test_engines_agree_on_the_high_wind_loop_with_the_pitch_actuator(
+def test_engines_agree_on_the_paper_loops_with_the_pitch_actuator(
         structure):
+    """The paper's loops on NREL 5MW with the second-order actuator: the
+    high-wind loop's pitch PI, the low-wind loop's held pitch (stepped by
+    1 deg at 30 s) and its optimal pitch, both engines."""
     t = dataclasses.replace(load_turbine("nrel-5mw"), structure=structure,
                             pitch_actuator="second-order")
     T, loops = _nrel_loops(structure)
-    high, v, _ = loops[1]
-    high = dataclasses.replace(high, turbine=t)
-    ref = simulate(high, T, v, engine="control")
-    assert ref.output_labels[-2:] == ["beta_cmd", "beta_rate"] or \
-        {"beta_cmd", "beta_rate"} <= set(ref.output_labels)
-    assert np.max(np.abs(ref.outputs["beta"] - ref.outputs["beta_cmd"])) \
-        > 0.01
-    for jit in (False, True):
-        if jit and not HAS_NUMBA:
-            continue
-        fast = loop_response(high, T, v, jit=jit)
-        assert fast.output_labels == ref.output_labels
-        for name in ref.output_labels:
-            np.testing.assert_allclose(
-                fast.outputs[name], ref.outputs[name], rtol=1e-12,
-                atol=1e-9, err_msg=f"high {name}")
+    (low, v_low, beta), (high, v, _) = loops
+    held = low.start["beta"] + np.where(T < 30.0, 0.0, 1.0)
+    cases = [(dataclasses.replace(high, turbine=t), v, None, 0.01),
+             (dataclasses.replace(low, turbine=t), v_low, held, 0.1),
+             (dataclasses.replace(low, turbine=t, optimal_pitch=True), v_low,
+              None, 0.0)]
+    for loop, vk, bk, moved in cases:
+        ref = simulate(loop, T, vk, beta=bk, engine="control")
+        assert {"beta", "beta_cmd", "beta_rate"} <= set(ref.output_labels)
+        gap = np.max(np.abs(ref.outputs["beta"] - ref.outputs["beta_cmd"]))
+        assert gap > moved or (moved == 0.0 and gap >= 0.0)
+        for jit in (False, True):
+            if jit and not HAS_NUMBA:
+                continue
+            fast = loop_response(loop, T, vk, beta=bk, jit=jit)
+            assert fast.output_labels == ref.output_labels
+            for name in ref.output_labels:
+                np.testing.assert_allclose(
+                    fast.outputs[name], ref.outputs[name], rtol=1e-12,
+                    atol=1e-9, err_msg=f"{loop.kind} {name}")

@@ -563,14 +563,13 @@ def test_the_actuator_needs_its_parameters_and_a_resolving_step():
     turbine_system(fast, dt=0.05, substeps=2)
 
 
-def test_the_low_wind_loop_refuses_the_actuator():
+def test_the_low_wind_loop_feeds_its_pitch_to_the_actuator():
     t = with_actuator()
-    with pytest.raises(ValueError, match="not available in the low-wind "
-                                         "loop"):
-        Loop("low", {"torque": PIParams(Kp=3e7, Ki=1e7)}, t, 0.05)
-    with pytest.raises(ValueError, match="not available in the low-wind "
-                                         "loop"):
-        low_wind_loop(PIParams(Kp=3e7, Ki=1e7), turbine=t)
+    loop = low_wind_loop(PIParams(Kp=3e7, Ki=1e7), turbine=t)
+    assert loop.input_labels == ["v", "beta"]
+    assert ("input.beta", "pitch_command.beta_in") in wiring(loop)
+    assert ("pitch_command.beta_cmd", "turbine.beta_cmd") in wiring(loop)
+    assert loop.output_labels[-3:] == ["beta_cmd", "beta_rate", "beta"]
 
 
 def test_turbine_file_pitch_actuator_section(tmp_path):
@@ -628,8 +627,6 @@ def test_cli_run_and_modes_with_the_pitch_actuator(tmp_path):
     (["envelope", "--pitch-actuator", "second-order"],
      "--pitch-actuator second-order on paper-600kw: pitch_actuator "
      "'second-order' needs pitch_omega_n, pitch_damping_ratio"),
-    (["run", "low-wind", "--turbine", "nrel-5mw", "--pitch-actuator",
-      "second-order"], "not available in the low-wind loop"),
     (["sweep", "low-wind", "--vary", "torque.K_P=1,2", "--out", "x.csv",
       "--pitch-actuator", "second-order"],
      "--pitch-actuator second-order: the sweep's scenarios run the paper's "
@@ -651,3 +648,15 @@ def test_cli_compare_with_the_pitch_actuator(tmp_path):
                         "--duration", "30", "--jobs", "1", "--out",
                         str(path)])
     assert status == 0 and "0 failed" in text
+
+
+@pytest.mark.skipif(not _have_rosco(), reason="the rosco package is not "
+                    "installed")
+def test_a_controller_library_refuses_the_actuator():
+    t = with_actuator()
+    with pytest.raises(ValueError, match="not available with a controller "
+                                         "library"):
+        Loop("envelope", {"envelope": rosco_control(t)}, t, 0.05)
+    with pytest.raises(ValueError, match="not available with a controller "
+                                         "library"):
+        envelope_loop(rosco_control(t), 0.05, 12.0)

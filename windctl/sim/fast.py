@@ -280,7 +280,8 @@ def low_wind_response(torque, T, v, beta, signals, dt=DEFAULT_DT,
                _fault(fault), dummy, q, jit, pitch_range, signals)
     labels = list(LOW_WIND_OUTPUTS) \
         + list(structure_signals(p.structure, p.pitch_actuator)) \
-        + (["beta"] if optimal_pitch else []) \
+        + (["beta"] if optimal_pitch or p.pitch_actuator != "ideal"
+           else []) \
         + (["torque_F"] if isinstance(torque, IPParams) else [])
     if optimal_pitch:
         return _response(T, out, labels, np.atleast_2d(v), ["v"], name)

@@ -125,7 +125,10 @@ def low_wind_loop(torque, dt=DEFAULT_DT, turbine=None, fault=None,
         :func:`windctl.control.references.optimal_pitch_reference` (the paper's
         "β varies between 0 and 2 degrees … to recover the maximum
         energy"); the loop then has the input ``v`` only and outputs
-        ``beta`` too.
+        ``beta`` too.  With the turbine's second-order pitch actuator the
+        held input or the optimal pitch is the command ``beta_cmd`` and
+        the loop outputs ``beta`` (the actuator's angle), ``beta_cmd``
+        and ``beta_rate``.
 
     Returns
     -------
@@ -143,18 +146,26 @@ def low_wind_loop(torque, dt=DEFAULT_DT, turbine=None, fault=None,
     """
     dt = check_positive("dt", dt)
     p = load_turbine(turbine)
-    _check_actuator("low", p)
     ctrl = _controller(torque, dt, "omega", "omega_ref", "Tg_cmd", "torque")
     blocks = [turbine_system(p, dt=dt, substeps=substeps),
               optimal_speed_reference(p, dt=dt, filter_tau=reference_filter),
               _measuring(ctrl, p), torque_actuator(fault)]
     inputs = ["v", "beta"]
-    outputs = list(LOW_WIND_OUTPUTS) + list(structure_signals(p.structure))
+    outputs = list(LOW_WIND_OUTPUTS) + list(structure_signals(
+        p.structure, p.pitch_actuator))
+    actuated = p.pitch_actuator != "ideal"
     if optimal_pitch:
-        blocks.append(optimal_pitch_reference(p))
-        inputs, outputs = ["v"], outputs + ["beta"]
+        blocks.append(_commanding(optimal_pitch_reference(p), p))
+        inputs = ["v"]
+    elif actuated:                 # the held input is the command
+        blocks.append(ct.nlsys(None, lambda t, x, u, params: u,
+                               inputs=["beta_in"], outputs=["beta_cmd"],
+                               dt=dt, name="pitch_command"))
+    if optimal_pitch or actuated:
+        outputs += ["beta"]
     return ct.interconnect(
-        blocks, inputs=inputs, outputs=outputs + _extra_outputs(ctrl),
+        blocks, inplist=["v", "beta_in"][:len(inputs)] if actuated
+        else None, inputs=inputs, outputs=outputs + _extra_outputs(ctrl),
         name=name)
 
 
@@ -327,17 +338,14 @@ def _library_loop(control, dt, v0, substeps, name):
 
 
 def _check_actuator(kind, turbine):
-    """Refuse the second-order pitch actuator in the low-wind loop (its
-    pitch is held or set statically) and with a controller library
+    """Refuse the second-order pitch actuator with a controller library
     (``kind`` ``"library"``: ROSCO has its own, the DISCON.IN's
     ``PA_Mode``)."""
-    if turbine.pitch_actuator == "ideal" or kind not in ("low", "library"):
+    if turbine.pitch_actuator == "ideal" or kind != "library":
         return
-    where = "the low-wind loop (its pitch is held or set statically; " \
-        "use the high-wind or envelope loop)" if kind == "low" else \
-        "a controller library (ROSCO's own is its DISCON.IN's PA_Mode)"
     raise ValueError(f"pitch_actuator {turbine.pitch_actuator!r} is not "
-                     f"available in {where}")
+                     "available with a controller library (ROSCO's own is "
+                     "its DISCON.IN's PA_Mode)")
 
 
 @dataclass(frozen=True, eq=False)
