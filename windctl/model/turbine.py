@@ -218,8 +218,8 @@ class TurbineParams:
         If a parameter is not finite and positive, the pitch range is
         empty or leaves the surface's domain (below −0.5° for the analytic
         surface), omega_max <= omega_rated, overspeed_factor <= 1 or
-        above omega_limit / omega_rated, or the structure lacks its
-        parameters (the tower: a Ct table).
+        above omega_limit / omega_rated, or the structure or the pitch
+        actuator lacks its parameters (the tower: a Ct table).
     TypeError
         If `rotor` is not a rotor surface the kernels can evaluate.
 
