@@ -125,7 +125,10 @@ def low_wind_loop(torque, dt=DEFAULT_DT, turbine=None, fault=None,
         :func:`windctl.control.references.optimal_pitch_reference` (the paper's
         "β varies between 0 and 2 degrees … to recover the maximum
         energy"); the loop then has the input ``v`` only and outputs
-        ``beta`` too.
+        ``beta`` too.  With the turbine's second-order pitch actuator the
+        held input or the optimal pitch is the command ``beta_cmd`` and
+        the loop outputs ``beta`` (the actuator's angle), ``beta_cmd``
+        and ``beta_rate``.
 
     Returns
     -------
@@ -148,12 +151,21 @@ def low_wind_loop(torque, dt=DEFAULT_DT, turbine=None, fault=None,
               optimal_speed_reference(p, dt=dt, filter_tau=reference_filter),
               _measuring(ctrl, p), torque_actuator(fault)]
     inputs = ["v", "beta"]
-    outputs = list(LOW_WIND_OUTPUTS) + list(structure_signals(p.structure))
+    outputs = list(LOW_WIND_OUTPUTS) + list(structure_signals(
+        p.structure, p.pitch_actuator))
+    actuated = p.pitch_actuator != "ideal"
     if optimal_pitch:
-        blocks.append(optimal_pitch_reference(p))
-        inputs, outputs = ["v"], outputs + ["beta"]
+        blocks.append(_commanding(optimal_pitch_reference(p), p))
+        inputs = ["v"]
+    elif actuated:                 # the held input is the command
+        blocks.append(ct.nlsys(None, lambda t, x, u, params: u,
+                               inputs=["beta_in"], outputs=["beta_cmd"],
+                               dt=dt, name="pitch_command"))
+    if optimal_pitch or actuated:
+        outputs += ["beta"]
     return ct.interconnect(
-        blocks, inputs=inputs, outputs=outputs + _extra_outputs(ctrl),
+        blocks, inplist=["v", "beta_in"][:len(inputs)] if actuated
+        else None, inputs=inputs, outputs=outputs + _extra_outputs(ctrl),
         name=name)
 
 
@@ -188,11 +200,12 @@ def high_wind_loop(pitch, torque, dt=DEFAULT_DT, turbine=None, fault=None,
                            "torque")
     blocks = [turbine_system(p, dt=dt, substeps=substeps),
               rated_reference(p, omega_ref, power_ref),
-              _measuring(c_pitch, p), c_torque, torque_actuator(fault),
-              _measuring(power_sensor(dt, p), p)]
+              _commanding(_measuring(c_pitch, p), p), c_torque,
+              torque_actuator(fault), _measuring(power_sensor(dt, p), p)]
     return ct.interconnect(
         blocks, inputs=["v"],
-        outputs=list(HIGH_WIND_OUTPUTS) + list(structure_signals(p.structure))
+        outputs=list(HIGH_WIND_OUTPUTS)
+        + list(structure_signals(p.structure, p.pitch_actuator))
         + _extra_outputs(c_pitch, c_torque),
         name=name)
 
@@ -218,10 +231,22 @@ def _measuring(block, turbine):
     return renamed
 
 
+def _commanding(block, turbine):
+    """`block` with its output ``beta`` renamed ``beta_cmd`` when the
+    turbine has the second-order pitch actuator (whose output ``beta`` is
+    the angle the rotor sees; a shallow copy as :func:`_measuring`)."""
+    if turbine.pitch_actuator == "ideal" or "beta" not in block.output_labels:
+        return block
+    renamed = copy.copy(block)
+    renamed.update_names(outputs=["beta_cmd" if n == "beta" else n
+                                  for n in block.output_labels])
+    return renamed
+
+
 def _turbine_x0(turbine, w0, v0, tg0, b0):
     """The turbine block's initial state at the steady point (ω, V, T_g,
     β): ``[ω]`` for the rigid turbine."""
-    if turbine.structure == "rigid":
+    if not turbine.structured:
         return [w0]
     return list(steady_structure_state(turbine, w0, v0, tg0, b0))
 
@@ -278,9 +303,11 @@ def envelope_loop(control, dt, v0, substeps=1, name="envelope"):
     laws = [_measuring(b, p) for b in (control.torque_block,
                                        control.pitch_block)
             if b is not None]
-    loop = ct.interconnect([turb, _measuring(ctrl, p), *laws], inputs=["v"],
+    loop = ct.interconnect([turb, _commanding(_measuring(ctrl, p), p),
+                            *laws], inputs=["v"],
                            outputs=list(ENVELOPE_SIGNALS)
-                           + list(structure_signals(p.structure)),
+                           + list(structure_signals(p.structure,
+                                                    p.pitch_actuator)),
                            name=name)
     loop.windctl_x0 = np.concatenate(
         [_turbine_x0(p, w0, v0, tg0, b0), ctrl.windctl_x0]
@@ -296,6 +323,7 @@ def _library_loop(control, dt, v0, substeps, name):
     closed by :func:`windctl.sim.run.simulate` after the run."""
     w0, tg0, b0 = envelope_start(control, v0)
     p = control.turbine
+    _check_actuator("library", p)
     turb = turbine_system(p, dt=dt, substeps=substeps)
     lib = control.open(dt)
     ctrl = discon_controller(lib, w0, tg0, b0)
@@ -307,6 +335,17 @@ def _library_loop(control, dt, v0, substeps, name):
                                       ctrl.windctl_x0])
     loop.windctl_library = lib
     return loop
+
+
+def _check_actuator(kind, turbine):
+    """Refuse the second-order pitch actuator with a controller library
+    (``kind`` ``"library"``: ROSCO has its own, the DISCON.IN's
+    ``PA_Mode``)."""
+    if turbine.pitch_actuator == "ideal" or kind != "library":
+        return
+    raise ValueError(f"pitch_actuator {turbine.pitch_actuator!r} is not "
+                     "available with a controller library (ROSCO's own is "
+                     "its DISCON.IN's PA_Mode)")
 
 
 @dataclass(frozen=True, eq=False)
@@ -366,6 +405,9 @@ class Loop:
                 or sorted(self.controllers) != sorted(need):
             raise ValueError(f"a {self.kind!r} loop needs the controllers "
                              f"{need}, got {self.controllers!r}")
+        _check_actuator("library" if isinstance(
+            self.controllers.get("envelope"), DisconControl) else self.kind,
+            self.turbine)
 
     @property
     def inputs(self):
