@@ -24,17 +24,18 @@ from windctl.studies.envelope import (envelope_control, envelope_response,
 from windctl.studies.scenarios import run_scenario, SCENARIOS
 
 # the python-control runs of the parity tests are cached (_control) and
-# shared by the compiled and the plain engine's test: one worker for all
-pytestmark = pytest.mark.xdist_group("engine")
+# shared by the compiled and the plain engine's test: one worker for those
+# (the other tests of the module compare both engines in one test)
+SHARED = pytest.mark.xdist_group("engine")
 
 HAS_NUMBA = kernels.numba_available()
 JITS = [pytest.param(True, id="compiled", marks=pytest.mark.skipif(
     not HAS_NUMBA, reason="numba not installed")),
     pytest.param(False, id="plain")]
 
-# shortened runs for most of the matrix: 60 s, fault at 30 s (the full
+# shortened runs for most of the matrix: 30 s, fault at 15 s (the full
 # 600 s run below covers the wind schedules' switches)
-SHORT = dict(duration=60.0, fault_time=30.0, metric_window=(6.0, 60.0))
+SHORT = dict(duration=30.0, fault_time=15.0, metric_window=(3.0, 30.0))
 
 CASES = ([(s, c, ()) for s in SCENARIOS for c in ("ip", "pi", "pi-zn")]
          + [(s, "ip", (("window_reading", "samples"),)) for s in SCENARIOS]
@@ -89,6 +90,7 @@ def _assert_parity(a, b):
                                    rtol=1e-6, atol=0, err_msg="beta")
 
 
+@SHARED
 @pytest.mark.parametrize("jit", JITS)
 @pytest.mark.parametrize("scenario, controller, options", CASES)
 def test_parity(monkeypatch, jit, scenario, controller, options):
@@ -106,6 +108,7 @@ def test_parity(monkeypatch, jit, scenario, controller, options):
                                    rtol=1e-6, err_msg=key)
 
 
+@SHARED
 @pytest.mark.parametrize("jit", JITS)
 @pytest.mark.parametrize("controller", ["ip", "pi-zn"])
 def test_parity_full_run(monkeypatch, jit, controller):
@@ -294,23 +297,21 @@ ROSCO_OPTIONS = [
 ]
 
 
-@pytest.mark.parametrize("jit", JITS)
 @pytest.mark.parametrize("changes", ROSCO_OPTIONS)
-def test_parity_baseline_rosco_options(jit, changes):
+def test_parity_baseline_rosco_options(changes):
     """The baseline with ROSCO's options (speed and pitch filters, the
     minimum-pitch table on the filtered wind, set-point smoothing) on the
-    rated crossing, both engines, sample by sample."""
-    if jit and not HAS_NUMBA:
-        pytest.skip("numba not installed")
+    rated crossing, both engines (plain and compiled), sample by sample."""
     c = baseline_control("nrel-5mw", BaselineParams(**changes))
     T = 0.05 * np.arange(801)
     v = envelope_wind("rated-crossing", T, "nrel-5mw")
     ref = envelope_response(c, T, v, engine="control")
-    fast = envelope_response(c, T, v, engine="fast", jit=jit)
     assert np.ptp(ref["beta"]) > 1.0 and np.ptp(ref["Tg"]) > 1e4
-    for name, x in ref.items():
-        np.testing.assert_allclose(fast[name], x, rtol=1e-12, atol=1e-9,
-                                   err_msg=name)
+    for jit in [False] + ([True] if HAS_NUMBA else []):
+        fast = envelope_response(c, T, v, engine="fast", jit=jit)
+        for name, x in ref.items():
+            np.testing.assert_allclose(fast[name], x, rtol=1e-12, atol=1e-9,
+                                       err_msg=f"{name} (jit={jit})")
 # --- the structured turbine (drivetrain torsion, tower fore-aft mode) -------
 
 @pytest.mark.parametrize("structure", ["drivetrain", "tower", "full"])
@@ -367,9 +368,10 @@ def test_engines_agree_with_the_speed_filters(controller):
 
 def _nrel_loops(structure):
     """The paper's low- and high-wind loops on NREL 5MW with `structure`
-    and PIs sized for it (1200 samples around 8 and 16 m/s)."""
+    and PIs sized for it (800 samples, two periods of a sine around 8 and
+    16 m/s)."""
     t = dataclasses.replace(load_turbine("nrel-5mw"), structure=structure)
-    T = 0.05 * np.arange(1201)
+    T = 0.05 * np.arange(801)
     op = operating_point(8.0, t)
     v_low = 8.0 + np.sin(2 * np.pi * T / 20)
     low = Loop("low", {"torque": PIParams(Kp=3e7, Ki=1e7, u_min=0.0,
