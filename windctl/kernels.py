@@ -824,34 +824,26 @@ def struct_step(s, v, tg, beta, dt, substeps, tp, kind, coeffs, sp,
     h = dt / substeps
     n = s.shape[0]
     y = wk[0]
-    k1 = wk[1]
-    k2 = wk[2]
-    k3 = wk[3]
-    k4 = wk[4]
     for i in range(substeps):
         t0 = i * h
-        code = struct_domain(s, v, tg, beta, tp, sp)
-        if code != DOM_OK:
-            return code, struct_domain_value(code, s, v, tg, beta, sp), t0
-        struct_rates(s, v, tg, beta, tp, kind, coeffs, sp, ct_coeffs, k1)
-        for j in range(n):
-            y[j] = s[j] + h / 2 * k1[j]
-        code = struct_domain(y, v, tg, beta, tp, sp)
-        if code != DOM_OK:
-            return code, struct_domain_value(code, y, v, tg, beta, sp), t0 + h / 2
-        struct_rates(y, v, tg, beta, tp, kind, coeffs, sp, ct_coeffs, k2)
-        for j in range(n):
-            y[j] = s[j] + h / 2 * k2[j]
-        code = struct_domain(y, v, tg, beta, tp, sp)
-        if code != DOM_OK:
-            return code, struct_domain_value(code, y, v, tg, beta, sp), t0 + h / 2
-        struct_rates(y, v, tg, beta, tp, kind, coeffs, sp, ct_coeffs, k3)
-        for j in range(n):
-            y[j] = s[j] + h * k3[j]
-        code = struct_domain(y, v, tg, beta, tp, sp)
-        if code != DOM_OK:
-            return code, struct_domain_value(code, y, v, tg, beta, sp), t0 + h
-        struct_rates(y, v, tg, beta, tp, kind, coeffs, sp, ct_coeffs, k4)
+        # the four stages: k_1 at s, k_2 and k_3 at s + h/2 k, k_4 at
+        # s + h k_3, into wk[1..4]
+        for st in range(4):
+            x = s
+            c = 0.0
+            if st > 0:
+                c = h if st == 3 else h / 2
+                kp = wk[st]
+                for j in range(n):
+                    y[j] = s[j] + c * kp[j]
+                x = y
+            code = struct_domain(x, v, tg, beta, tp, sp)
+            if code != DOM_OK:
+                return code, struct_domain_value(code, x, v, tg, beta,
+                                                 sp), t0 + c
+            struct_rates(x, v, tg, beta, tp, kind, coeffs, sp, ct_coeffs,
+                         wk[st + 1])
+        k1, k2, k3, k4 = wk[1], wk[2], wk[3], wk[4]
         for j in range(n):
             s[j] = s[j] + h / 6 * (k1[j] + 2 * k2[j] + 2 * k3[j] + k4[j])
         if int(sp[SP_CODE]) & SP_PITCH:

@@ -1045,20 +1045,23 @@ def turbine_system(turbine=None, dt=0, substeps=1, name="turbine"):
         raise ValueError(
             f"substeps must be a positive integer, got {substeps!r}")
 
+    outputs, rhs, step = ((structured_outputs, structured_rhs,
+                           structured_step) if p.structured
+                          else (turbine_outputs, turbine_rhs, turbine_step))
+
+    def outfcn(t, x, u, params):
+        return outputs(t, x, u, p)
+
+    if dt == 0:
+        def updfcn(t, x, u, params):
+            return rhs(t, x, u, p)
+    else:
+        def updfcn(t, x, u, params):
+            return step(t, x, u, p, dt, substeps)
+
     if p.structured:
         if dt > 0:
             p.check_step(dt / substeps)
-
-        def outfcn(t, x, u, params):
-            return structured_outputs(t, x, u, p)
-
-        if dt == 0:
-            def updfcn(t, x, u, params):
-                return structured_rhs(t, x, u, p)
-        else:
-            def updfcn(t, x, u, params):
-                return structured_step(t, x, u, p, dt, substeps)
-
         inputs, extra = list(TURBINE_INPUTS), []
         if p.pitch_actuator != "ideal":     # β the actuator's, β_cmd in
             inputs[-1], extra = "beta_cmd", ["beta", "beta_rate"]
@@ -1070,17 +1073,6 @@ def turbine_system(turbine=None, dt=0, substeps=1, name="turbine"):
                        dt=dt, name=name)
         sys.windctl_initial_state = functools.partial(structure_start, p)
         return sys
-
-    def outfcn(t, x, u, params):
-        return turbine_outputs(t, x, u, p)
-
-    if dt == 0:
-        def updfcn(t, x, u, params):
-            return turbine_rhs(t, x, u, p)
-    else:
-        def updfcn(t, x, u, params):
-            return turbine_step(t, x, u, p, dt, substeps)
-
     return ct.nlsys(updfcn, outfcn, inputs=list(TURBINE_INPUTS),
                     states=["omega"], outputs=list(TURBINE_OUTPUTS),
                     dt=dt, name=name)
