@@ -719,7 +719,7 @@ def independent_sampled_loop(r):
 def test_margins_and_step_against_python_control(loop, v):
     r = tune_loop(loop, v, warn=False)
     L = independent_sampled_loop(r)
-    gm, pm = ct.stability_margins(L)[:2]
+    gm, pm = ct.stability_margins(L, method="frd")[:2]
     np.testing.assert_allclose([r.gain_margin, r.phase_margin], [gm, pm],
                                rtol=1e-6)
     info = ct.step_info(ct.feedback(L, 1))
