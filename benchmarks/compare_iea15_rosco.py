@@ -22,7 +22,7 @@ outside the Cp table's λ range [2, 14.5], which starts at 4.33 m/s;
 pitch, rotor speed and electrical power at the end), the gust-step and
 rated-crossing scenarios, and 600 s class-B turbulent seeds (energy,
 pitch travel, rotor-speed std, P_e std, peak rotor speed).  Needs the
-``rosco`` package; about 2 min on an idle core.
+``rosco`` package; under a minute (20 s measured on the shared machine).
 """
 
 import argparse
