@@ -14,7 +14,12 @@ envelope loop on the fast engine, dt = 0.05 s:
   torque_law="constant-torque")`` (ROSCO's IEA-15MW tuning);
 - ``baseline-rosco-options``: :data:`ROSCO_IEA15_OPTIONS` (that tuning,
   ROSCO's second-order speed filter, ``ps_percent`` 1.0 and ``v_rated``);
+- ``baseline-rosco-options-no-ps``: the same without the minimum-pitch
+  table (``peak_shaving=None``);
 - ``rosco``.
+
+Also printed: windctl's minimum-pitch table (``peak_shaving_table`` at
+1.0, rated wind 10.59 m/s) beside ROSCO's ``PS_BldPitchMin``.
 
 Printed: steady winds every 2 m/s from 5 m/s to cut-out (200 s each;
 not 3 m/s, the cut-in: at ω_min = 5 rpm the tip-speed ratio is 21.1,
@@ -26,6 +31,7 @@ pitch travel, rotor-speed std, P_e std, peak rotor speed).  Needs the
 """
 
 import argparse
+import dataclasses
 import math
 import os
 import tempfile
@@ -35,7 +41,8 @@ import numpy as np
 
 from windctl.control.discon import (DisconControl, edit_discon_in,
                                     read_discon_in, rosco_library_path)
-from windctl.design.baseline import BaselineParams, baseline_control
+from windctl.design.baseline import (BaselineParams, baseline_control,
+                                     peak_shaving_table)
 from windctl.model.turbine import load_turbine
 from windctl.studies import scenarios
 from windctl.studies.envelope import run_envelope
@@ -116,9 +123,18 @@ def main(argv=None):
         "baseline-rosco-tuning": baseline_control(p, BaselineParams(
             zeta=1.0, omega_n=0.2, torque_law="constant-torque")),
         "baseline-rosco-options": baseline_control(p, ROSCO_IEA15_OPTIONS),
+        "baseline-rosco-options-no-ps": baseline_control(
+            p, dataclasses.replace(ROSCO_IEA15_OPTIONS, peak_shaving=None)),
         "rosco": rosco_iea15(p, folder),
     }
     rpm = 30 / np.pi
+    values = read_discon_in(iea15_case()[1])
+    vw, bw = peak_shaving_table(p, 1.0, rated_wind=10.59)
+    print("# minimum pitch (deg): V (m/s), windctl, ROSCO's PS_BldPitchMin")
+    for w in (10.0, 10.5, 11.0, 12.0, 14.0, 16.0, 20.0):
+        ps = np.degrees(np.interp(w, values["PS_WindSpeeds"],
+                                  values["PS_BldPitchMin"]))
+        print(f"{w:g},{np.interp(w, vw, bw):.3f},{ps:.3f}")
     print("# steady winds, after", args.steady, "s: V (m/s), then per "
           "controller pitch (deg), rotor speed (rpm), P_e (kW)")
     print("V," + ",".join(f"{k} beta,{k} omega,{k} Pe" for k in controls))
