@@ -237,7 +237,13 @@ def cmd_envelope(args, out):
         turbines=turbines, dt=args.dt, return_runs=True,
         structure=None if args.structure == "rigid" else args.structure,
         pitch_actuator=args.pitch_actuator)
-    text = envelope_markdown(rows)
+    if args.structure == "rigid":
+        text = envelope_markdown(rows)
+    else:
+        # the same comparison on the rigid turbines, for the load verdicts
+        rigid = envelope_comparison(turbines=turbines, dt=args.dt)
+        text = envelope_markdown(rows, rigid=rigid,
+                                 command=_envelope_command(args, turbines))
     if args.report == "-":
         out.write(text)
     else:
@@ -257,6 +263,20 @@ def cmd_envelope(args, out):
         out.write(f"metrics written to {args.json}\n")
     if args.out:
         _envelope_figures(runs, args.out, out)
+
+
+def _envelope_command(args, turbines):
+    """The ``windctl envelope`` command line of a structured report."""
+    words = ["windctl envelope"]
+    words += [f"--turbine {t}" for t in turbines]
+    words.append(f"--structure {args.structure}")
+    if args.pitch_actuator is not None:
+        words.append(f"--pitch-actuator {args.pitch_actuator}")
+    if args.dt != 0.05:
+        words.append(f"--dt {args.dt:g}")
+    if args.report != "-":
+        words.append(f"--report {args.report}")
+    return " ".join(words)
 
 
 def _envelope_units(rows):
@@ -318,7 +338,10 @@ def add_parsers(subparsers):
                     "PI variants on each turbine (fast engine) and write "
                     "the comparison as Markdown.")
     add_turbine(p, repeat=True, default_text=" and ".join(ENVELOPE_TURBINES))
-    add_structure(p, note="(every turbine; the load DELs in --json)")
+    add_structure(p, note="(every turbine; not the paper's, which has no "
+                          "structural data: then the report adds the shaft "
+                          "and tower-base DELs, and their verdicts against "
+                          "the same runs on the rigid turbine)")
     add_dt(p, default=0.05)
     p.add_argument("--report", default=os.path.join("windctl-out",
                                                     "envelope.md"),
