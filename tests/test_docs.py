@@ -7,7 +7,8 @@ optional package names it on the line before the block, as
 ``<!-- needs: rosco -->``; without the package that block is skipped (the
 page's other blocks still run).  The generated reports under docs/
 (``windctl reproduce``, ``windctl envelope``, ``windctl compare --paper``,
-``windctl compare --structure full --report``)
+``windctl compare --structure full --report``, ``windctl envelope
+--structure full``)
 hold no Python blocks; their numbers are checked by the tests of the
 commands that write them.
 """
@@ -49,7 +50,8 @@ def test_readme_is_short_and_has_three_examples():
 
 def test_every_task_page_has_examples():
     generated = {"reproduction.md", "turbulent-comparison.md", "envelope.md",
-                 "structural-loads.md", "input-errors.md", "cli.md"}
+                 "structural-loads.md", "envelope-structure.md",
+                 "input-errors.md", "cli.md"}
     for page in (ROOT / "docs").glob("*.md"):
         if page.name not in generated:
             assert blocks(page), f"{_name(page)} has no python example"

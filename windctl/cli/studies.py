@@ -338,10 +338,10 @@ def add_parsers(subparsers):
                     "PI variants on each turbine (fast engine) and write "
                     "the comparison as Markdown.")
     add_turbine(p, repeat=True, default_text=" and ".join(ENVELOPE_TURBINES))
-    add_structure(p, note="(every turbine; not the paper's, which has no "
-                          "structural data: then the report adds the shaft "
-                          "and tower-base DELs, and their verdicts against "
-                          "the same runs on the rigid turbine)")
+    add_structure(p, note="(a turbine with structural data, not the "
+                          "paper's; the report then adds the shaft and "
+                          "tower-base DELs and their verdicts against the "
+                          "same runs on the rigid turbine)")
     add_dt(p, default=0.05)
     p.add_argument("--report", default=os.path.join("windctl-out",
                                                     "envelope.md"),
