@@ -214,20 +214,18 @@ def _load_verdict(ok, rigid):
                        if same else "is not the least of either DEL")
                     + (f" (flagged here: {'; '.join(flags)})"
                        if flags else ""))
-    order = {k: [r["controller"] for r in sorted(
-        (r for r in ok if not safety_flags(r)), key=lambda r: r[k])]
-        for k in ("T_lss_del_knm",)}
-    rigid_order = [r["controller"] for r in sorted(
-        (r for r in rigid if not safety_flags(r)),
-        key=lambda r: r["torque_travel_mnm"])]
-    common = [c for c in order["T_lss_del_knm"] if c in rigid_order]
-    same_rank = common == [c for c in rigid_order if c in common]
+    def ranking(runs, key):
+        return [r["controller"] for r in sorted(
+            (r for r in runs if not safety_flags(r)), key=lambda r: r[key])]
+    shaft = ranking(ok, "T_lss_del_knm")
+    travel = ranking(rigid, "torque_travel_mnm")
+    same_rank = [c for c in shaft if c in travel] \
+        == [c for c in travel if c in shaft]
     said.append("the unflagged runs' shaft-DEL ranking "
                 + ("is" if same_rank else "is not")
-                + " the rigid T_g-travel ranking ("
-                + " < ".join(order["T_lss_del_knm"]) + (
-                    "" if same_rank else
-                    " against " + " < ".join(rigid_order)) + ")")
+                + " the rigid T_g-travel ranking (" + " < ".join(shaft)
+                + ("" if same_rank else " against " + " < ".join(travel))
+                + ")")
     return text + "  Against the rigid turbine: " + "; ".join(said) + "."
 
 
