@@ -66,7 +66,7 @@ __all__ = ["kernel", "compiled", "numba_available", "cp_analytic",
            "interp_clamped", "limit_rate_last", "pi_saturated",
            "env_output", "env_update", "env_filtered", "low_pass_first",
            "low_pass_second", "smoothing_shift",
-           "run_envelope", "pack", "pack_params"]
+           "run_envelope", "pack", "pack_params", "plant_step"]
 
 _JIT_NAME = "windctl._kernels_jit"
 
@@ -852,6 +852,26 @@ def struct_step(s, v, tg, beta, dt, substeps, tp, kind, coeffs, sp,
 
 
 @kernel
+def plant_step(structured, omega, xs, v, tg, beta, dt, substeps, tp, kind,
+               coeffs, sp, ct_coeffs, wk):
+    """One sample of the turbine: :func:`struct_step` of the state `xs`
+    (advanced in place) if `structured`, else :func:`turbine_step` of
+    `omega`.
+
+    Returns
+    -------
+    (omega_next, code, value, offset) : (float, int, float, float)
+        The rigid turbine's next speed (`omega` itself when structured)
+        and the step's domain code, value and time offset.
+    """
+    if structured:
+        code, value, offset = struct_step(xs, v, tg, beta, dt, substeps, tp,
+                                          kind, coeffs, sp, ct_coeffs, wk)
+        return omega, code, value, offset
+    return turbine_step(omega, v, tg, beta, dt, substeps, tp, kind, coeffs)
+
+
+@kernel
 def struct_store(sout, k, s, t_lss, thrust, xdd, tp, sp, beta):
     """The structured turbine's extra outputs at sample k (``SROW_*``);
     the tower-base moment M = H (F − m ẍ) = H (k x + c ẋ); `beta` the
@@ -1193,14 +1213,9 @@ def run_loop(loop_kind, t, v, beta_in, pitch_lo, pitch_hi, omega0, tp,
         if k == t.shape[0] - 1:
             break
         # --- updates ------------------------------------------------
-        if structured:
-            code, value, offset = struct_step(
-                xs, vk, tg, beta, dt, substeps, tp, cp_kind, cp_coeffs, sp,
-                ct_coeffs, wk)
-            omega_next = omega
-        else:
-            omega_next, code, value, offset = turbine_step(
-                omega, vk, tg, beta, dt, substeps, tp, cp_kind, cp_coeffs)
+        omega_next, code, value, offset = plant_step(
+            structured, omega, xs, vk, tg, beta, dt, substeps, tp, cp_kind,
+            cp_coeffs, sp, ct_coeffs, wk)
         if code != DOM_OK:
             return BLK_TURBINE, code, k, value, offset
         if loop_kind == LOOP_HIGH:
@@ -1724,14 +1739,9 @@ def run_envelope(t, v, omega0, tp, cp_kind, cp_coeffs, substeps, ep, sb,
         out[EROW_MODE, k] = mode
         if k == t.shape[0] - 1:
             break
-        if structured:
-            code, value, offset = struct_step(
-                xs, vk, tg, beta, dt, substeps, tp, cp_kind, cp_coeffs, sp,
-                ct_coeffs, wk)
-            omega_next = omega
-        else:
-            omega_next, code, value, offset = turbine_step(
-                omega, vk, tg, beta, dt, substeps, tp, cp_kind, cp_coeffs)
+        omega_next, code, value, offset = plant_step(
+            structured, omega, xs, vk, tg, beta, dt, substeps, tp, cp_kind,
+            cp_coeffs, sp, ct_coeffs, wk)
         if code != DOM_OK:
             return code, k, value, offset
         env_update(ep, sb, skp, ski, pw, pb, es, p_prm, p_a, p_b, p_ybuf,
