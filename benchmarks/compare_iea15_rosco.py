@@ -32,7 +32,6 @@ pitch travel, rotor-speed std, P_e std, peak rotor speed).  Needs the
 
 import argparse
 import dataclasses
-import math
 import os
 import tempfile
 from importlib import metadata
@@ -43,6 +42,7 @@ from windctl.control.discon import (DisconControl, edit_discon_in,
                                     read_discon_in, rosco_library_path)
 from windctl.design.baseline import (BaselineParams, baseline_control,
                                      peak_shaving_table)
+from windctl.design.discon_in import turbine_file_from_discon_in
 from windctl.model.turbine import load_turbine
 from windctl.studies import scenarios
 from windctl.studies.envelope import run_envelope
@@ -69,25 +69,9 @@ def iea15_case():
 
 def iea15_turbine(folder):
     """A windctl turbine file from ROSCO's IEA-15MW DISCON.IN, loaded."""
-    case, infile = iea15_case()
-    v = read_discon_in(infile)
-    n = float(v["WE_GearboxRatio"])
-    text = "\n".join([
-        'name = "iea-15mw"',
-        f'cp_table = "{os.path.normpath(os.path.join(case, v["PerfFileName"]))}"',
-        f"radius = {v['WE_BladeRadius']}", f"rotor_inertia = {v['WE_Jtot']}",
-        f"gearbox_ratio = {n}", f"power_rated = {v['VS_RtPwr']}",
-        f"omega_rated = {v['PC_RefSpd'] / n}",
-        f"omega_min = {v['VS_MinOMSpd'] / n}",
-        f"torque_max = {v['VS_MaxTq'] * n}",
-        f"torque_rate_max = {v['VS_MaxRat'] * n}",
-        f"pitch_rate_max = {math.degrees(v['PC_MaxRat'])}",
-        "pitch_min = 0.0", "pitch_max = 30.0", "v_cut_in = 3.0",
-        "v_cut_out = 25.0", f"rho = {v['WE_RhoAir']}",
-        f"generator_efficiency = {v['VS_GenEff'] / 100}", ""])
-    path = os.path.join(folder, "iea-15mw.toml")
-    with open(path, "w") as f:
-        f.write(text)
+    _, infile = iea15_case()
+    path = turbine_file_from_discon_in(
+        infile, os.path.join(folder, "iea-15mw.toml"), name="iea-15mw")
     return load_turbine(path)
 
 

@@ -3,15 +3,14 @@
 --torque-omega-n``), through BaselineParams."""
 
 import io
-import math
 import os
 from importlib import metadata
 
 import pytest
 
 from windctl.cli import main
-from windctl.control.discon import read_discon_in
 from windctl.design.baseline import BaselineParams
+from windctl.design.discon_in import turbine_file_from_discon_in
 from windctl.studies.envelope import run_envelope
 
 TUNING = ["--zeta", "1.0", "--omega-n", "0.2", "--torque-law",
@@ -96,23 +95,9 @@ def _iea15_file(folder):
     except metadata.PackageNotFoundError:
         return None
     case = os.path.join(os.fspath(root), "IEA-15-240-RWT-Monopile")
-    v = read_discon_in(os.path.join(case, "IEA-15-240-RWT-Monopile_DISCON.IN"))
-    n = float(v["WE_GearboxRatio"])
-    text = "\n".join([
-        f'cp_table = "{os.path.normpath(os.path.join(case, v["PerfFileName"]))}"',
-        f"radius = {v['WE_BladeRadius']}", f"rotor_inertia = {v['WE_Jtot']}",
-        f"gearbox_ratio = {n}", f"power_rated = {v['VS_RtPwr']}",
-        f"omega_rated = {v['PC_RefSpd'] / n}",
-        f"omega_min = {v['VS_MinOMSpd'] / n}",
-        f"torque_max = {v['VS_MaxTq'] * n}",
-        f"torque_rate_max = {v['VS_MaxRat'] * n}",
-        f"pitch_rate_max = {math.degrees(v['PC_MaxRat'])}",
-        "pitch_min = 0.0", "pitch_max = 30.0", "v_cut_in = 3.0",
-        "v_cut_out = 25.0", f"rho = {v['WE_RhoAir']}",
-        f"generator_efficiency = {v['VS_GenEff'] / 100}", ""])
-    path = folder / "iea-15mw.toml"
-    path.write_text(text)
-    return str(path)
+    return turbine_file_from_discon_in(
+        os.path.join(case, "IEA-15-240-RWT-Monopile_DISCON.IN"),
+        folder / "iea-15mw.toml")
 
 
 def test_the_iea15mw_gust_step_runs_with_roscos_tuning(tmp_path, capsys):

@@ -23,6 +23,7 @@ from windctl.design.baseline import BaselineParams, baseline_control
 from windctl.design.discon_in import (UNLIMITED_RATE, DisconInWriter,
                                       discon_in_values,
                                       rosco_envelope_control,
+                                      turbine_file_from_discon_in,
                                       write_discon_in)
 from windctl.model.rotor import read_rotor_table
 from windctl.model.steady import operating_point, region2_gain
@@ -327,3 +328,28 @@ def test_cli_runs_rosco_on_the_paper_turbine_with_a_tuning(capsys):
                    "--omega-n", "0.5"], out=out)
     assert status == 0, capsys.readouterr().err
     assert "rated-crossing with rosco on paper-600kw" in out.getvalue()
+
+
+@needs_rosco
+def test_a_turbine_file_from_a_discon_in_round_trips(tmp_path):
+    """write_discon_in and back: the NREL 5MW's own numbers (to the
+    DISCON.IN's printed digits), its Cp table, the envelope as given."""
+    infile = write_discon_in(NREL, tmp_path / "DISCON.IN")
+    t = load_turbine(turbine_file_from_discon_in(
+        infile, tmp_path / "back.toml", name="back", v_cut_out=25.0))
+    assert t.name == "back" and (t.v_cut_in, t.v_cut_out) == (3.0, 25.0)
+    for key in ("radius", "gearbox_ratio", "power_rated", "omega_rated",
+                "omega_min", "torque_max", "torque_rate_max",
+                "pitch_rate_max", "rho", "generator_efficiency"):
+        assert getattr(t, key) == pytest.approx(getattr(NREL, key),
+                                                rel=1e-4), key
+    assert t.inertia == pytest.approx(NREL.inertia, rel=1e-4)
+    assert t.rotor.cp(8.0, 2.0) == pytest.approx(NREL.rotor.cp(8.0, 2.0),
+                                                 rel=1e-6)
+
+
+def test_a_turbine_file_needs_the_discon_in_entries(tmp_path):
+    bad = tmp_path / "DISCON.IN"
+    bad.write_text("0.05  ! DT - time step [s]\n")
+    with pytest.raises(ValueError, match="has no PerfFileName"):
+        turbine_file_from_discon_in(bad, tmp_path / "t.toml")

@@ -93,7 +93,7 @@ from .baseline import BaselineParams, baseline_control
 
 __all__ = ["UNLIMITED_RATE", "TEMPLATE", "ANALYTIC_TSR", "ANALYTIC_PITCH_STEP",
            "discon_in_values", "write_discon_in", "DisconInWriter",
-           "rosco_envelope_control"]
+           "rosco_envelope_control", "turbine_file_from_discon_in"]
 
 #: A rate limit (N·m/s, rad/s) that the turbine does not have, as written.
 UNLIMITED_RATE = 1e9
@@ -427,3 +427,70 @@ def rosco_envelope_control(turbine, infile=None, params=None, write=None,
     changes.setdefault("LoggingLevel", 0)
     return DisconControl(p, rosco_library_path(),
                          writer=DisconInWriter(p, params, changes=changes))
+
+
+def turbine_file_from_discon_in(infile, path, name=None, pitch_max=30.0,
+                                v_cut_in=3.0, v_cut_out=25.0):
+    """Write a windctl turbine file (TOML) from a ROSCO ``DISCON.IN`` and
+    the Cp table it names: the way back of :func:`write_discon_in`.
+
+    The file's entries, on the rotor shaft in SI (pitch in degrees):
+    ``WE_BladeRadius``, ``WE_Jtot`` (rotor inertia), ``WE_GearboxRatio``
+    N, ``VS_RtPwr``, ``PC_RefSpd`` / N (ω_rated), ``VS_MinOMSpd`` / N,
+    ``VS_MaxTq`` N, ``VS_MaxRat`` N, ``PC_MaxRat`` (deg/s), ``WE_RhoAir``,
+    ``VS_GenEff``; ``PerfFileName`` is the Cp table (an absolute path).
+    A DISCON.IN has no envelope nor pitch range: they are the arguments.
+
+    Parameters
+    ----------
+    infile : str or os.PathLike
+        The DISCON.IN.
+    path : str or os.PathLike
+        The ``.toml`` file to write.
+    name : str, optional
+        The turbine's name (default: the file's stem).
+    pitch_max, v_cut_in, v_cut_out : float
+        Largest pitch (deg) and the operating envelope (m/s); default 30,
+        3 and 25 (the largest pitch of ROSCO's Cp tables, IEC's usual
+        envelope).
+
+    Returns
+    -------
+    path : str
+        The file written (load it with
+        :func:`windctl.model.turbine.load_turbine`).
+
+    Raises
+    ------
+    ValueError
+        If the DISCON.IN lacks one of the entries above.
+    """
+    infile = os.fspath(infile)
+    v = read_discon_in(infile)
+    keys = ("PerfFileName", "WE_BladeRadius", "WE_Jtot", "WE_GearboxRatio",
+            "VS_RtPwr", "PC_RefSpd", "VS_MinOMSpd", "VS_MaxTq", "VS_MaxRat",
+            "PC_MaxRat", "WE_RhoAir", "VS_GenEff")
+    missing = [k for k in keys if k not in v]
+    if missing:
+        raise ValueError(f"DISCON.IN {infile!r} has no {missing[0]} (a "
+                         "turbine file needs " + ", ".join(keys) + ")")
+    n = float(v["WE_GearboxRatio"])
+    table = os.path.normpath(os.path.join(os.path.dirname(
+        os.path.abspath(infile)), v["PerfFileName"]))
+    lines = ([f'name = "{name}"'] if name else []) + [
+        f'cp_table = "{table}"'.replace("\\", "/"),
+        f"radius = {v['WE_BladeRadius']}", f"rotor_inertia = {v['WE_Jtot']}",
+        f"gearbox_ratio = {n}", f"power_rated = {v['VS_RtPwr']}",
+        f"omega_rated = {v['PC_RefSpd'] / n}",
+        f"omega_min = {v['VS_MinOMSpd'] / n}",
+        f"torque_max = {v['VS_MaxTq'] * n}",
+        f"torque_rate_max = {v['VS_MaxRat'] * n}",
+        f"pitch_rate_max = {math.degrees(v['PC_MaxRat'])}",
+        "pitch_min = 0.0", f"pitch_max = {float(pitch_max)}",
+        f"v_cut_in = {float(v_cut_in)}", f"v_cut_out = {float(v_cut_out)}",
+        f"rho = {v['WE_RhoAir']}",
+        f"generator_efficiency = {v['VS_GenEff'] / 100}", ""]
+    path = os.fspath(path)
+    with open(path, "w", encoding="utf-8") as f:
+        f.write("\n".join(lines))
+    return path
