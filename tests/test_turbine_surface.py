@@ -7,6 +7,7 @@ import control as ct
 
 import windctl
 from windctl.model.steady import operating_point
+from windctl.model.turbine import aero_state, load_turbine
 from windctl import kernels
 from windctl.sim import fast as engine
 from windctl.control import PIParams
@@ -149,3 +150,21 @@ def test_operating_point_at_the_rated_wind_speed_itself():
     np.testing.assert_allclose(op.omega, lam * v_r / 21.65, rtol=1e-12)
     np.testing.assert_allclose(op.Pe, 600e3, rtol=1e-9)
     assert op.beta == 0.0
+
+
+@pytest.mark.parametrize("numba_off", ["", "1"])
+@pytest.mark.parametrize("name", ["paper-600kw", "nrel-5mw"])
+def test_aero_state_over_arrays_is_the_scalar_kernel(monkeypatch, name,
+                                                      numba_off):
+    """The array path of aero_state (the kernel looped, compiled when numba
+    is there) gives the scalar kernel's numbers to the bit."""
+    monkeypatch.setenv("WINDCTL_NO_NUMBA", numba_off)
+    p = load_turbine(name)
+    beta = np.linspace(p.beta_limits[0], 20.0, 41).reshape(1, -1)
+    omega = np.array([[0.9], [1.0], [1.1]]) * p.omega_rated
+    arrays = aero_state(omega, 15.0, beta, p)
+    assert all(a.shape == (3, 41) for a in arrays)
+    for (i, j), w in np.ndenumerate(np.broadcast_to(omega, (3, 41))):
+        scalar = kernels.turbine_aero(float(w), 15.0, float(beta[0, j]),
+                                      *p.kernel_params())
+        assert [a[i, j] for a in arrays] == list(scalar)

@@ -53,6 +53,7 @@ import numpy as np
 __all__ = ["kernel", "compiled", "numba_available", "cp_analytic",
            "cp_analytic_gradient", "bicubic_eval_point", "pack_table",
            "cp_table", "rotor_cp", "optimal_pitch", "turbine_aero",
+           "turbine_aero_many",
            "turbine_rhs",
            "turbine_domain",
            "domain_value",
@@ -586,6 +587,18 @@ def turbine_aero(omega, v, beta, tp, kind, coeffs):
     c = rotor_cp(kind, coeffs, lam, beta)
     pt = 0.5 * tp[TP_RHO] * np.pi * r ** 2.0 * c * v ** 3.0
     return lam, pt / omega, pt
+
+
+@kernel
+def turbine_aero_many(omega, v, beta, tp, kind, coeffs, out):
+    """:func:`turbine_aero` over 1-D float arrays of equal length; rows
+    0, 1, 2 of `out` (shape (3, n)) receive λ, T_t (N·m) and P_t (W)."""
+    for i in range(omega.shape[0]):
+        lam, tt, pt = turbine_aero(omega[i], v[i], beta[i], tp, kind,
+                                   coeffs)
+        out[0, i] = lam
+        out[1, i] = tt
+        out[2, i] = pt
 
 
 @kernel

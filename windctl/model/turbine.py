@@ -734,11 +734,15 @@ def aero_state(omega, v, beta, p):
     if np.ndim(omega) == 0 and np.ndim(v) == 0 and np.ndim(beta) == 0:
         return kernels.turbine_aero(float(omega), float(v), float(beta),
                                *p.kernel_params())
-    return _AERO_VECTORISED(omega, v, beta, *p.kernel_params())
-
-
-_AERO_VECTORISED = np.vectorize(kernels.turbine_aero, otypes=[float] * 3,
-                                excluded={3, 4, 5})
+    o, w, b = np.broadcast_arrays(*(np.asarray(a, dtype=float)
+                                    for a in (omega, v, beta)))
+    out = np.empty((3, o.size))
+    # the same kernel, compiled when numba is there (a steady state scans
+    # hundreds of pitches; plain Python takes ~10 µs a point on a table)
+    flavour = kernels.compiled() if kernels.numba_available() else kernels
+    flavour.turbine_aero_many(o.ravel(), w.ravel(), b.ravel(),
+                              *p.kernel_params(), out)
+    return tuple(row.reshape(o.shape) for row in out)
 
 
 def aero_power(omega, v, beta, turbine=None):
