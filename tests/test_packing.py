@@ -22,7 +22,8 @@ from windctl.studies.envelope import envelope_wind
 
 LAYOUTS = {"TP": kernels.TP_FIELDS, "IP": kernels.IP_FIELDS,
            "IS": kernels.IS_FIELDS, "PI": kernels.PI_FIELDS,
-           "EP": kernels.EP_FIELDS, "ES": kernels.ES_FIELDS}
+           "EP": kernels.EP_FIELDS, "ES": kernels.ES_FIELDS,
+           "WP": kernels.WP_FIELDS, "WS": kernels.WS_FIELDS}
 
 
 def by_name(layout, array):
@@ -83,7 +84,8 @@ def test_output_rows_are_signal_names(prefix, signals, size):
 def test_the_loops_signals_have_rows():
     assert set(LOW_WIND_OUTPUTS) | set(HIGH_WIND_OUTPUTS) <= set(
         kernels.ROW_SIGNALS)
-    assert set(ENVELOPE_SIGNALS) == set(kernels.EROW_SIGNALS)
+    # (and the wind estimate, an output only with an estimator)
+    assert set(ENVELOPE_SIGNALS) | {"v_hat"} == set(kernels.EROW_SIGNALS)
 
 
 def test_env_args_are_the_kernels_arguments():
@@ -202,7 +204,37 @@ def test_envelope_baseline_packed_by_name(plain):
         wind_filter_corner=0.20944, smoothing=on,
         smoothing_vs_gain=1.0 * on, smoothing_pc_gain=0.05 * on,
         smoothing_corner=0.6283 * on, notch=0.0, notch_frequency=0.0,
-        notch_beta_num=0.0, notch_beta_den=0.0))
+        notch_beta_num=0.0, notch_beta_den=0.0,
+        estimator_code=kernels.WE_HUB, tsr_tracking=0.0,
+        reference_corner=0.20944))
+
+
+def test_envelope_estimator_and_tsr_tracking_packed_by_name():
+    """wind_estimator="ekf" and TSR tracking: the codes, λ/R in
+    speed_gain, the estimator's array by name (ROSCO's input floors) with
+    its tables after the head, and its state NaN (first call)."""
+    b = BaselineParams(wind_estimator="ekf", torque_control="tsr-tracking",
+                       tsr=7.0, tsr_reference_corner=0.3)
+    c = baseline_control("nrel-5mw", b)
+    p, dt = c.turbine, 0.05
+    ep = by_name(kernels.EP_FIELDS, c.parameter_array(dt))
+    assert (ep["estimator_code"], ep["tsr_tracking"],
+            ep["reference_corner"]) == (kernels.WE_EKF, 1.0, 0.3)
+    assert ep["speed_gain"] == 7.0 / p.radius
+    args = dict(zip(kernels.ENV_ARGS, controller_arrays(
+        c, dt, *envelope_start(c, 8.0))))
+    e = c.wind_estimator
+    wp = args["wp"]
+    assert_slots(kernels.WP_FIELDS, wp[:kernels.WP_SIZE], dict(
+        inertia=p.inertia, radius=p.radius, rho=p.rho,
+        speed_floor=0.25 * p.omega_min,
+        torque_floor=1e-4 * p.power_rated / (p.generator_efficiency
+                                             * p.omega_rated),
+        pitch_min=p.pitch_min, pitch_max=30.0, n_poles=60, n_tsr=26,
+        n_pitch=36))
+    np.testing.assert_array_equal(wp[kernels.WP_SIZE:], np.concatenate(
+        [e.poles_v, e.poles, e.tsr, e.pitch, e.cp.ravel()]))
+    assert np.isnan(args["ws"]).all() and args["ws"].size == kernels.WS_SIZE
 
 
 def test_envelope_ip_packed_by_name():

@@ -65,7 +65,8 @@ __all__ = ["kernel", "compiled", "numba_available", "cp_analytic",
            "speed_reference", "filtered_reference", "run_loop",
            "interp_clamped", "limit_rate_last", "pi_saturated",
            "env_output", "env_update", "env_filtered", "low_pass_first",
-           "low_pass_second", "smoothing_shift",
+           "low_pass_second", "smoothing_shift", "interp_bilinear",
+           "estimator_cp", "ekf_wind_step", "env_wind_estimate",
            "run_envelope", "pack", "pack_params", "plant_step"]
 
 _JIT_NAME = "windctl._kernels_jit"
@@ -1248,7 +1249,11 @@ def run_loop(loop_kind, t, v, beta_in, pitch_lo, pitch_hi, omega0, tp,
 # frequency (SS_VSGain, SS_PCGain, F_SSCornerFreq), notch 1.0 for
 # ROSCO's notch filter on the (low-pass filtered) speed, with its
 # frequency (rad/s) and damping constants (F_NotchFreqs, F_NotchBetaNum,
-# F_NotchBetaDen)
+# F_NotchBetaDen); estimator_code the wind estimate (WE_* codes: WE_HUB
+# the filtered hub wind, WE_EKF ROSCO's extended Kalman filter, with its
+# parameters in `wp`), tsr_tracking 1.0 for ROSCO's TSR tracking torque
+# (baseline torque mode: a PI on ω − ω_ref, ω_ref = speed_gain · v̂
+# low-pass filtered at reference_corner, rad/s, in [ω_min, ω_rated])
 EP_FIELDS = ("dt", "omega_rated", "torque_rated", "torque_max",
              "power_rated", "generator_efficiency", "pitch_min", "pitch_max",
              "torque_step", "pitch_step", "K", "omega_min", "speed_gain",
@@ -1258,7 +1263,8 @@ EP_FIELDS = ("dt", "omega_rated", "torque_rated", "torque_max",
              "speed_filter_damping", "min_pitch_code", "wind_filter_corner",
              "smoothing", "smoothing_vs_gain", "smoothing_pc_gain",
              "smoothing_corner", "notch", "notch_frequency",
-             "notch_beta_num", "notch_beta_den")
+             "notch_beta_num", "notch_beta_den", "estimator_code",
+             "tsr_tracking", "reference_corner")
 EP_DT = EP_FIELDS.index("dt")
 EP_WRATED = EP_FIELDS.index("omega_rated")
 EP_TRATED = EP_FIELDS.index("torque_rated")
@@ -1292,10 +1298,14 @@ EP_NOTCH = EP_FIELDS.index("notch")
 EP_NOTCH_W = EP_FIELDS.index("notch_frequency")
 EP_NOTCH_BN = EP_FIELDS.index("notch_beta_num")
 EP_NOTCH_BD = EP_FIELDS.index("notch_beta_den")
+EP_WE = EP_FIELDS.index("estimator_code")
+EP_TSR = EP_FIELDS.index("tsr_tracking")
+EP_REF_W = EP_FIELDS.index("reference_corner")
 EP_SIZE = len(EP_FIELDS)
 TLAW_POWER, TLAW_TORQUE = 0, 1          # region-3 torque law
 TQ_BASELINE, TQ_TRACK = 0, 1            # below-rated torque law
 LPF_NONE, LPF_FIRST, LPF_SECOND = 0, 1, 2   # ROSCO's F_LPFType (0: off)
+WE_HUB, WE_EKF = 0, 2                   # ROSCO's WE_Mode (0: hub wind)
 #: ROSCO's normalisation of the pitch in set-point smoothing (rad).
 SS_PITCH_SCALE = 0.524
 #: ROSCO's filter of the measured pitch for gain scheduling: corner
@@ -1305,14 +1315,17 @@ PITCH_FILTER_DAMPING = 0.7
 # --- envelope controller state: previous T_g, β; the integrals of the
 # torque PI, the pitch PI and the region-1.5 minimum-speed PI; the last
 # inputs (x1, x2) and outputs (y1, y2) of ROSCO's filters (speed, pitch,
-# wind, set-point shift), NaN before the first update (the filter then
-# starts at its input, as ROSCO's at its first call) ---------------------
+# wind, set-point shift, notch; the last torque command's filter and the
+# TSR tracking reference's filter), NaN before the first update (the
+# filter then starts at its input, as ROSCO's at its first call) ---------
 ES_FIELDS = ("tg", "beta", "torque_integral", "pitch_integral",
              "min_speed_integral",
              "speed_x1", "speed_x2", "speed_y1", "speed_y2",
              "pitchf_x1", "pitchf_x2", "pitchf_y1", "pitchf_y2",
              "wind_x1", "wind_y1", "shift_x1", "shift_y1",
-             "notch_x1", "notch_x2", "notch_y1", "notch_y2")
+             "notch_x1", "notch_x2", "notch_y1", "notch_y2",
+             "torquef_x1", "torquef_x2", "torquef_y1", "torquef_y2",
+             "reference_x1", "reference_y1")
 ES_TG = ES_FIELDS.index("tg")
 ES_BETA = ES_FIELDS.index("beta")
 ES_QI = ES_FIELDS.index("torque_integral")
@@ -1335,21 +1348,56 @@ ES_NX1 = ES_FIELDS.index("notch_x1")
 ES_NX2 = ES_FIELDS.index("notch_x2")
 ES_NY1 = ES_FIELDS.index("notch_y1")
 ES_NY2 = ES_FIELDS.index("notch_y2")
+ES_TX1 = ES_FIELDS.index("torquef_x1")
+ES_TX2 = ES_FIELDS.index("torquef_x2")
+ES_TY1 = ES_FIELDS.index("torquef_y1")
+ES_TY2 = ES_FIELDS.index("torquef_y2")
+ES_RX1 = ES_FIELDS.index("reference_x1")
+ES_RY1 = ES_FIELDS.index("reference_y1")
 ES_SIZE = len(ES_FIELDS)
+# --- the wind estimator's state (ekf_wind_step): the filter's (ω̂, v_t,
+# v_m), covariance P (row by row) and gain K, the last estimate, the
+# inputs' range flag (ROSCO's WE_Op) and the hub wind filter's last input
+# and output; NaN before the first call ---------------------------------
+WS_FIELDS = ("omega", "v_t", "v_m", "p11", "p12", "p13", "p21", "p22",
+             "p23", "p31", "p32", "p33", "k1", "k2", "k3", "v_hat", "op",
+             "hub_x1", "hub_y1")
+WS_OMEGA = WS_FIELDS.index("omega")
+WS_VT = WS_FIELDS.index("v_t")
+WS_VM = WS_FIELDS.index("v_m")
+WS_P11 = WS_FIELDS.index("p11")
+WS_P12 = WS_FIELDS.index("p12")
+WS_P13 = WS_FIELDS.index("p13")
+WS_P21 = WS_FIELDS.index("p21")
+WS_P22 = WS_FIELDS.index("p22")
+WS_P23 = WS_FIELDS.index("p23")
+WS_P31 = WS_FIELDS.index("p31")
+WS_P32 = WS_FIELDS.index("p32")
+WS_P33 = WS_FIELDS.index("p33")
+WS_K1 = WS_FIELDS.index("k1")
+WS_K2 = WS_FIELDS.index("k2")
+WS_K3 = WS_FIELDS.index("k3")
+WS_VW = WS_FIELDS.index("v_hat")
+WS_OP = WS_FIELDS.index("op")
+WS_HX1 = WS_FIELDS.index("hub_x1")
+WS_HY1 = WS_FIELDS.index("hub_y1")
+WS_SIZE = len(WS_FIELDS)
 #: The controller arguments of :func:`env_output`, :func:`env_update` and
 #: :func:`run_envelope`, in order (built by
 #: :func:`windctl.control.envelope.controller_arrays`): the parameter and
 #: state arrays above, the pitch schedule (sb, skp, ski), and for the
 #: pitch (``p_``) and torque (``q_``) iP its parameter array (IP_FIELDS),
 #: weights a and b, windows of y and u and state (IS_FIELDS); (pw, pb)
-#: the minimum-pitch table (wind in m/s, pitch in deg).
-ENV_ARGS = ("ep", "sb", "skp", "ski", "pw", "pb", "es",
+#: the minimum-pitch table (wind in m/s, pitch in deg), `wp` the wind
+#: estimator's parameters (:data:`WP_FIELDS`, then its tables), `ws` its
+#: state (:data:`WS_FIELDS`).
+ENV_ARGS = ("ep", "sb", "skp", "ski", "pw", "pb", "wp", "es", "ws",
             "p_prm", "p_a", "p_b", "p_ybuf", "p_ubuf", "p_st",
             "q_prm", "q_a", "q_b", "q_ybuf", "q_ubuf", "q_st")
 #: The arguments among :data:`ENV_ARGS` that the controller's update
 #: changes: its state (the iPs' ``*_prm`` limits are rewritten at every
 #: output from `ep`, so they carry no memory).
-ENV_STATE = ("es", "p_ybuf", "p_ubuf", "p_st", "q_ybuf", "q_ubuf", "q_st")
+ENV_STATE = ("es", "ws", "p_ybuf", "p_ubuf", "p_st", "q_ybuf", "q_ubuf", "q_st")
 
 
 @kernel
@@ -1453,7 +1501,7 @@ def _filter_push(es, i, x, y):
 
 
 @kernel
-def env_filtered(ep, pw, pb, es, omega, v):
+def env_filtered(ep, pw, pb, es, ws, omega, v):
     """The filtered signals of the envelope controller at one sample.
 
     Returns
@@ -1464,7 +1512,8 @@ def env_filtered(ep, pw, pb, es, omega, v):
         pitch for the gain schedule (ROSCO's second-order filter of the
         previous pitch at a quarter of the speed filter's corner, damping
         0.7, when the speed filter is on; else the previous pitch), the
-        filtered wind of the minimum-pitch table (v without it), the
+        filtered wind of the minimum-pitch table (v without it; with the
+        estimator, the last estimate filtered, as ROSCO's ``WE_Vw_F``), the
         minimum pitch (the larger of fine pitch and the table at v_f; deg)
         and the set-point shift Δω (rad/s, rotor) filtered at the last
         update (0 before it).
@@ -1484,14 +1533,302 @@ def env_filtered(ep, pw, pb, es, omega, v):
                         PITCH_FILTER_DAMPING, dt)
     bmin = ep[EP_BMIN]
     vf = v
+    if _wind_filtered(ep):
+        vf = low_pass_first(_wind_input(ep, ws, v), es[ES_WX1], es[ES_WY1],
+                            ep[EP_WIND_W], dt)
     if ep[EP_MINPITCH] != 0.0:
-        vf = low_pass_first(v, es[ES_WX1], es[ES_WY1], ep[EP_WIND_W],
-                            dt)
         bmin = max(bmin, interp_clamped(vf, pw, pb))
     shift = es[ES_DY1]
     if shift != shift:
         shift = 0.0
     return wf, bf, vf, bmin, shift
+
+
+@kernel
+def _wind_filtered(ep):
+    """Whether the wind filter runs: for the minimum-pitch table, the TSR
+    tracking reference or the estimator."""
+    return (ep[EP_MINPITCH] != 0.0 or ep[EP_TSR] != 0.0
+            or int(ep[EP_WE]) != WE_HUB)
+
+
+@kernel
+def _wind_input(ep, ws, v):
+    """The wind filter's input: the hub wind v, or with the estimator its
+    last estimate (v before the first update, as ROSCO's ``WE_Vw`` starts
+    at the hub wind)."""
+    if int(ep[EP_WE]) == WE_EKF and ws[WS_VW] == ws[WS_VW]:
+        return ws[WS_VW]
+    return v
+
+
+# --- the wind estimator's parameter array `wp` (ROSCO's WE_* entries, on
+# the rotor shaft): inertia J (WE_Jtot), radius R (WE_BladeRadius), air
+# density (WE_RhoAir), the inputs' saturations (ROSCO's: a quarter of the
+# minimum speed, 1e-4 of the rated torque, the pitch between PC_MinPit and
+# the Cp table's last pitch, deg), then the sizes of its tables; after
+# them the poles' winds (m/s) and poles (1/s) (WE_FOPoles_v, WE_FOPoles),
+# the Cp table's λ and pitch (deg) vectors and Cp row by row (one row per
+# λ: ROSCO's PerfFileName Cp_mat) --------------------------------------
+WP_FIELDS = ("inertia", "radius", "rho", "speed_floor", "torque_floor",
+             "pitch_min", "pitch_max", "n_poles", "n_tsr", "n_pitch")
+WP_INERTIA = WP_FIELDS.index("inertia")
+WP_RADIUS = WP_FIELDS.index("radius")
+WP_RHO = WP_FIELDS.index("rho")
+WP_WFLOOR = WP_FIELDS.index("speed_floor")
+WP_TFLOOR = WP_FIELDS.index("torque_floor")
+WP_BMIN = WP_FIELDS.index("pitch_min")
+WP_BMAX = WP_FIELDS.index("pitch_max")
+WP_NPOLES = WP_FIELDS.index("n_poles")
+WP_NTSR = WP_FIELDS.index("n_tsr")
+WP_NPITCH = WP_FIELDS.index("n_pitch")
+WP_SIZE = len(WP_FIELDS)
+#: The constants of ROSCO's extended Kalman filter (``WindSpeedEstimator``,
+#: hard-coded there): turbulence length scale L = 6 R, turbulence intensity,
+#: measurement noise R_m ((rad/s)²), process noise Q₁₁ and Q₃₃, the initial
+#: covariance diagonal and the lowest initial mean wind (m/s).
+EKF_LENGTH_RADII = 6.0
+EKF_TURBULENCE = 0.18
+EKF_MEASUREMENT_NOISE = 0.02
+EKF_Q11 = 0.00001
+EKF_Q33 = 2.0 ** 2.0 / 600.0
+EKF_P0 = (0.01, 0.01, 1.0)
+EKF_V_START = 3.0
+#: The hub wind's filter of the estimator (ROSCO's ``HorWindV_F``) has the
+#: corner frequency of the wind filter (``F_WECornerFreq``) over this.
+EKF_HUB_RATIO = 10.0
+_EPS = 2.220446049250313e-16        # Fortran's EPSILON(1.0_DbKi)
+
+
+@kernel
+def interp_bilinear(x, y, xs, x_off, nx, ys, y_off, ny, z, z_off):
+    """ROSCO's ``interp2d``: z on the grid xs × ys (``z[z_off + i ny + j]``
+    at (xs[x_off+i], ys[y_off+j])), linear in each direction, constant
+    beyond the grid's edges."""
+    x = min(max(x, xs[x_off]), xs[x_off + nx - 1])
+    y = min(max(y, ys[y_off]), ys[y_off + ny - 1])
+    i = _cell(xs, x_off, nx, x)
+    j = _cell(ys, y_off, ny, y)
+    x0 = xs[x_off + i]
+    x1 = xs[x_off + i + 1]
+    y0 = ys[y_off + j]
+    y1 = ys[y_off + j + 1]
+    k = z_off + i * ny + j
+    f0 = (y1 - y) / (y1 - y0) * z[k] + (y - y0) / (y1 - y0) * z[k + 1]
+    f1 = (y1 - y) / (y1 - y0) * z[k + ny] \
+        + (y - y0) / (y1 - y0) * z[k + ny + 1]
+    return (x1 - x) / (x1 - x0) * f0 + (x - x0) / (x1 - x0) * f1
+
+
+@kernel
+def estimator_cp(wp, lam, beta):
+    """Cp of the estimator's table (``wp``) at λ and pitch β (deg), by
+    ROSCO's ``interp2d`` (bilinear, constant beyond the table)."""
+    n_poles = int(wp[WP_NPOLES])
+    nt = int(wp[WP_NTSR])
+    nb = int(wp[WP_NPITCH])
+    off = WP_SIZE + 2 * n_poles
+    return interp_bilinear(lam, beta, wp, off, nt, wp, off + nt, nb, wp,
+                           off + nt + nb)
+
+
+@kernel
+def ekf_wind_step(wp, ws, out, omega, beta, torque, v, dt, hub_corner):
+    """One sample of ROSCO's extended Kalman filter wind-speed estimator
+    (``WindSpeedEstimator``, ``WE_Mode = 2``), on the rotor shaft.
+
+    The estimator's state `ws` (:data:`WS_FIELDS`) holds the filter's
+    state (ω̂, v_t, v_m), covariance P (row by row) and gain K,
+    the last estimate, whether the inputs were in range at the last call
+    (ROSCO's ``WE_Op``) and the last input and output of the hub wind's
+    filter; the next state goes to `out` (which may be `ws`: all is read
+    first).  Model: J ω̇ = T_aero(ω, v_t + v_m, β) −
+    T_g, v̇_t = −π v_m/(2L) v_t, v̇_m = 0, the measurement the speed;
+    prediction by one Euler step of dt, then the measurement update with
+    the innovation ω − ω̂(k−1) (ROSCO's).  As ROSCO: the inputs are held
+    in range (speed above a quarter of the minimum speed, pitch between
+    fine pitch and the Cp table's last pitch, torque above 1e-4 of the
+    rated torque); while one is out of range the estimate is the hub wind
+    low-pass filtered at `hub_corner` (ROSCO's ``HorWindV_F``), and the
+    filter restarts when they come back (and at the first call, `ws`
+    NaN) at ω̂ = ω, v_t = 0, v_m = max(that filtered wind, 3 m/s),
+    P = diag(0.01, 0.01, 1).
+
+    Parameters
+    ----------
+    wp : ndarray
+        :data:`WP_FIELDS` and the tables.
+    ws, out : ndarray
+        The state now and the next (:data:`WS_FIELDS`; may be one array).
+    omega : float
+        Rotor speed (rad/s), low-pass filtered (ROSCO's ``RotSpeedF``).
+    beta : float
+        Pitch (deg), the last command (``BlPitchCMeas``).
+    torque : float
+        Generator torque on the rotor shaft (N·m), the last command
+        filtered (ROSCO's ``VS_LastGenTrqF`` times the gearbox ratio).
+    v : float
+        Hub wind (m/s).
+    dt : float
+        Sample period (s).
+    hub_corner : float
+        Corner frequency (rad/s) of the hub wind's filter (ROSCO's
+        ``F_WECornerFreq``/10).
+
+    Returns
+    -------
+    v_hat : float
+        The estimate (m/s; ROSCO's ``WE_Vw``).
+    """
+    w_in = omega
+    if omega <= wp[WP_WFLOOR]:       # (ROSCO: <; = 0 with no minimum)
+        w_in = wp[WP_WFLOOR] + _EPS
+    b_in = min(max(beta, wp[WP_BMIN]), wp[WP_BMAX])
+    t_in = max(torque, wp[WP_TFLOOR])
+    first = ws[WS_OP] != ws[WS_OP]
+    op = 1.0 if (b_in == beta and t_in == torque and w_in == omega) \
+        else 0.0
+    restart = first or op != ws[WS_OP]
+    vw_last = v if first else ws[WS_VW]
+    # the hub wind's filter (ROSCO's LPFilter), reset to the last estimate
+    if restart:
+        hx1 = vw_last
+        hy1 = vw_last
+    else:
+        hx1 = ws[WS_HX1]
+        hy1 = ws[WS_HY1]
+    wdt = hub_corner * dt
+    hub = 1.0 / (2.0 + wdt) * (-(wdt - 2.0) * hy1 + wdt * v + wdt * hx1)
+    for r in range(WS_VW):
+        out[r] = ws[r]
+    out[WS_OP] = op
+    out[WS_HX1] = v
+    out[WS_HY1] = hub
+    if op == 0.0:
+        out[WS_VW] = hub
+        return hub
+    if restart:
+        vm = max(hub, EKF_V_START)
+        out[0] = w_in
+        out[1] = 0.0
+        out[2] = vm
+        for r in range(12):
+            out[3 + r] = 0.0
+        out[3] = EKF_P0[0]
+        out[7] = EKF_P0[1]
+        out[11] = EKF_P0[2]
+        out[WS_VW] = vm
+        return vm
+    om = ws[0]
+    vt = ws[1]
+    vm = ws[2]
+    p11, p12, p13 = ws[3], ws[4], ws[5]
+    p21, p22, p23 = ws[6], ws[7], ws[8]
+    p31, p32, p33 = ws[9], ws[10], ws[11]
+    k1, k2, k3 = ws[12], ws[13], ws[14]
+    J = wp[WP_INERTIA]
+    R = wp[WP_RADIUS]
+    rho = wp[WP_RHO]
+    length = EKF_LENGTH_RADII * R
+    vh = vt + vm
+    n_poles = int(wp[WP_NPOLES])
+    a_op = interp_clamped(vh, wp[WP_SIZE:WP_SIZE + n_poles],
+                          wp[WP_SIZE + n_poles:WP_SIZE + 2 * n_poles])
+    cp_op = max(0.0, estimator_cp(wp, max(w_in, _EPS) * R / vh, b_in))
+    f12 = 1.0 / (2.0 * J) * rho * math.pi * R ** 2.0 * 1.0 / om * 3.0 \
+        * cp_op * vh ** 2.0
+    f13 = f12
+    f22 = -math.pi * vm / (2.0 * length)
+    f23 = -math.pi * vt / (2.0 * length)
+    q22 = (math.pi * vm ** 3.0 * EKF_TURBULENCE ** 2.0) / length
+    # aerodynamic torque at the last estimate (ROSCO's AeroDynTorque)
+    cp = estimator_cp(wp, w_in * R / max(vw_last, _EPS), b_in)
+    tau = max(0.5 * (rho * math.pi * R ** 2) * (vw_last ** 3 / w_in) * cp,
+              0.0)
+    a = math.pi * vm / (2.0 * length)
+    om_p = om + dt * (1.0 / J * (tau - t_in))
+    vt_p = vt + dt * (-a * vt)
+    vm_p = vm
+    # P += dt (F P + P Fᵀ + Q − K R_m Kᵀ), F = [[a_op f12 f13] [0 f22 f23]
+    # [0 0 0]]
+    fp11 = a_op * p11 + f12 * p21 + f13 * p31
+    fp12 = a_op * p12 + f12 * p22 + f13 * p32
+    fp13 = a_op * p13 + f12 * p23 + f13 * p33
+    fp21 = f22 * p21 + f23 * p31
+    fp22 = f22 * p22 + f23 * p32
+    fp23 = f22 * p23 + f23 * p33
+    pf11 = p11 * a_op + p12 * f12 + p13 * f13
+    pf12 = p12 * f22 + p13 * f23
+    pf21 = p21 * a_op + p22 * f12 + p23 * f13
+    pf22 = p22 * f22 + p23 * f23
+    pf31 = p31 * a_op + p32 * f12 + p33 * f13
+    pf32 = p32 * f22 + p33 * f23
+    rm = EKF_MEASUREMENT_NOISE
+    n11 = p11 + dt * (fp11 + pf11 + EKF_Q11 - k1 * rm * k1)
+    n12 = p12 + dt * (fp12 + pf12 - k1 * rm * k2)
+    n13 = p13 + dt * (fp13 - k1 * rm * k3)
+    n21 = p21 + dt * (fp21 + pf21 - k2 * rm * k1)
+    n22 = p22 + dt * (fp22 + pf22 + q22 - k2 * rm * k2)
+    n23 = p23 + dt * (fp23 - k2 * rm * k3)
+    n31 = p31 + dt * (pf31 - k3 * rm * k1)
+    n32 = p32 + dt * (pf32 - k3 * rm * k2)
+    n33 = p33 + dt * (EKF_Q33 - k3 * rm * k3)
+    # measurement update (H = [1 0 0]): K = P Hᵀ/(H P Hᵀ + R_m),
+    # x += K (ω − ω̂(k−1)), P = (I − K H) P
+    s = n11 + rm
+    k1 = n11 / s
+    k2 = n21 / s
+    k3 = n31 / s
+    e = w_in - om
+    om_n = om_p + k1 * e
+    vt_n = vt_p + k2 * e
+    vm_n = vm_p + k3 * e
+    out[3] = (1.0 - k1) * n11
+    out[4] = (1.0 - k1) * n12
+    out[5] = (1.0 - k1) * n13
+    out[6] = -k2 * n11 + n21
+    out[7] = -k2 * n12 + n22
+    out[8] = -k2 * n13 + n23
+    out[9] = -k3 * n11 + n31
+    out[10] = -k3 * n12 + n32
+    out[11] = -k3 * n13 + n33
+    out[12] = k1
+    out[13] = k2
+    out[14] = k3
+    om_n = max(om_n, _EPS)
+    vh_n = vt_n + vm_n
+    if vh_n != vh_n:
+        om_n = w_in
+        vt_n = 0.0
+        vm_n = v
+        vh_n = v
+    out[0] = om_n
+    out[1] = vt_n
+    out[2] = vm_n
+    out[WS_VW] = vh_n
+    return vh_n
+
+
+@kernel
+def env_wind_estimate(ep, wp, es, ws, omega, v, out):
+    """The wind estimate of the envelope controller at one sample (m/s):
+    ROSCO's extended Kalman filter (:func:`ekf_wind_step` on the state
+    `ws`, the next state to `out`) fed with the low-pass filtered speed (without the notch,
+    as ROSCO's ``RotSpeedF``), the last pitch command and the last torque
+    command filtered by ROSCO's second-order filter at the speed filter's
+    corner (damping 0.7; unfiltered with the speed filter off); NaN with
+    the hub estimator."""
+    if int(ep[EP_WE]) != WE_EKF:
+        return math.nan
+    kind = int(ep[EP_LPF])
+    dt = ep[EP_DT]
+    wl = _filter_at(kind, omega, es, ES_SX1, ep[EP_LPF_W], ep[EP_LPF_Z], dt)
+    tq = es[ES_TG]
+    if kind != LPF_NONE:
+        tq = _filter_at(LPF_SECOND, tq, es, ES_TX1, ep[EP_LPF_W],
+                        PITCH_FILTER_DAMPING, dt)
+    return ekf_wind_step(wp, ws, out, wl, es[ES_BETA], tq, v, dt,
+                         ep[EP_WIND_W] / EKF_HUB_RATIO)
 
 
 @kernel
@@ -1506,7 +1843,7 @@ def smoothing_shift(beta, beta_min, power, ep):
 
 
 @kernel
-def env_output(ep, sb, skp, ski, pw, pb, es, p_prm, p_a, p_b, p_ybuf,
+def env_output(ep, sb, skp, ski, pw, pb, wp, es, ws, p_prm, p_a, p_b, p_ybuf,
                p_ubuf, p_st, q_prm, q_a, q_b, q_ybuf, q_ubuf, q_st, omega,
                v, ext_tg, ext_beta):
     """Torque and pitch commands of the full-envelope controller at one
@@ -1532,16 +1869,30 @@ def env_output(ep, sb, skp, ski, pw, pb, es, p_prm, p_a, p_b, p_ybuf,
 
     Returns
     -------
-    (tg, beta, w_ref, q_int, p_int, m_int, mode) : floats
+    With the estimator (``ep[EP_WE]``, parameters `wp`) the wind
+    estimate v̂ is ROSCO's extended Kalman filter's
+    (:func:`env_wind_estimate`), else the filtered hub wind.  With TSR
+    tracking (``ep[EP_TSR]``, baseline torque mode) the torque PI's
+    reference is ω_ref = speed_gain · v̂ low-pass filtered at
+    ``reference_corner``, in [ω_min, ω_rated] (ROSCO's
+    ``VS_ControlMode = 2``), its floor 0 (no K ω², no region-1.5 PI).
+
+    Returns
+    -------
+    (tg, beta, w_ref, q_int, p_int, m_int, mode, v_hat) : floats
         Torque (N·m) and pitch (deg) commands, the torque loop's speed
         reference, the PIs' next integrals (torque, pitch, region-1.5
         minimum speed), mode 1.0 when the pitch is active (region 3) else
-        0.0.
+        0.0, and the wind estimate (m/s).
     """
     dt = ep[EP_DT]
     wr = ep[EP_WRATED]
     t_rated = ep[EP_TRATED]
-    wf, bf, vf, bmin, shift = env_filtered(ep, pw, pb, es, omega, v)
+    wf, bf, vf, bmin, shift = env_filtered(ep, pw, pb, es, ws, omega, v)
+    v_hat = vf
+    if int(ep[EP_WE]) == WE_EKF:
+        v_hat = env_wind_estimate(ep, wp, es, ws, omega, v,
+                                  np.empty(WS_SIZE))
     tg_prev = es[ES_TG]
     b_prev = es[ES_BETA]
     pitch_active = b_prev > bmin
@@ -1573,7 +1924,12 @@ def env_output(ep, sb, skp, ski, pw, pb, es, p_prm, p_a, p_b, p_ybuf,
                                b_prev, bmin, upper, ep[EP_BSTEP])
     # --- torque ----------------------------------------------------------
     m_int = es[ES_MI]
-    if int(ep[EP_TMODE]) == TQ_BASELINE:
+    if int(ep[EP_TMODE]) == TQ_BASELINE and ep[EP_TSR] != 0.0:
+        w_ref = min(max(low_pass_first(ep[EP_LAMR] * v_hat, es[ES_RX1],
+                                       es[ES_RY1], ep[EP_REF_W], dt),
+                        ep[EP_WMIN]), wr)
+        lower = 0.0
+    elif int(ep[EP_TMODE]) == TQ_BASELINE:
         w_ref = wr
         lower = ep[EP_K] * wf * wf
         if ep[EP_WMIN] > 0.0:
@@ -1616,20 +1972,34 @@ def env_output(ep, sb, skp, ski, pw, pb, es, p_prm, p_a, p_b, p_ybuf,
                                           q_ubuf, q_st, wf, w_ref)[0],
                              tg_prev, lower, t_upper, ep[EP_TSTEP])
     return (tg, beta, w_ref, q_int, p_int, m_int,
-            1.0 if pitch_active else 0.0)
+            1.0 if pitch_active else 0.0, v_hat)
 
 
 @kernel
-def env_update(ep, sb, skp, ski, pw, pb, es, p_prm, p_a, p_b, p_ybuf,
+def env_update(ep, sb, skp, ski, pw, pb, wp, es, ws, p_prm, p_a, p_b, p_ybuf,
                p_ubuf, p_st, q_prm, q_a, q_b, q_ybuf, q_ubuf, q_st, omega,
                v, ext_tg, ext_beta):
     """Advance the full-envelope controller past one sample (in place):
     previous commands, PI integrals, the iPs' windows (fed the applied
     commands), the filters of ROSCO's options."""
-    tg, beta, w_ref, q_int, p_int, m_int, mode = env_output(
-        ep, sb, skp, ski, pw, pb, es, p_prm, p_a, p_b, p_ybuf, p_ubuf, p_st,
-        q_prm, q_a, q_b, q_ybuf, q_ubuf, q_st, omega, v, ext_tg, ext_beta)
-    wf, bf, vf, bmin, shift = env_filtered(ep, pw, pb, es, omega, v)
+    tg, beta, w_ref, q_int, p_int, m_int, mode, v_hat = env_output(
+        ep, sb, skp, ski, pw, pb, wp, es, ws, p_prm, p_a, p_b, p_ybuf, p_ubuf,
+        p_st, q_prm, q_a, q_b, q_ybuf, q_ubuf, q_st, omega, v, ext_tg,
+        ext_beta)
+    wf, bf, vf, bmin, shift = env_filtered(ep, pw, pb, es, ws, omega, v)
+    v_in = _wind_input(ep, ws, v)
+    if int(ep[EP_WE]) == WE_EKF:
+        # (before the speed and torque filters move: it reads them)
+        env_wind_estimate(ep, wp, es, ws, omega, v, ws)
+        if int(ep[EP_LPF]) != LPF_NONE:
+            _filter_push(es, ES_TX1, es[ES_TG], _filter_at(
+                LPF_SECOND, es[ES_TG], es, ES_TX1, ep[EP_LPF_W],
+                PITCH_FILTER_DAMPING, ep[EP_DT]))
+    if ep[EP_TSR] != 0.0:
+        x = ep[EP_LAMR] * v_hat
+        es[ES_RY1] = low_pass_first(x, es[ES_RX1], es[ES_RY1],
+                                    ep[EP_REF_W], ep[EP_DT])
+        es[ES_RX1] = x
     if int(ep[EP_PKIND]) == CTRL_IP:
         _ctrl_update(CTRL_IP, p_prm, p_ybuf, p_ubuf, p_st, wf,
                      ep[EP_WRATED] - (min(shift, 0.0) if ep[EP_SS] != 0.0
@@ -1646,8 +2016,8 @@ def env_update(ep, sb, skp, ski, pw, pb, es, p_prm, p_a, p_b, p_ybuf,
     if int(ep[EP_LPF]) != LPF_NONE:
         _filter_push(es, ES_SX1, omega, wl)
         _filter_push(es, ES_PX1, es[ES_BETA], bf)
-    if ep[EP_MINPITCH] != 0.0:
-        es[ES_WX1] = v
+    if _wind_filtered(ep):
+        es[ES_WX1] = v_in
         es[ES_WY1] = vf
     if ep[EP_SS] != 0.0:
         d = smoothing_shift(es[ES_BETA], bmin,
@@ -1664,7 +2034,7 @@ def env_update(ep, sb, skp, ski, pw, pb, es, p_prm, p_a, p_b, p_ybuf,
 
 # rows of run_envelope's output: the envelope loop's signal names
 EROW_SIGNALS = ("omega", "omega_ref", "Pe", "Pt", "Tg", "beta", "Tt",
-                "lambda", "mode")
+                "lambda", "mode", "v_hat")
 EROW_OMEGA = EROW_SIGNALS.index("omega")
 EROW_OMEGA_REF = EROW_SIGNALS.index("omega_ref")
 EROW_PE = EROW_SIGNALS.index("Pe")
@@ -1674,12 +2044,13 @@ EROW_BETA = EROW_SIGNALS.index("beta")
 EROW_TT = EROW_SIGNALS.index("Tt")
 EROW_LAMBDA = EROW_SIGNALS.index("lambda")
 EROW_MODE = EROW_SIGNALS.index("mode")
+EROW_V_HAT = EROW_SIGNALS.index("v_hat")
 N_EROWS = len(EROW_SIGNALS)
 
 
 @kernel
 def run_envelope(t, v, omega0, tp, cp_kind, cp_coeffs, substeps, ep, sb,
-                 skp, ski, pw, pb, es, p_prm, p_a, p_b, p_ybuf, p_ubuf, p_st,
+                 skp, ski, pw, pb, wp, es, ws, p_prm, p_a, p_b, p_ybuf, p_ubuf, p_st,
                  q_prm, q_a, q_b, q_ybuf, q_ubuf, q_st, out, sp, ct_coeffs,
                  xs, wk, sout):
     """The full-envelope loop (turbine + :func:`env_output`), in
@@ -1709,9 +2080,9 @@ def run_envelope(t, v, omega0, tp, cp_kind, cp_coeffs, substeps, ep, sb,
             w_meas = xs[XS_OMEGA_G]
         else:
             w_meas = omega
-        tg, beta, w_ref, q_int, p_int, m_int, mode = env_output(
-            ep, sb, skp, ski, pw, pb, es, p_prm, p_a, p_b, p_ybuf, p_ubuf,
-            p_st, q_prm, q_a, q_b, q_ybuf, q_ubuf, q_st, w_meas, vk,
+        tg, beta, w_ref, q_int, p_int, m_int, mode, v_hat = env_output(
+            ep, sb, skp, ski, pw, pb, wp, es, ws, p_prm, p_a, p_b, p_ybuf,
+            p_ubuf, p_st, q_prm, q_a, q_b, q_ybuf, q_ubuf, q_st, w_meas, vk,
             math.nan, math.nan)
         if structured:
             code = struct_domain(xs, vk, tg, beta, tp, sp)
@@ -1737,6 +2108,7 @@ def run_envelope(t, v, omega0, tp, cp_kind, cp_coeffs, substeps, ep, sb,
         out[EROW_TT, k] = tt
         out[EROW_LAMBDA, k] = lam
         out[EROW_MODE, k] = mode
+        out[EROW_V_HAT, k] = v_hat
         if k == t.shape[0] - 1:
             break
         omega_next, code, value, offset = plant_step(
@@ -1744,7 +2116,7 @@ def run_envelope(t, v, omega0, tp, cp_kind, cp_coeffs, substeps, ep, sb,
             cp_coeffs, sp, ct_coeffs, wk)
         if code != DOM_OK:
             return code, k, value, offset
-        env_update(ep, sb, skp, ski, pw, pb, es, p_prm, p_a, p_b, p_ybuf,
+        env_update(ep, sb, skp, ski, pw, pb, wp, es, ws, p_prm, p_a, p_b, p_ybuf,
                    p_ubuf, p_st, q_prm, q_a, q_b, q_ybuf, q_ubuf, q_st,
                    w_meas, vk, math.nan, math.nan)
         omega = omega_next

@@ -778,6 +778,14 @@ class ControllerLibrary:
         """A copy of the record after the last call (float32)."""
         return self._record.copy()
 
+    @property
+    def root_name(self):
+        """The root of the files the library writes (``avcOUTNAME``
+        without its extension, in the instance's directory: ROSCO's
+        ``<root_name>.RO.dbg`` with ``LoggingLevel`` > 0); they are removed
+        with the instance at :meth:`close`."""
+        return os.path.splitext(self._outname.decode())[0]
+
     def __enter__(self):
         return self
 

@@ -69,9 +69,10 @@ from .._checks import check_positive, check_choice
 from .ip import IPParams, ip_kernel_arrays, ESTIMATOR_FORMS
 from .. import kernels
 
-__all__ = ["EnvelopeControl", "envelope_controller", "controller_arrays",
-           "TORQUE_LAWS", "SPEED_FILTER_ORDERS", "ENVELOPE_OUTPUTS",
-           "LAW_INPUTS", "STATE_POSITIONS"]
+__all__ = ["EnvelopeControl", "WindEstimator", "envelope_controller",
+           "controller_arrays", "TORQUE_LAWS", "SPEED_FILTER_ORDERS",
+           "ENVELOPE_OUTPUTS", "ESTIMATE_OUTPUT", "LAW_INPUTS",
+           "STATE_POSITIONS"]
 
 TORQUE_LAWS = ("constant-power", "constant-torque")
 
@@ -80,6 +81,98 @@ SPEED_FILTER_ORDERS = (0, 1, 2)
 
 #: Outputs of :func:`envelope_controller`.
 ENVELOPE_OUTPUTS = ("Tg", "beta", "omega_ref", "mode")
+
+#: The extra output of :func:`envelope_controller` with a wind estimator:
+#: the estimate (m/s).
+ESTIMATE_OUTPUT = "v_hat"
+
+
+@dataclass(frozen=True, eq=False)
+class WindEstimator:
+    """ROSCO's extended Kalman filter wind-speed estimator
+    (``WE_Mode = 2``, :func:`windctl.kernels.ekf_wind_step`): its
+    parameters, on the rotor shaft.
+
+    Attributes
+    ----------
+    inertia : float
+        Drivetrain inertia on the rotor shaft (kg·m², ``WE_Jtot``).
+    radius : float
+        Rotor radius (m, ``WE_BladeRadius``).
+    rho : float
+        Air density (kg/m³, ``WE_RhoAir``).
+    omega_min : float
+        Minimum rotor speed (rad/s, ``VS_MinOMSpd`` / N): the speed input
+        is held above a quarter of it.
+    torque_rated : float
+        Rated torque on the rotor shaft (N·m, ``VS_RtTq`` N): the torque
+        input is held above 1e-4 of it.
+    pitch_min : float
+        Fine pitch (deg, ``PC_MinPit``): the pitch input is held between it
+        and the table's last pitch.
+    poles_v, poles : array_like
+        The first-order poles A(v) (1/s) at winds v (m/s)
+        (``WE_FOPoles_v``, ``WE_FOPoles``), v increasing.
+    tsr, pitch : array_like
+        The Cp table's λ and pitch (deg) vectors, increasing.
+    cp : array_like
+        Cp, shape (len(tsr), len(pitch)) (``PerfFileName``'s Cp_mat),
+        interpolated as ROSCO's ``interp2d``.
+
+    Examples
+    --------
+    >>> e = WindEstimator(4e7, 63.0, 1.225, 0.7, 4.2e6, 0.0, [3, 25],
+    ...                   [-0.02, -0.4], [2, 12], [0, 30],
+    ...                   [[0.1, 0.0], [0.3, 0.0]])
+    >>> e.array().size          # WP_FIELDS, 2 + 2 poles, 2 + 2 + 4 Cp
+    22
+    """
+
+    inertia: float
+    radius: float
+    rho: float
+    omega_min: float
+    torque_rated: float
+    pitch_min: float
+    poles_v: object
+    poles: object
+    tsr: object
+    pitch: object
+    cp: object
+
+    def __post_init__(self):
+        for name in ("inertia", "radius", "rho", "torque_rated"):
+            check_positive(name, getattr(self, name))
+        check_positive("omega_min", self.omega_min, allow_zero=True)
+        for name in ("poles_v", "poles", "tsr", "pitch", "cp"):
+            object.__setattr__(self, name, np.array(
+                getattr(self, name), dtype=float))
+        if self.poles_v.ndim != 1 or self.poles.shape != self.poles_v.shape:
+            raise ValueError(f"poles_v and poles must be vectors of one "
+                             f"length, got shapes {self.poles_v.shape} and "
+                             f"{self.poles.shape}")
+        for name in ("poles_v", "tsr", "pitch"):
+            x = getattr(self, name)
+            if x.ndim != 1 or x.size < 2 or np.any(np.diff(x) <= 0.0):
+                raise ValueError(f"{name} must be an increasing vector of "
+                                 f"at least 2 values")
+        if self.cp.shape != (self.tsr.size, self.pitch.size):
+            raise ValueError(f"cp must have shape (len(tsr), len(pitch)) = "
+                             f"{(self.tsr.size, self.pitch.size)}, got "
+                             f"{self.cp.shape}")
+
+    def array(self):
+        """The kernels' estimator array (:data:`windctl.kernels.WP_FIELDS`,
+        then the poles and the Cp table)."""
+        head = kernels.pack(
+            kernels.WP_FIELDS, inertia=self.inertia, radius=self.radius,
+            rho=self.rho, speed_floor=0.25 * self.omega_min,
+            torque_floor=1e-4 * self.torque_rated,
+            pitch_min=self.pitch_min, pitch_max=float(self.pitch[-1]),
+            n_poles=self.poles.size, n_tsr=self.tsr.size,
+            n_pitch=self.pitch.size)
+        return np.concatenate([head, self.poles_v, self.poles, self.tsr,
+                               self.pitch, self.cp.ravel()])
 
 
 @dataclass(frozen=True, eq=False)
@@ -106,7 +199,8 @@ class EnvelopeControl:
         point for fixed gains; None with an iP.
     pitch_ip : IPParams or None
     lam_opt : float
-        λ_opt of the speed reference ω* of the ``"track"`` torque.
+        λ_opt of the speed reference ω* of the ``"track"`` torque, and the
+        TSR of TSR tracking.
     pitch_alpha_schedule : (ndarray, ndarray) or None
         (β, α) of a pitch iP whose α is scheduled on the previous pitch
         command (linear between points, constant beyond); None: the iP's
@@ -138,6 +232,21 @@ class EnvelopeControl:
         ROSCO's set-point smoothing (``SS_VSGain``, ``SS_PCGain``,
         ``F_SSCornerFreq`` in rad/s) in place of the switching rule; None
         (default): the switching rule.
+    wind_estimator : WindEstimator or None
+        ROSCO's extended Kalman filter wind-speed estimator: the estimate
+        replaces the filtered hub wind of the minimum-pitch table (its last
+        value, filtered at `wind_filter_corner`, as ROSCO's ``WE_Vw_F``)
+        and of TSR tracking, and is the block's extra output
+        :data:`ESTIMATE_OUTPUT`; None (default): the hub wind.
+    tsr_tracking : bool
+        ROSCO's TSR tracking torque (``VS_ControlMode = 2``, baseline torque
+        mode): the torque PI (`torque_gains`, floor 0) on e = ω − ω_ref,
+        ω_ref = `lam_opt` v̂ / R low-pass filtered at `reference_corner`,
+        in [ω_min, ω_rated] (v̂ the wind estimate, or the hub wind filtered
+        at `wind_filter_corner`); default False (K ω²).
+    reference_corner : float
+        Corner frequency (rad/s) of that reference's filter, default
+        ROSCO's ``F_VSRefSpdCornerFreq`` 0.20944.
     notch : (float, float, float) or None
         ROSCO's notch filter on the measured speed after the low-pass
         filter (``F_NotchType = 1``: ``F_NotchFreqs`` in rad/s,
@@ -166,6 +275,9 @@ class EnvelopeControl:
     wind_filter_corner: float = 0.20944
     smoothing: tuple = None
     notch: tuple = None
+    wind_estimator: WindEstimator = None
+    tsr_tracking: bool = False
+    reference_corner: float = 0.20944
 
     def __post_init__(self):
         if self.torque_mode not in ("baseline", "track"):
@@ -203,6 +315,16 @@ class EnvelopeControl:
             check_positive("smoothing gain SS_VSGain", vs, allow_zero=True)
             check_positive("smoothing gain SS_PCGain", pc, allow_zero=True)
             check_positive("smoothing corner frequency", w)
+        if self.wind_estimator is not None and not isinstance(
+                self.wind_estimator, WindEstimator):
+            raise TypeError(f"wind_estimator must be a WindEstimator or "
+                            f"None, got {type(self.wind_estimator).__name__}")
+        if self.tsr_tracking:
+            if self.torque_mode != "baseline":
+                raise ValueError("tsr_tracking needs the baseline torque "
+                                 "mode (its torque PI)")
+            check_positive("TSR of TSR tracking (lam_opt)", self.lam_opt)
+        check_positive("reference_corner", self.reference_corner)
         if self.notch is not None:
             w, num, den = self.notch
             check_positive("notch frequency", w)
@@ -247,7 +369,11 @@ class EnvelopeControl:
             smoothing=self.smoothing is not None, smoothing_vs_gain=vs,
             smoothing_pc_gain=pc, smoothing_corner=w_ss,
             notch=self.notch is not None, notch_frequency=w_n,
-            notch_beta_num=b_num, notch_beta_den=b_den)
+            notch_beta_num=b_num, notch_beta_den=b_den,
+            estimator_code=(kernels.WE_HUB if self.wind_estimator is None
+                            else kernels.WE_EKF),
+            tsr_tracking=bool(self.tsr_tracking),
+            reference_corner=self.reference_corner)
 
 
 def _law_kind(block, ip):
@@ -326,8 +452,11 @@ def controller_arrays(control, dt, omega0, tg0, beta0,
     else:
         pw = pb = np.zeros(1)
     filters = {name: None for name in kernels.ES_FIELDS[kernels.ES_SX1:]}
+    wp = (np.zeros(kernels.WP_SIZE) if control.wind_estimator is None
+          else control.wind_estimator.array())
     args = dict(ep=control.parameter_array(dt), sb=sb, skp=skp, ski=ski,
-                pw=pw, pb=pb,
+                pw=pw, pb=pb, wp=wp,
+                ws=np.full(kernels.WS_SIZE, np.nan),
                 es=kernels.pack(kernels.ES_FIELDS, tg=tg0, beta=beta0,
                                 torque_integral=tg0, pitch_integral=beta0,
                                 min_speed_integral=tg0, **filters),
@@ -366,7 +495,8 @@ def envelope_controller(control, dt, omega0, tg0, beta0, name="controller",
         Inputs ``omega`` (rad/s) and ``v`` (m/s) (and ``Tg_law``,
         ``beta_law`` from a user's law blocks); outputs
         :data:`ENVELOPE_OUTPUTS` (T_g in N·m on the rotor shaft, β in deg,
-        the torque loop's speed reference, 1 when the pitch is active);
+        the torque loop's speed reference, 1 when the pitch is active), and
+        with a wind estimator :data:`ESTIMATE_OUTPUT` (m/s);
         ``sys.windctl_x0`` its initial state.
 
     Examples
@@ -400,10 +530,16 @@ def envelope_controller(control, dt, omega0, tg0, beta0, name="controller",
         return (math.nan if i_tg is None else float(u[i_tg]),
                 math.nan if i_beta is None else float(u[i_beta]))
 
+    estimate = control.wind_estimator is not None
+    outputs = list(ENVELOPE_OUTPUTS) + ([ESTIMATE_OUTPUT] if estimate
+                                        else [])
+
     def outfcn(t, x, u, params):
         a = unpack(x)
-        tg, beta, w_ref, _, _, _, mode = kernels.env_output(
+        tg, beta, w_ref, _, _, _, mode, v_hat = kernels.env_output(
             *a, float(u[0]), float(u[1]), *laws(u))
+        if estimate:
+            return np.array([tg, beta, w_ref, mode, v_hat])
         return np.array([tg, beta, w_ref, mode])
 
     def updfcn(t, x, u, params):
@@ -412,7 +548,7 @@ def envelope_controller(control, dt, omega0, tg0, beta0, name="controller",
         return np.concatenate([a[i] for i in STATE_POSITIONS])
 
     sys = ct.nlsys(updfcn, outfcn, inputs=inputs,
-                   outputs=list(ENVELOPE_OUTPUTS), states=x0.size, dt=dt,
+                   outputs=outputs, states=x0.size, dt=dt,
                    name=name)
     sys.windctl_x0 = x0
     return sys

@@ -53,6 +53,28 @@ fine pitch and the switching rule of :mod:`windctl.control.envelope`):
   rule; default on;
 * ``gearbox_efficiency`` (``GBoxEff``): the region-2 gain
   K = ½ ρ π R⁵ Cp_max η_gb / λ_opt³, as ROSCO's ``VS_Rgn2K``; default 1.
+
+Two of ROSCO's features are options that are off by default (windctl's
+baseline keeps its K ω² law and the filtered measured hub wind):
+
+* ``wind_estimator`` (``WE_Mode``): ``"hub"`` (default), the hub wind
+  low-pass filtered at ``wind_filter_corner``; ``"ekf"``, ROSCO's extended
+  Kalman filter (``WE_Mode = 2``, :func:`windctl.kernels.ekf_wind_step`)
+  on the filtered speed, the last pitch command and the last torque
+  command filtered, with the turbine's inertia, radius, air density, the
+  Cp table as ROSCO reads it (bilinear; the analytic surface tabulated,
+  :func:`estimator_rotor_table`) and the poles of
+  :func:`estimator_poles`; its last estimate, filtered at
+  ``wind_filter_corner``, then looks up the peak-shaving minimum pitch
+  (ROSCO's ``WE_Vw_F``), and the block has the extra output ``v_hat``;
+* ``torque_control`` (``VS_ControlMode``): ``"k-omega-squared"`` (default,
+  ``VS_ControlMode = 1``); ``"tsr-tracking"`` (``VS_ControlMode = 2``, and
+  with ``torque_law`` ROSCO's ``VS_ConstPower``): the torque PI on
+  e = ω − ω_ref, ω_ref = ``tsr`` v̂ / R low-pass filtered at
+  ``tsr_reference_corner`` (``F_VSRefSpdCornerFreq``) in [ω_min, ω_rated],
+  v̂ the estimate (or the filtered hub wind with ``"hub"``), torque floor 0,
+  its ceiling the region-3 law; ``tsr`` (``VS_TSRopt``) default λ_opt at
+  fine pitch.
 """
 
 from dataclasses import dataclass
@@ -60,9 +82,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from .._checks import check_positive, check_choice, check_bool
-from ..control.envelope import (EnvelopeControl, TORQUE_LAWS,
+from ..control.envelope import (EnvelopeControl, WindEstimator, TORQUE_LAWS,
                                 SPEED_FILTER_ORDERS)
-from ..model.linear import plant_damping
+from ..model.linear import plant_damping, torque_sensitivities
+from ..model.rotor import RotorTable
 from ..model.steady import (operating_point, optimal_tip_speed_ratio,
                             rated_wind_speed, region2_gain)
 from ..model.turbine import load_turbine
@@ -71,8 +94,23 @@ from .tuning import pole_placement_pi
 
 __all__ = ["BaselineParams", "baseline_control", "torque_pi_gains",
            "peak_shaving_table", "has_thrust_table",
-           "rosco_schedule_winds", "SCHEDULES",
-           "ROSCO_SCHEDULE_POINTS"]
+           "rosco_schedule_winds", "rosco_envelope_winds", "SCHEDULES",
+           "ROSCO_SCHEDULE_POINTS", "WIND_ESTIMATORS", "TORQUE_CONTROLS",
+           "ESTIMATOR_TSR", "ESTIMATOR_PITCH_STEP", "estimator_rotor_table",
+           "estimator_poles", "wind_estimator"]
+
+#: The baseline's wind estimates: the filtered hub wind, ROSCO's EKF.
+WIND_ESTIMATORS = ("hub", "ekf")
+
+#: The baseline's torque control below rated: K ω², ROSCO's TSR tracking.
+TORQUE_CONTROLS = ("k-omega-squared", "tsr-tracking")
+
+#: λ grid of the wind estimator's table of an analytic surface (a turbine
+#: without a rotor table): fine enough that ROSCO's bilinear lookup stays
+#: within 0.02 % of the surface's Cp near λ_opt.
+ESTIMATOR_TSR = np.round(np.arange(1.0, 20.0 + 1e-9, 0.05), 10)
+#: Pitch step (deg) of that table, pitch_min to pitch_max (at most 90°).
+ESTIMATOR_PITCH_STEP = 0.25
 
 #: The baseline's pitch schedules: ROSCO's fit, or exact points.
 SCHEDULES = ("rosco", "points")
@@ -128,6 +166,17 @@ class BaselineParams:
         default ROSCO's 1.0, 0.05 and 0.6283.
     gearbox_efficiency : float
         In (0, 1], default 1 (ROSCO's NREL-5MW ``GBoxEff`` 100 %).
+    wind_estimator : {"hub", "ekf"}
+        The wind estimate (see the module), default ``"hub"``.
+    torque_control : {"k-omega-squared", "tsr-tracking"}
+        The torque law below rated (see the module), default
+        ``"k-omega-squared"``.
+    tsr : float or None
+        The TSR that TSR tracking holds (ROSCO's ``VS_TSRopt``), positive;
+        default None: the turbine's λ_opt at fine pitch.
+    tsr_reference_corner : float
+        Corner frequency (rad/s) of TSR tracking's reference filter,
+        default 0.20944 (ROSCO's ``F_VSRefSpdCornerFreq``).
     rated_wind : float or None
         The rated wind speed (m/s) of ROSCO's grids (the schedule's winds
         and the peak-shaving table's): ROSCO's toolbox takes it as an
@@ -171,6 +220,10 @@ class BaselineParams:
     smoothing_corner: float = 0.6283
     gearbox_efficiency: float = 1.0
     rated_wind: float = None
+    wind_estimator: str = "hub"
+    torque_control: str = "k-omega-squared"
+    tsr: float = None
+    tsr_reference_corner: float = 0.20944
 
     def __post_init__(self):
         for name in ("zeta", "omega_n", "torque_zeta", "torque_omega_n",
@@ -199,6 +252,28 @@ class BaselineParams:
         if self.rated_wind is not None:
             object.__setattr__(self, "rated_wind", check_positive(
                 "rated_wind", self.rated_wind))
+        check_choice("wind_estimator", self.wind_estimator, WIND_ESTIMATORS)
+        check_choice("torque_control", self.torque_control, TORQUE_CONTROLS)
+        if self.tsr is not None:
+            object.__setattr__(self, "tsr", check_positive("tsr", self.tsr))
+        object.__setattr__(self, "tsr_reference_corner", check_positive(
+            "tsr_reference_corner", self.tsr_reference_corner))
+
+    def tsr_of(self, turbine=None):
+        """The TSR of TSR tracking on `turbine`: `tsr`, else λ_opt at fine
+        pitch.
+
+        Examples
+        --------
+        >>> BaselineParams().tsr_of("nrel-5mw")
+        7.5
+        >>> BaselineParams(tsr=9.0).tsr_of("nrel-5mw")
+        9.0
+        """
+        if self.tsr is not None:
+            return self.tsr
+        p = load_turbine(turbine)
+        return float(optimal_tip_speed_ratio(p.pitch_min, p)[0])
 
     def speed_filter_of(self, turbine=None):
         """(order, corner in rad/s, damping) of the speed filter on
@@ -324,6 +399,7 @@ def baseline_control(turbine=None, params=None):
                                     torque_law=b.torque_law)
     table = (None if b.peak_shaving is None or not has_thrust_table(p)
              else peak_shaving_table(p, b.peak_shaving, b.rated_wind))
+    tsr = b.torque_control == "tsr-tracking"
     return EnvelopeControl(
         name="baseline", turbine=p, torque_mode="baseline",
         torque_law=b.torque_law, K=region2_gain(p) * b.gearbox_efficiency,
@@ -333,7 +409,137 @@ def baseline_control(turbine=None, params=None):
         min_pitch_table=table, wind_filter_corner=b.wind_filter_corner,
         smoothing=((b.smoothing_vs_gain, b.smoothing_pc_gain,
                     b.smoothing_corner) if b.smoothing else None),
+        wind_estimator=(wind_estimator(p, b.torque_law, b.rated_wind,
+                                       b.tsr_of(p) if tsr else None)
+                        if b.wind_estimator == "ekf" else None),
+        tsr_tracking=tsr, lam_opt=b.tsr_of(p) if tsr else 0.0,
+        reference_corner=b.tsr_reference_corner,
         notes=dict(schedule=sched, params=b, min_pitch_table=table))
+
+
+def estimator_rotor_table(turbine=None):
+    """The Cp table of the wind estimator (ROSCO's ``PerfFileName``): the
+    turbine's rotor table, or its analytic surface tabulated on
+    :data:`ESTIMATOR_TSR` and pitch_min … pitch_max in steps of
+    :data:`ESTIMATOR_PITCH_STEP` (Cq = Cp/λ, Ct = 0).
+
+    Examples
+    --------
+    >>> t = estimator_rotor_table("paper-600kw")
+    >>> t.cp.shape, float(t.pitch[-1])
+    ((381, 181), 45.0)
+    """
+    p = load_turbine(turbine)
+    table = getattr(p.surface, "table", None)
+    if table is not None:
+        return table
+    top = min(p.pitch_max, 90.0)
+    n = int(np.ceil((top - p.pitch_min) / ESTIMATOR_PITCH_STEP - 1e-9))
+    pitch = np.linspace(p.pitch_min, top, max(n, 3) + 1)
+    lam, beta = np.meshgrid(ESTIMATOR_TSR, pitch, indexing="ij")
+    cp = np.asarray(p.surface.cp(lam, beta), dtype=float)
+    return RotorTable(pitch=pitch, tsr=ESTIMATOR_TSR, cp=cp,
+                      ct=np.zeros_like(cp), cq=cp / lam, wind_speed=0.0,
+                      name=p.name)
+
+
+def rosco_envelope_winds(turbine=None, rated_wind=None):
+    """ROSCO's 60 winds of its toolbox's tables over the envelope (m/s): 29
+    from cut-in to rated, 31 from rated to cut-out (``PS_WindSpeeds``,
+    ``WE_FOPoles_v``).
+
+    Examples
+    --------
+    >>> v = rosco_envelope_winds("nrel-5mw")
+    >>> v.size, float(v[0]), float(v[29]), float(v[-1])
+    (60, 3.0, 11.4, 25.0)
+    """
+    p = load_turbine(turbine)
+    v_r = _grid_rated(p, rated_wind)
+    return np.concatenate([
+        np.linspace(p.v_cut_in, v_r, ROSCO_SCHEDULE_POINTS)[:-1],
+        np.linspace(v_r, p.v_cut_out, ROSCO_SCHEDULE_POINTS + 1)])
+
+
+def estimator_poles(turbine=None, torque_law="constant-power",
+                    rated_wind=None, tsr=None):
+    """The estimator's first-order poles A(v) = (∂T_aero/∂ω)/J (1/s) at
+    ROSCO's winds (:func:`rosco_envelope_winds`), as ROSCO's toolbox
+    (``Controller.tune_controller``: ``WE_FOPoles``): below rated at fine
+    pitch and λ = min(tsr, ω_rated R / V), above rated at
+    :func:`~windctl.model.steady.operating_point`; above rated with
+    constant power plus P_rated/(J ω_rated²) (the torque law's slope).
+
+    Parameters
+    ----------
+    turbine : TurbineParams or str
+    torque_law : {"constant-power", "constant-torque"}
+    rated_wind : float, optional
+        As :func:`rosco_envelope_winds`.
+    tsr : float, optional
+        λ below rated; default λ_opt at fine pitch.
+
+    Returns
+    -------
+    v, poles : ndarray
+
+    Examples
+    --------
+    >>> v, a = estimator_poles("nrel-5mw")
+    >>> round(float(a[0]), 4), round(float(a[-1]), 3)   # ROSCO: -0.01647, -0.4541
+    (-0.0166, -0.457)
+    """
+    p = load_turbine(turbine)
+    check_choice("torque_law", torque_law, TORQUE_LAWS)
+    v = rosco_envelope_winds(p, rated_wind)
+    v_r = _grid_rated(p, rated_wind)
+    lam_low = (optimal_tip_speed_ratio(p.pitch_min, p)[0] if tsr is None
+               else check_positive("tsr", tsr))
+    k = 0.5 * p.rho * np.pi * p.radius ** 3
+    poles = np.empty(v.size)
+    for i, x in enumerate(v):
+        if x < v_r:
+            lam = min(lam_low, p.omega_rated * p.radius / x)
+            beta = p.pitch_min
+            cp = float(p.surface.cp(lam, beta))
+            dcl = float(p.surface.gradient(lam, beta)[0])
+            dtdw = k * x * p.radius * (lam * dcl - cp) / lam ** 2
+        else:
+            op = operating_point(float(x), p, envelope=False)
+            dtdw = torque_sensitivities(op, p).dTt_domega
+        poles[i] = dtdw / p.inertia
+        if x > v_r and torque_law == "constant-power":
+            poles[i] += p.power_rated / (p.inertia * p.omega_rated ** 2)
+    return v, poles
+
+
+def wind_estimator(turbine=None, torque_law="constant-power",
+                   rated_wind=None, tsr=None):
+    """ROSCO's extended Kalman filter wind estimator for a turbine: its
+    inertia, radius, air density, minimum speed, rated torque and fine
+    pitch, the poles of :func:`estimator_poles` and the Cp table of
+    :func:`estimator_rotor_table`.
+
+    Returns
+    -------
+    estimator : windctl.control.envelope.WindEstimator
+
+    Examples
+    --------
+    >>> e = wind_estimator("nrel-5mw")
+    >>> e.inertia, e.radius, e.cp.shape
+    (43702538.057, 63.0, (26, 36))
+    """
+    p = load_turbine(turbine)
+    v, poles = estimator_poles(p, torque_law, rated_wind, tsr)
+    t = estimator_rotor_table(p)
+    return WindEstimator(
+        inertia=p.inertia, radius=p.radius, rho=p.rho,
+        omega_min=p.omega_min,
+        torque_rated=p.power_rated / (p.generator_efficiency
+                                      * p.omega_rated),
+        pitch_min=p.pitch_min, poles_v=v, poles=poles, tsr=t.tsr,
+        pitch=t.pitch, cp=t.cp)
 
 
 def has_thrust_table(turbine=None):

@@ -40,7 +40,7 @@ from ..control.faults import TorqueFault
 from ..control.ip import ip_kernel_arrays, ESTIMATOR_FORMS, SLIDING_MIN_N
 from ..control.pi import pi_kernel_arrays
 from ..control.discon import DisconControl, MODE_PITCH_MARGIN
-from ..control.envelope import controller_arrays
+from ..control.envelope import controller_arrays, ESTIMATE_OUTPUT
 from ..control.references import LOW_WIND_PITCH_RANGE
 from ..model.steady import optimal_tip_speed_ratio
 from ..model.turbine import load_turbine, domain_error
@@ -378,7 +378,9 @@ def envelope_response(control, T, v, substeps=1, jit=None, name="envelope",
     Returns
     -------
     resp : control.TimeResponseData
-        Outputs :data:`windctl.sim.loops.ENVELOPE_SIGNALS`, input ``v``.
+        Outputs :data:`windctl.sim.loops.ENVELOPE_SIGNALS` (the
+        structure's signals and, with a wind estimator, ``v_hat`` after
+        them, as :func:`windctl.sim.loops.envelope_loop`), input ``v``.
 
     Raises
     ------
@@ -407,6 +409,9 @@ def envelope_response(control, T, v, substeps=1, jit=None, name="envelope",
     Y = out[[_EROWS[s] for s in ENVELOPE_SIGNALS]]
     if extra:
         Y = np.vstack([Y, struct[-1][[_SROWS[s] for s in extra]]])
+    if control.wind_estimator is not None:
+        Y = np.vstack([Y, out[kernels.EROW_V_HAT]])
+        extra.append(ESTIMATE_OUTPUT)
     return ct.TimeResponseData(T, Y, None, np.atleast_2d(v),
                                output_labels=list(ENVELOPE_SIGNALS) + extra,
                                input_labels=["v"], sysname=name)

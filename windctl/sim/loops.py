@@ -40,7 +40,8 @@ import control as ct
 from .._checks import check_choice, check_positive
 from ..control import IPParams, PIParams, ip_controller, pi_controller
 from ..control.discon import DisconControl, discon_controller
-from ..control.envelope import EnvelopeControl, envelope_controller
+from ..control.envelope import (EnvelopeControl, envelope_controller,
+                                ESTIMATE_OUTPUT)
 from ..control.faults import torque_actuator
 from ..control.sensors import power_sensor
 from ..control.references import (optimal_speed_reference, rated_reference,
@@ -278,7 +279,8 @@ def envelope_loop(control, dt, v0, substeps=1, name="envelope"):
     loop : control.InterconnectedSystem
         Input ``v``; outputs :data:`ENVELOPE_SIGNALS` (and the turbine's
         structural signals,
-        :func:`~windctl.model.structure.structure_signals`);
+        :func:`~windctl.model.structure.structure_signals`, and the wind
+        estimate ``v_hat`` (m/s) of a controller with a wind estimator);
         ``loop.windctl_x0`` its initial state.  With a structured turbine
         the controller measures the generator speed ``omega_g``.
 
@@ -307,13 +309,19 @@ def envelope_loop(control, dt, v0, substeps=1, name="envelope"):
                             *laws], inputs=["v"],
                            outputs=list(ENVELOPE_SIGNALS)
                            + list(structure_signals(p.structure,
-                                                    p.pitch_actuator)),
+                                                    p.pitch_actuator))
+                           + _estimate_outputs(control),
                            name=name)
     loop.windctl_x0 = np.concatenate(
         [_turbine_x0(p, w0, v0, tg0, b0), ctrl.windctl_x0]
         + [np.asarray(getattr(b, "windctl_x0", np.zeros(b.nstates)), float)
            for b in laws])
     return loop
+
+
+def _estimate_outputs(control):
+    """``["v_hat"]`` for a controller with a wind estimator, else []."""
+    return [] if control.wind_estimator is None else [ESTIMATE_OUTPUT]
 
 
 def _library_loop(control, dt, v0, substeps, name):
