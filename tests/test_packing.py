@@ -228,8 +228,7 @@ def test_envelope_estimator_and_tsr_tracking_packed_by_name():
     assert_slots(kernels.WP_FIELDS, wp[:kernels.WP_SIZE], dict(
         inertia=p.inertia, radius=p.radius, rho=p.rho,
         speed_floor=0.25 * p.omega_min,
-        torque_floor=1e-4 * p.power_rated / (p.generator_efficiency
-                                             * p.omega_rated),
+        torque_floor=1e-4 * p.torque_rated,
         pitch_min=p.pitch_min, pitch_max=30.0, n_poles=60, n_tsr=26,
         n_pitch=36))
     np.testing.assert_array_equal(wp[kernels.WP_SIZE:], np.concatenate(

@@ -536,8 +536,7 @@ def wind_estimator(turbine=None, torque_law="constant-power",
     return WindEstimator(
         inertia=p.inertia, radius=p.radius, rho=p.rho,
         omega_min=p.omega_min,
-        torque_rated=p.power_rated / (p.generator_efficiency
-                                      * p.omega_rated),
+        torque_rated=p.torque_rated,
         pitch_min=p.pitch_min, poles_v=v, poles=poles, tsr=t.tsr,
         pitch=t.pitch, cp=t.cp)
 
