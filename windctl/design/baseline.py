@@ -106,8 +106,8 @@ WIND_ESTIMATORS = ("hub", "ekf")
 TORQUE_CONTROLS = ("k-omega-squared", "tsr-tracking")
 
 #: λ grid of the wind estimator's table of an analytic surface (a turbine
-#: without a rotor table): fine enough that ROSCO's bilinear lookup stays
-#: within 0.02 % of the surface's Cp near λ_opt.
+#: without a rotor table): ROSCO's bilinear lookup on it is within 0.003 %
+#: of the paper's Cp at fine pitch, λ 5-10.
 ESTIMATOR_TSR = np.round(np.arange(1.0, 20.0 + 1e-9, 0.05), 10)
 #: Pitch step (deg) of that table, pitch_min to pitch_max (at most 90°).
 ESTIMATOR_PITCH_STEP = 0.25

@@ -42,7 +42,8 @@ TIMESERIES_UNITS = {"time": "s", "v": "m/s", "omega": "rad/s",
 # units of the other signals a loop can output (the iP's F estimates
 # depend on the loop: see ScenarioResult.unit)
 _OTHER_UNITS = {"Pe_meas": "W", "Pe_ref": "W", "Tt": "N*m", "lambda": "-",
-                "pitch_F": "rad/s^2", "mode": "-", **STRUCTURE_UNITS}
+                "pitch_F": "rad/s^2", "mode": "-", "v_hat": "m/s",
+                **STRUCTURE_UNITS}
 
 #: Unit of each metric of :func:`windctl.analysis.metrics.run_metrics`.
 METRIC_UNITS = {"omega_mae": "rad/s", "omega_std": "rad/s",
@@ -235,7 +236,8 @@ class ScenarioResult:
         have = {"time", "beta", *r.input_labels, *r.output_labels}
         return [c for c in TIMESERIES_COLUMNS if c in have] + (
             ["mode"] if "mode" in r.output_labels else []) + [
-            c for c in r.output_labels if c in STRUCTURE_UNITS]
+            c for c in r.output_labels if c in STRUCTURE_UNITS] + (
+            ["v_hat"] if "v_hat" in r.output_labels else [])
 
     def timeseries(self):
         """dict of the :data:`TIMESERIES_COLUMNS` arrays the loop has (SI,
