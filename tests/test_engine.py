@@ -294,6 +294,15 @@ ROSCO_OPTIONS = [
     pytest.param(dict(smoothing=False), id="switching-with-min-pitch"),
     pytest.param(dict(speed_filter=0, peak_shaving=None, smoothing=False),
                  id="plain"),
+    pytest.param(dict(wind_estimator="ekf"), id="ekf"),
+    pytest.param(dict(torque_control="tsr-tracking"), id="tsr-tracking"),
+    pytest.param(dict(wind_estimator="ekf", torque_control="tsr-tracking",
+                      tsr=7.0), id="ekf-tsr-tracking"),
+    pytest.param(dict(wind_estimator="ekf", torque_control="tsr-tracking",
+                      smoothing=False, torque_law="constant-torque"),
+                 id="ekf-tsr-switching-constant-torque"),
+    pytest.param(dict(wind_estimator="ekf", speed_filter=0),
+                 id="ekf-unfiltered"),
 ]
 
 
@@ -312,6 +321,34 @@ def test_parity_baseline_rosco_options(changes):
         for name, x in ref.items():
             np.testing.assert_allclose(fast[name], x, rtol=1e-12, atol=1e-9,
                                        err_msg=f"{name} (jit={jit})")
+@pytest.mark.parametrize("structure", ["rigid", "full"])
+@pytest.mark.parametrize("changes", [
+    dict(wind_estimator="ekf"),
+    dict(wind_estimator="ekf", torque_control="tsr-tracking", tsr=7.0)])
+def test_engines_agree_on_the_wind_estimate(structure, changes):
+    """The estimate v_hat (the loop's extra output with the estimator, after
+    the structure's) on both engines, sample by sample, 40 s of the rated
+    crossing (the estimate moves by more than 1 m/s); round-off relative to
+    each signal's scale (the tower-base moment crosses zero)."""
+    t = dataclasses.replace(load_turbine("nrel-5mw"), structure=structure)
+    c = baseline_control(t, BaselineParams(**changes))
+    T = 0.05 * np.arange(801)
+    v = envelope_wind("rated-crossing", T, t)
+    ref = simulate(Loop("envelope", {"envelope": c}, t, 0.05), T, v,
+                   engine="control")
+    assert ref.output_labels[-1] == "v_hat"
+    assert np.ptp(ref.outputs["v_hat"]) > 1.0
+    for jit in [False] + ([True] if HAS_NUMBA else []):
+        fast = fast_envelope_response(c, T, v, jit=jit)
+        assert fast.output_labels == ref.output_labels
+        for name in ref.output_labels:
+            x = ref.outputs[name]
+            np.testing.assert_allclose(
+                fast.outputs[name], x, rtol=1e-12,
+                atol=max(1e-9, 1e-12 * np.abs(x).max()),
+                err_msg=f"{name} (jit={jit})")
+
+
 # --- the structured turbine (drivetrain torsion, tower fore-aft mode) -------
 
 @pytest.mark.parametrize("structure", ["drivetrain", "tower", "full"])
