@@ -142,3 +142,52 @@ def test_no_rosco_features_needs_the_baseline(capsys):
         "windctl run: error: --no-rosco-features tunes the baseline: it "
         "needs --controller baseline (or rosco, with windctl's DISCON.IN), "
         "not 'pi'")
+
+
+def test_the_estimator_and_tsr_tracking_reach_the_baseline(tmp_path):
+    """--wind-estimator ekf --torque-control tsr-tracking --tsr 7: the same
+    metrics as the API, and the CSV has the estimate v_hat (m/s)."""
+    out = tmp_path / "run.csv"
+    argv = ["run", "gust-step", "--turbine", "nrel-5mw", "--engine", "fast",
+            "--duration", "60", "--controller", "baseline",
+            "--wind-estimator", "ekf", "--torque-control", "tsr-tracking",
+            "--tsr", "7", "--csv", str(out)]
+    status, text = cli(argv)
+    assert status == 0
+    api = run_envelope("gust-step", "baseline", "nrel-5mw", engine="fast",
+                       duration=60, params=BaselineParams(
+                           wind_estimator="ekf",
+                           torque_control="tsr-tracking", tsr=7.0))
+    key = "energy_mwh"
+    assert _metric(text, key) == pytest.approx(api.metrics[key], rel=1e-5)
+    head = out.read_text().splitlines()[0].split(",")
+    assert head[-1] == "v_hat (m/s)"
+
+
+@pytest.mark.parametrize("value", ["nan", "0", "-7", "inf", "x"])
+def test_a_bad_tsr_is_refused(value, capsys):
+    with pytest.raises(SystemExit) as exc:
+        main(["run", "gust-step", "--controller", "baseline", "--tsr",
+              value])
+    assert exc.value.code == 2
+    err = capsys.readouterr().err.strip().splitlines()[-1]
+    assert err.startswith("windctl run: error: argument --tsr: ")
+
+
+@pytest.mark.parametrize("option, value", [
+    ("--wind-estimator", "kalman"), ("--torque-control", "tsr")])
+def test_an_unknown_estimator_or_torque_control_is_refused(option, value,
+                                                           capsys):
+    with pytest.raises(SystemExit) as exc:
+        main(["run", "gust-step", "--controller", "baseline", option,
+              value])
+    assert exc.value.code == 2
+    assert f"invalid choice: '{value}'" in capsys.readouterr().err
+
+
+def test_the_estimator_needs_the_baseline(capsys):
+    status = main(["run", "gust-step", "--controller", "ip",
+                   "--wind-estimator", "ekf"], out=io.StringIO())
+    assert status == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "--wind-estimator tunes the baseline" in err[0]

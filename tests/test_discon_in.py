@@ -28,6 +28,7 @@ from windctl.design.discon_in import (UNLIMITED_RATE, DisconInWriter,
 from windctl.model.rotor import read_rotor_table
 from windctl.model.steady import operating_point, region2_gain
 from windctl.model.turbine import load_turbine
+from windctl.studies import scenarios
 from windctl.studies.envelope import run_envelope
 
 
@@ -353,3 +354,47 @@ def test_a_turbine_file_needs_the_discon_in_entries(tmp_path):
     bad.write_text("0.05  ! DT - time step [s]\n")
     with pytest.raises(ValueError, match="has no PerfFileName"):
         turbine_file_from_discon_in(bad, tmp_path / "t.toml")
+
+
+def test_written_file_has_the_estimator_and_tsr_tracking(tmp_path):
+    """wind_estimator="ekf" and TSR tracking in windctl's DISCON.IN:
+    WE_Mode 2 with the estimator's poles, VS_ControlMode 2 with the TSR
+    and the reference filter's corner; without them ROSCO's modes 0 and
+    1."""
+    b = BaselineParams(wind_estimator="ekf", torque_control="tsr-tracking",
+                       tsr=7.2, tsr_reference_corner=0.3)
+    values = read_discon_in(write_discon_in(NREL, tmp_path / "a.IN",
+                                            params=b))
+    e = baseline_control(NREL, b).wind_estimator
+    assert (values["WE_Mode"], values["VS_ControlMode"]) == (2, 2)
+    assert values["VS_TSRopt"] == 7.2
+    assert values["F_VSRefSpdCornerFreq"] == 0.3
+    assert values["WE_FOPoles_N"] == e.poles.size
+    np.testing.assert_array_equal(values["WE_FOPoles_v"], e.poles_v)
+    np.testing.assert_array_equal(values["WE_FOPoles"], e.poles)
+    plain = read_discon_in(write_discon_in(NREL, tmp_path / "b.IN"))
+    assert (plain["WE_Mode"], plain["VS_ControlMode"]) == (0, 1)
+
+
+@needs_rosco
+def test_rosco_runs_windctls_estimator_and_tsr_tracking():
+    """ROSCO's library with windctl's DISCON.IN (EKF, TSR tracking at
+    λ_opt) and windctl's baseline so tuned, 100 s of class-B turbulence at
+    10 m/s (seed 0), the same loop: energy +0.25 %, rotor speed within
+    3.3 % (with the defaults, K ω² and the hub wind, WE_Mode 0: −0.39 % and
+    1.8 %)."""
+    o = scenarios.ScenarioOptions(turbine=NREL, wind_mean=10.0,
+                                  turbulence_class="B", seed=0,
+                                  duration=100.0)
+    T, v = scenarios.load_case_wind("turbulent", o)
+    b = BaselineParams(rated_wind=11.4, wind_estimator="ekf",
+                       torque_control="tsr-tracking")
+    runs = [run_envelope("turbulent", control=c, turbine=NREL,
+                         engine="fast", wind=v, duration=100.0)
+            for c in (rosco_envelope_control(NREL, params=b),
+                      baseline_control(NREL, b))]
+    lib, base = runs
+    assert base.metrics["energy_mwh"] == pytest.approx(
+        lib.metrics["energy_mwh"], rel=4e-3)
+    np.testing.assert_allclose(base.signal("omega"), lib.signal("omega"),
+                               rtol=0.035)

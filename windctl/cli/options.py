@@ -19,7 +19,9 @@ option                    commands
 ``--omega-ref``           operating-points, tune
 ``--zeta``/``--omega-n``  schedule, tune
 baseline tuning           run (``--zeta``, ``--omega-n``, ``--torque-law``,
-                          ``--torque-zeta``, ``--torque-omega-n``)
+                          ``--torque-zeta``, ``--torque-omega-n``,
+                          ``--schedule``, ``--wind-estimator``,
+                          ``--torque-control``, ``--tsr``)
 ``--csv``/``--json``      operating-points, schedule (a table on standard
                           output)
 ``--structure``           run, envelope, compare, modes
@@ -37,7 +39,8 @@ import tempfile
 
 from .. import config
 from ..config import ENGINES
-from ..design.baseline import BaselineParams, SCHEDULES
+from ..design.baseline import (BaselineParams, SCHEDULES, WIND_ESTIMATORS,
+                               TORQUE_CONTROLS)
 from ..design.schedule import TORQUE_LAWS
 from ..model.steady import MAX_WIND_SPEED
 from ..model.structure import STRUCTURES, PITCH_ACTUATORS
@@ -397,17 +400,24 @@ BASELINE_TUNING = (("--zeta", "zeta"), ("--omega-n", "omega_n"),
                    ("--torque-law", "torque_law"),
                    ("--torque-zeta", "torque_zeta"),
                    ("--torque-omega-n", "torque_omega_n"),
-                   ("--schedule", "schedule"))
+                   ("--schedule", "schedule"),
+                   ("--wind-estimator", "wind_estimator"),
+                   ("--torque-control", "torque_control"),
+                   ("--tsr", "tsr"))
 
 
 def add_baseline_tuning(parser):
     """The baseline's tuning (:class:`windctl.design.baseline.BaselineParams`):
-    ``--zeta`` and ``--omega-n`` of the pitch PI, ``--torque-law``, and
+    ``--zeta`` and ``--omega-n`` of the pitch PI, ``--torque-law``,
     ``--torque-zeta`` and ``--torque-omega-n`` of the region-2.5 torque
-    PI; None when not given (the defaults of :class:`BaselineParams`,
+    PI, ``--schedule``, ``--wind-estimator``, ``--torque-control`` and
+    ``--tsr``; None when not given (the defaults of :class:`BaselineParams`,
     stated in the help).  Numbers must be finite and > 0 (NaN, inf, 0 and
     negative values are refused by the parser, one line and exit status
-    2), the law one of ``constant-power``, ``constant-torque``.
+    2), the choices among theirs (:data:`~windctl.design.baseline.SCHEDULES`,
+    :data:`~windctl.design.baseline.WIND_ESTIMATORS`,
+    :data:`~windctl.design.baseline.TORQUE_CONTROLS`, the laws
+    ``constant-power``, ``constant-torque``).
     :func:`baseline_params` makes the :class:`BaselineParams` (for
     ``baseline``, and for ``rosco``: the DISCON.IN that windctl writes,
     :func:`windctl.design.discon_in.rosco_envelope_control`)."""
@@ -435,6 +445,19 @@ def add_baseline_tuning(parser):
                        help=f"pitch gain schedule: ROSCO's (its winds, a "
                             f"straight-line fit) or exact points (default "
                             f"{d.schedule})")
+    group.add_argument("--wind-estimator", choices=WIND_ESTIMATORS,
+                       default=None,
+                       help=f"wind estimate: the filtered hub wind or "
+                            f"ROSCO's extended Kalman filter (WE_Mode 2) "
+                            f"(default {d.wind_estimator})")
+    group.add_argument("--torque-control", choices=TORQUE_CONTROLS,
+                       default=None,
+                       help=f"torque law below rated: K omega^2 or ROSCO's "
+                            f"TSR tracking (VS_ControlMode 2) (default "
+                            f"{d.torque_control})")
+    group.add_argument("--tsr", type=positive_float, default=None,
+                       help="TSR that TSR tracking holds (default the "
+                            "turbine's lambda_opt at fine pitch)")
     group.add_argument("--no-rosco-features", action="store_true",
                        help="without ROSCO's speed filter, peak shaving "
                             "and set-point smoothing (on by default, with "

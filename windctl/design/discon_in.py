@@ -19,7 +19,8 @@ value keeps the template's (ROSCO's NREL 5MW tuning).  What windctl writes
 =================================  =========================================
 entries                            windctl's value
 =================================  =========================================
-``VS_ControlMode``                 1: K ω² with PI transitions (the baseline)
+``VS_ControlMode``                 1: K ω² with PI transitions (the baseline;
+                                   2 with TSR tracking, below)
 ``VS_ConstPower``                  1 constant power, 0 constant torque
                                    (``BaselineParams.torque_law``)
 ``VS_Rgn2K``                       K / N³ (:func:`~windctl.model.steady.region2_gain`)
@@ -43,7 +44,13 @@ entries                            windctl's value
 ``SS_Mode``, ``PS_Mode``,          0 when the option is off
 ``WE_Mode``                        (``BaselineParams.plain()``: the switching
                                    rule, no peak shaving); ``WE_Mode`` 0
-                                   always: no wind-speed estimator
+                                   unless ``wind_estimator="ekf"``
+``WE_Mode``, ``WE_FOPoles_N``,     with ``BaselineParams.wind_estimator``
+``WE_FOPoles_v``, ``WE_FOPoles``   ``"ekf"``: 2 and the estimator's poles
+                                   (:func:`~windctl.design.baseline.estimator_poles`)
+``VS_ControlMode``, ``VS_TSRopt``, with ``BaselineParams.torque_control``
+``F_VSRefSpdCornerFreq``           ``"tsr-tracking"``: 2, the TSR and the
+                                   reference filter's corner
 ``SS_Mode``, ``SS_VSGain``,        with ``BaselineParams.smoothing`` (default):
 ``SS_PCGain``, ``F_SSCornerFreq``  1, its gains and corner frequency
 ``PS_Mode``, ``PS_BldPitchMin_N``, with ``BaselineParams.peak_shaving``
@@ -230,6 +237,14 @@ def _rosco_options(b, c):
                    PS_WindSpeeds=np.asarray(v, dtype=float),
                    PS_BldPitchMin=np.radians(beta),
                    F_WECornerFreq=b.wind_filter_corner)
+    e = c.wind_estimator
+    if e is not None:
+        out.update(WE_Mode=2, WE_FOPoles_N=int(e.poles.size),
+                   WE_FOPoles_v=e.poles_v, WE_FOPoles=e.poles,
+                   F_WECornerFreq=b.wind_filter_corner)
+    if c.tsr_tracking:
+        out.update(VS_ControlMode=2, VS_TSRopt=c.lam_opt,
+                   F_VSRefSpdCornerFreq=c.reference_corner)
     return out
 
 
