@@ -109,7 +109,8 @@ def test_ekf_step_matches_roscos_estimator_on_its_own_inputs(
     ws = np.full(kernels.WS_SIZE, np.nan)
     n = values["WE_GearboxRatio"]
     est = np.array([kernels.ekf_wind_step(
-        wp, ws, ws, dbg2["RotSpeedF"][k], math.degrees(dbg2["BlPitchCMeas"][k]),
+        wp, ws, ws, dbg2["RotSpeedF"][k],
+        math.degrees(dbg2["BlPitchCMeas"][k]),
         n * dbg2["VS_LastGenTrqF"][k], dbg2["HorWindV"][k], DT,
         values["F_WECornerFreq"] / kernels.EKF_HUB_RATIO)
         for k in range(n_log)])

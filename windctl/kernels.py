@@ -1397,7 +1397,8 @@ ENV_ARGS = ("ep", "sb", "skp", "ski", "pw", "pb", "wp", "es", "ws",
 #: The arguments among :data:`ENV_ARGS` that the controller's update
 #: changes: its state (the iPs' ``*_prm`` limits are rewritten at every
 #: output from `ep`, so they carry no memory).
-ENV_STATE = ("es", "ws", "p_ybuf", "p_ubuf", "p_st", "q_ybuf", "q_ubuf", "q_st")
+ENV_STATE = ("es", "ws", "p_ybuf", "p_ubuf", "p_st", "q_ybuf", "q_ubuf",
+             "q_st")
 
 
 @kernel
@@ -1813,11 +1814,11 @@ def ekf_wind_step(wp, ws, out, omega, beta, torque, v, dt, hub_corner):
 def env_wind_estimate(ep, wp, es, ws, omega, v, out):
     """The wind estimate of the envelope controller at one sample (m/s):
     ROSCO's extended Kalman filter (:func:`ekf_wind_step` on the state
-    `ws`, the next state to `out`) fed with the low-pass filtered speed (without the notch,
-    as ROSCO's ``RotSpeedF``), the last pitch command and the last torque
-    command filtered by ROSCO's second-order filter at the speed filter's
-    corner (damping 0.7; unfiltered with the speed filter off); NaN with
-    the hub estimator."""
+    `ws`, the next state to `out`) fed with the low-pass filtered speed
+    (without the notch, as ROSCO's ``RotSpeedF``), the last pitch command
+    and the last torque command filtered by ROSCO's second-order filter at
+    the speed filter's corner (damping 0.7; unfiltered with the speed
+    filter off); NaN with the hub estimator."""
     if int(ep[EP_WE]) != WE_EKF:
         return math.nan
     kind = int(ep[EP_LPF])
@@ -1843,9 +1844,9 @@ def smoothing_shift(beta, beta_min, power, ep):
 
 
 @kernel
-def env_output(ep, sb, skp, ski, pw, pb, wp, es, ws, p_prm, p_a, p_b, p_ybuf,
-               p_ubuf, p_st, q_prm, q_a, q_b, q_ybuf, q_ubuf, q_st, omega,
-               v, ext_tg, ext_beta):
+def env_output(ep, sb, skp, ski, pw, pb, wp, es, ws, p_prm, p_a, p_b,
+               p_ybuf, p_ubuf, p_st, q_prm, q_a, q_b, q_ybuf, q_ubuf, q_st,
+               omega, v, ext_tg, ext_beta):
     """Torque and pitch commands of the full-envelope controller at one
     sample (no state change except the iPs' limits in ``*_prm``).
 
@@ -1976,9 +1977,9 @@ def env_output(ep, sb, skp, ski, pw, pb, wp, es, ws, p_prm, p_a, p_b, p_ybuf,
 
 
 @kernel
-def env_update(ep, sb, skp, ski, pw, pb, wp, es, ws, p_prm, p_a, p_b, p_ybuf,
-               p_ubuf, p_st, q_prm, q_a, q_b, q_ybuf, q_ubuf, q_st, omega,
-               v, ext_tg, ext_beta):
+def env_update(ep, sb, skp, ski, pw, pb, wp, es, ws, p_prm, p_a, p_b,
+               p_ybuf, p_ubuf, p_st, q_prm, q_a, q_b, q_ybuf, q_ubuf, q_st,
+               omega, v, ext_tg, ext_beta):
     """Advance the full-envelope controller past one sample (in place):
     previous commands, PI integrals, the iPs' windows (fed the applied
     commands), the filters of ROSCO's options."""
@@ -2050,9 +2051,9 @@ N_EROWS = len(EROW_SIGNALS)
 
 @kernel
 def run_envelope(t, v, omega0, tp, cp_kind, cp_coeffs, substeps, ep, sb,
-                 skp, ski, pw, pb, wp, es, ws, p_prm, p_a, p_b, p_ybuf, p_ubuf, p_st,
-                 q_prm, q_a, q_b, q_ybuf, q_ubuf, q_st, out, sp, ct_coeffs,
-                 xs, wk, sout):
+                 skp, ski, pw, pb, wp, es, ws, p_prm, p_a, p_b, p_ybuf, p_ubuf,
+                 p_st, q_prm, q_a, q_b, q_ybuf, q_ubuf, q_st, out, sp,
+                 ct_coeffs, xs, wk, sout):
     """The full-envelope loop (turbine + :func:`env_output`), in
     python-control's order: outputs at k from the state at k, then the
     updates.  Signals to the rows ``EROW_*`` of `out`.
@@ -2116,8 +2117,8 @@ def run_envelope(t, v, omega0, tp, cp_kind, cp_coeffs, substeps, ep, sb,
             cp_coeffs, sp, ct_coeffs, wk)
         if code != DOM_OK:
             return code, k, value, offset
-        env_update(ep, sb, skp, ski, pw, pb, wp, es, ws, p_prm, p_a, p_b, p_ybuf,
-                   p_ubuf, p_st, q_prm, q_a, q_b, q_ybuf, q_ubuf, q_st,
+        env_update(ep, sb, skp, ski, pw, pb, wp, es, ws, p_prm, p_a, p_b,
+                   p_ybuf, p_ubuf, p_st, q_prm, q_a, q_b, q_ybuf, q_ubuf, q_st,
                    w_meas, vk, math.nan, math.nan)
         omega = omega_next
     return DOM_OK, 0, 0.0, 0.0

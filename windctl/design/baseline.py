@@ -486,7 +486,7 @@ def estimator_poles(turbine=None, torque_law="constant-power",
     Examples
     --------
     >>> v, a = estimator_poles("nrel-5mw")
-    >>> round(float(a[0]), 4), round(float(a[-1]), 3)   # ROSCO: -0.01647, -0.4541
+    >>> round(float(a[0]), 4), round(float(a[-1]), 3)  # ROSCO: -0.0165, -0.454
     (-0.0166, -0.457)
     """
     p = load_turbine(turbine)
