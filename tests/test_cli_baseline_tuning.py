@@ -191,3 +191,17 @@ def test_the_estimator_needs_the_baseline(capsys):
     assert status == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "--wind-estimator tunes the baseline" in err[0]
+
+
+def test_the_ii_estimator_needs_its_gain(capsys):
+    """--wind-estimator ii without --estimator-gamma: one line, status 2;
+    with it the run goes."""
+    argv = ["run", "gust-step", "--turbine", "nrel-5mw", "--engine", "fast",
+            "--duration", "20", "--controller", "baseline",
+            "--wind-estimator", "ii"]
+    status = main(argv, out=io.StringIO())
+    assert status == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "needs estimator_gamma" in err[0]
+    status, text = cli(argv + ["--estimator-gamma", "40"])
+    assert status == 0 and "energy_mwh" in text

@@ -360,7 +360,7 @@ def test_written_file_has_the_estimator_and_tsr_tracking(tmp_path):
     """wind_estimator="ekf" and TSR tracking in windctl's DISCON.IN:
     WE_Mode 2 with the estimator's poles, VS_ControlMode 2 with the TSR
     and the reference filter's corner; without them ROSCO's modes 0 and
-    1."""
+    1; with wind_estimator="ii" WE_Mode 1 and its gain."""
     b = BaselineParams(wind_estimator="ekf", torque_control="tsr-tracking",
                        tsr=7.2, tsr_reference_corner=0.3)
     values = read_discon_in(write_discon_in(NREL, tmp_path / "a.IN",
@@ -374,6 +374,9 @@ def test_written_file_has_the_estimator_and_tsr_tracking(tmp_path):
     np.testing.assert_array_equal(values["WE_FOPoles"], e.poles)
     plain = read_discon_in(write_discon_in(NREL, tmp_path / "b.IN"))
     assert (plain["WE_Mode"], plain["VS_ControlMode"]) == (0, 1)
+    ii = read_discon_in(write_discon_in(NREL, tmp_path / "c.IN", params=(
+        BaselineParams(wind_estimator="ii", estimator_gamma=40.0))))
+    assert (ii["WE_Mode"], ii["WE_Gamma"]) == (1, 40.0)
 
 
 @needs_rosco

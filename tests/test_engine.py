@@ -303,6 +303,8 @@ ROSCO_OPTIONS = [
                  id="ekf-tsr-switching-constant-torque"),
     pytest.param(dict(wind_estimator="ekf", speed_filter=0),
                  id="ekf-unfiltered"),
+    pytest.param(dict(wind_estimator="ii", estimator_gamma=40.0,
+                      torque_control="tsr-tracking"), id="ii-tsr-tracking"),
 ]
 
 
@@ -324,7 +326,8 @@ def test_parity_baseline_rosco_options(changes):
 @pytest.mark.parametrize("structure", ["rigid", "full"])
 @pytest.mark.parametrize("changes", [
     dict(wind_estimator="ekf"),
-    dict(wind_estimator="ekf", torque_control="tsr-tracking", tsr=7.0)])
+    dict(wind_estimator="ekf", torque_control="tsr-tracking", tsr=7.0),
+    dict(wind_estimator="ii", estimator_gamma=40.0)])
 def test_engines_agree_on_the_wind_estimate(structure, changes):
     """The estimate v_hat (the loop's extra output with the estimator, after
     the structure's) on both engines, sample by sample, 40 s of the rated

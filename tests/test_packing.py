@@ -229,8 +229,8 @@ def test_envelope_estimator_and_tsr_tracking_packed_by_name():
         inertia=p.inertia, radius=p.radius, rho=p.rho,
         speed_floor=0.25 * p.omega_min,
         torque_floor=1e-4 * p.torque_rated,
-        pitch_min=p.pitch_min, pitch_max=30.0, n_poles=60, n_tsr=26,
-        n_pitch=36))
+        pitch_min=p.pitch_min, pitch_max=30.0, gamma=0.0, n_poles=60,
+        n_tsr=26, n_pitch=36))
     np.testing.assert_array_equal(wp[kernels.WP_SIZE:], np.concatenate(
         [e.poles_v, e.poles, e.tsr, e.pitch, e.cp.ravel()]))
     assert np.isnan(args["ws"]).all() and args["ws"].size == kernels.WS_SIZE

@@ -48,10 +48,14 @@ def _read_debug(path):
     return {n: data[:, i] for i, n in enumerate(names)}
 
 
-@pytest.fixture(scope="module")
-def rosco_turbulent_run():
-    """ROSCO's library (NREL-5MW DISCON.IN, WE_Mode = 2, LoggingLevel 2) in
-    windctl's envelope loop (rigid NREL 5MW, the loop of
+#: The I&I estimator's gain of the tests (m/rad): ROSCO's toolbox writes
+#: WE_Gamma = 0; 40 settles the NREL 5MW's estimate in about 2 s.
+II_GAMMA = 40.0
+
+
+def _rosco_run(**changes):
+    """ROSCO's library (NREL-5MW DISCON.IN with `changes`, LoggingLevel 2)
+    in windctl's envelope loop (rigid NREL 5MW, the loop of
     windctl.sim.fast.library_response) on 300 s of class-B turbulence at
     10 m/s (seed 0): its debug outputs."""
     o = scenarios.ScenarioOptions(turbine=NREL, wind_mean=10.0,
@@ -60,7 +64,7 @@ def rosco_turbulent_run():
     T, v = scenarios.load_case_wind("turbulent", o)
     tp, kind, coeffs = NREL.kernel_params()
     with tempfile.TemporaryDirectory() as tmp:
-        infile = rosco_discon_in(tmp, LoggingLevel=2)
+        infile = rosco_discon_in(tmp, LoggingLevel=2, **changes)
         values = read_discon_in(infile)
         w, tg, beta = envelope_start(baseline_control(NREL), v[0])
         with ControllerLibrary(rosco_library_path(), infile, DT) as lib:
@@ -78,6 +82,12 @@ def rosco_turbulent_run():
     return T, v, values, table, dbg, dbg2
 
 
+@pytest.fixture(scope="module")
+def rosco_turbulent_run():
+    """:func:`_rosco_run` with ROSCO's file (WE_Mode = 2, the EKF)."""
+    return _rosco_run()
+
+
 def _rosco_estimator(values, table):
     """windctl's estimator with the parameters of ROSCO's DISCON.IN and
     Cp table (rotor shaft: ROSCO's generator-shaft values times N)."""
@@ -88,7 +98,9 @@ def _rosco_estimator(values, table):
         torque_rated=values["VS_RtTq"] * n,
         pitch_min=math.degrees(values["PC_MinPit"]),
         poles_v=values["WE_FOPoles_v"], poles=values["WE_FOPoles"],
-        tsr=table.tsr, pitch=table.pitch, cp=table.cp)
+        tsr=table.tsr, pitch=table.pitch, cp=table.cp,
+        method="ii" if values["WE_Mode"] == 1 else "ekf",
+        gamma=values["WE_Gamma"])
 
 
 @needs_rosco
@@ -117,6 +129,41 @@ def test_ekf_step_matches_roscos_estimator_on_its_own_inputs(
     assert np.sum(dbg2["WE_Op"] == 0) >= 1          # the restart is covered
     assert np.ptp(dbg["WE_Vw"]) > 3.0
     np.testing.assert_allclose(est, dbg["WE_Vw"], rtol=0, atol=2e-4)
+
+
+@needs_rosco
+def test_ii_step_matches_roscos_estimator_on_its_own_inputs():
+    """ROSCO's immersion and invariance estimator (WE_Mode = 1, WE_Gamma =
+    40 m/rad) on the same record: windctl's ii_wind_step fed ROSCO's logged
+    inputs (the last torque command VS_LastGenTrq of the previous call, as
+    ROSCO's law takes it) gives its WE_Vw to 2.6e-4 m/s (8.2 … 12.2 m/s):
+    the logs' resolution times the gain's direct term γ ω (40 × 5e-6
+    rad/s); windctl's baseline with wind_estimator="ii" in its own loop
+    within 0.09 m/s (the first seconds, from the two controllers' start),
+    0.001 m/s on average."""
+    T, v, values, table, dbg, dbg2 = _rosco_run(WE_Mode=1,
+                                                WE_Gamma=II_GAMMA)
+    n_log = dbg["Time"].size
+    wp = _rosco_estimator(values, table).array()
+    assert wp[kernels.WP_GAMMA] == II_GAMMA
+    ws = np.full(kernels.WS_SIZE, np.nan)
+    n = values["WE_GearboxRatio"]
+    last = np.concatenate([dbg2["VS_LastGenTrqF"][:1],
+                           dbg2["VS_LastGenTrq"][:-1]])
+    est = np.array([kernels.ii_wind_step(
+        wp, ws, ws, dbg2["RotSpeedF"][k],
+        math.degrees(dbg2["BlPitchCMeas"][k]), n * last[k],
+        n * dbg2["VS_LastGenTrqF"][k], dbg2["HorWindV"][k], DT,
+        values["F_WECornerFreq"] / kernels.EKF_HUB_RATIO)
+        for k in range(n_log)])
+    assert np.ptp(dbg["WE_Vw"]) > 3.0
+    np.testing.assert_allclose(est, dbg["WE_Vw"], rtol=0, atol=5e-4)
+    c = baseline_control(NREL, BaselineParams(
+        rated_wind=11.4, wind_estimator="ii", estimator_gamma=II_GAMMA,
+        torque_control="tsr-tracking", tsr=values["VS_TSRopt"]))
+    err = envelope_response(c, T[:n_log], v[:n_log]).outputs["v_hat"] \
+        - dbg["WE_Vw"]
+    assert np.abs(err).max() < 0.1 and abs(err.mean()) < 0.002
 
 
 @needs_rosco
@@ -175,10 +222,14 @@ def _balance_wind(turbine, estimator, omega, beta, tg):
     return brentq(f, 3.0, 40.0, xtol=1e-12)
 
 
+@pytest.mark.parametrize("estimator", [
+    dict(wind_estimator="ekf"),
+    dict(wind_estimator="ii", estimator_gamma=II_GAMMA)])
 @pytest.mark.parametrize("turbine, v, bias", [
     ("nrel-5mw", 8.0, 1e-9), ("nrel-5mw", 16.0, 3e-4),
     ("paper-600kw", 8.0, 6e-3), ("paper-600kw", 14.0, 5e-3)])
-def test_ekf_converges_to_its_balance_in_steady_wind(turbine, v, bias):
+def test_estimators_converge_to_their_balance_in_steady_wind(turbine, v,
+                                                           bias, estimator):
     """In steady wind the estimate settles at the wind of the estimator's
     torque balance (closed form, from the torque and speed it measures):
     within 2e-6 m/s after 1200 s (the mean-wind state settles slowly: 1e-4
@@ -186,9 +237,10 @@ def test_ekf_converges_to_its_balance_in_steady_wind(turbine, v, bias):
     `bias` (relative): the NREL 5MW's bilinear Cp lookup vs the plant's
     spline (0 at 8 m/s, λ = 7.5 and β = 0 on the grid; 1.9e-4 at 16 m/s),
     the paper turbine's friction B ω, which ROSCO's model has not (−0.54 %
-    at 8 m/s, −0.44 % at 14 m/s)."""
+    at 8 m/s, −0.44 % at 14 m/s).  The I&I estimator (γ = 40 m/rad)
+    settles on the same balance."""
     p = load_turbine(turbine)
-    c = baseline_control(p, BaselineParams(wind_estimator="ekf"))
+    c = baseline_control(p, BaselineParams(**estimator))
     T = DT * np.arange(int(1200 / DT) + 1)
     out = envelope_response(c, T, np.full(T.size, v)).outputs
     v_hat = out["v_hat"][-1]
@@ -282,6 +334,8 @@ def test_iea15mw_tsr_tracking_gives_roscos_rotor_speed(tmp_path, estimator):
     ("wind_estimator", "kalman", r"unknown wind_estimator 'kalman'"),
     ("torque_control", "tsr", r"unknown torque_control 'tsr'"),
     ("tsr_reference_corner", 0.0, r"tsr_reference_corner must be positive"),
+    ("wind_estimator", "ii", r"wind_estimator 'ii' needs estimator_gamma"),
+    ("estimator_gamma", -1.0, r"estimator_gamma must be positive"),
 ])
 def test_bad_estimator_and_tsr_options_are_refused(field, value, match):
     with pytest.raises(ValueError, match=match):

@@ -66,7 +66,8 @@ __all__ = ["kernel", "compiled", "numba_available", "cp_analytic",
            "interp_clamped", "limit_rate_last", "pi_saturated",
            "env_output", "env_update", "env_filtered", "low_pass_first",
            "low_pass_second", "smoothing_shift", "interp_bilinear",
-           "estimator_cp", "ekf_wind_step", "env_wind_estimate",
+           "estimator_cp", "ekf_wind_step", "ii_wind_step",
+           "env_wind_estimate",
            "run_envelope", "pack", "pack_params", "plant_step"]
 
 _JIT_NAME = "windctl._kernels_jit"
@@ -1250,9 +1251,10 @@ def run_loop(loop_kind, t, v, beta_in, pitch_lo, pitch_hi, omega0, tp,
 # ROSCO's notch filter on the (low-pass filtered) speed, with its
 # frequency (rad/s) and damping constants (F_NotchFreqs, F_NotchBetaNum,
 # F_NotchBetaDen); estimator_code the wind estimate (WE_* codes: WE_HUB
-# the filtered hub wind, WE_EKF ROSCO's extended Kalman filter, with its
-# parameters in `wp`), tsr_tracking 1.0 for ROSCO's TSR tracking torque
-# (baseline torque mode: a PI on ω − ω_ref, ω_ref = speed_gain · v̂
+# the filtered hub wind, WE_EKF ROSCO's extended Kalman filter, WE_II its
+# immersion and invariance estimator, with their parameters in `wp`),
+# tsr_tracking 1.0 for ROSCO's TSR tracking torque (baseline torque mode:
+# a PI on ω − ω_ref, ω_ref = speed_gain · v̂
 # low-pass filtered at reference_corner, rad/s, in [ω_min, ω_rated])
 EP_FIELDS = ("dt", "omega_rated", "torque_rated", "torque_max",
              "power_rated", "generator_efficiency", "pitch_min", "pitch_max",
@@ -1305,7 +1307,7 @@ EP_SIZE = len(EP_FIELDS)
 TLAW_POWER, TLAW_TORQUE = 0, 1          # region-3 torque law
 TQ_BASELINE, TQ_TRACK = 0, 1            # below-rated torque law
 LPF_NONE, LPF_FIRST, LPF_SECOND = 0, 1, 2   # ROSCO's F_LPFType (0: off)
-WE_HUB, WE_EKF = 0, 2                   # ROSCO's WE_Mode (0: hub wind)
+WE_HUB, WE_II, WE_EKF = 0, 1, 2         # ROSCO's WE_Mode (0: hub wind)
 #: ROSCO's normalisation of the pitch in set-point smoothing (rad).
 SS_PITCH_SCALE = 0.524
 #: ROSCO's filter of the measured pitch for gain scheduling: corner
@@ -1357,11 +1359,12 @@ ES_RY1 = ES_FIELDS.index("reference_y1")
 ES_SIZE = len(ES_FIELDS)
 # --- the wind estimator's state (ekf_wind_step): the filter's (ω̂, v_t,
 # v_m), covariance P (row by row) and gain K, the last estimate, the
-# inputs' range flag (ROSCO's WE_Op) and the hub wind filter's last input
-# and output; NaN before the first call ---------------------------------
+# inputs' range flag (ROSCO's WE_Op), the hub wind filter's last input
+# and output, and the immersion and invariance estimator's integral
+# (WE_VwI); NaN before the first call ------------------------------------
 WS_FIELDS = ("omega", "v_t", "v_m", "p11", "p12", "p13", "p21", "p22",
              "p23", "p31", "p32", "p33", "k1", "k2", "k3", "v_hat", "op",
-             "hub_x1", "hub_y1")
+             "hub_x1", "hub_y1", "v_integral")
 WS_OMEGA = WS_FIELDS.index("omega")
 WS_VT = WS_FIELDS.index("v_t")
 WS_VM = WS_FIELDS.index("v_m")
@@ -1381,6 +1384,7 @@ WS_VW = WS_FIELDS.index("v_hat")
 WS_OP = WS_FIELDS.index("op")
 WS_HX1 = WS_FIELDS.index("hub_x1")
 WS_HY1 = WS_FIELDS.index("hub_y1")
+WS_VI = WS_FIELDS.index("v_integral")
 WS_SIZE = len(WS_FIELDS)
 #: The controller arguments of :func:`env_output`, :func:`env_update` and
 #: :func:`run_envelope`, in order (built by
@@ -1558,7 +1562,7 @@ def _wind_input(ep, ws, v):
     """The wind filter's input: the hub wind v, or with the estimator its
     last estimate (v before the first update, as ROSCO's ``WE_Vw`` starts
     at the hub wind)."""
-    if int(ep[EP_WE]) == WE_EKF and ws[WS_VW] == ws[WS_VW]:
+    if int(ep[EP_WE]) != WE_HUB and ws[WS_VW] == ws[WS_VW]:
         return ws[WS_VW]
     return v
 
@@ -1567,12 +1571,14 @@ def _wind_input(ep, ws, v):
 # the rotor shaft): inertia J (WE_Jtot), radius R (WE_BladeRadius), air
 # density (WE_RhoAir), the inputs' saturations (ROSCO's: a quarter of the
 # minimum speed, 1e-4 of the rated torque, the pitch between PC_MinPit and
-# the Cp table's last pitch, deg), then the sizes of its tables; after
+# the Cp table's last pitch, deg), the immersion and invariance
+# estimator's gain (WE_Gamma, m/rad), then the sizes of its tables; after
 # them the poles' winds (m/s) and poles (1/s) (WE_FOPoles_v, WE_FOPoles),
 # the Cp table's λ and pitch (deg) vectors and Cp row by row (one row per
 # λ: ROSCO's PerfFileName Cp_mat) --------------------------------------
 WP_FIELDS = ("inertia", "radius", "rho", "speed_floor", "torque_floor",
-             "pitch_min", "pitch_max", "n_poles", "n_tsr", "n_pitch")
+             "pitch_min", "pitch_max", "gamma", "n_poles", "n_tsr",
+             "n_pitch")
 WP_INERTIA = WP_FIELDS.index("inertia")
 WP_RADIUS = WP_FIELDS.index("radius")
 WP_RHO = WP_FIELDS.index("rho")
@@ -1580,6 +1586,7 @@ WP_WFLOOR = WP_FIELDS.index("speed_floor")
 WP_TFLOOR = WP_FIELDS.index("torque_floor")
 WP_BMIN = WP_FIELDS.index("pitch_min")
 WP_BMAX = WP_FIELDS.index("pitch_max")
+WP_GAMMA = WP_FIELDS.index("gamma")
 WP_NPOLES = WP_FIELDS.index("n_poles")
 WP_NTSR = WP_FIELDS.index("n_tsr")
 WP_NPITCH = WP_FIELDS.index("n_pitch")
@@ -1634,6 +1641,84 @@ def estimator_cp(wp, lam, beta):
 
 
 @kernel
+def _estimator_inputs(wp, ws, out, omega, beta, torque, v, dt, hub_corner):
+    """ROSCO's common part of its estimators (``WindSpeedEstimator``): the
+    inputs held in range (speed, pitch, filtered torque), whether they were
+    (``WE_Op``), whether the estimator restarts (first call, or ``WE_Op``
+    changed), the last estimate (v at the first call) and the hub wind
+    filtered (reset to the last estimate at a restart).  Copies `ws` to
+    `out` and writes the flag, the hub filter and, out of range, the
+    estimate (the filtered hub wind).
+
+    Returns
+    -------
+    (w_in, b_in, t_in, op, restart, v_last, hub) : floats
+    """
+    w_in = omega
+    if omega <= wp[WP_WFLOOR]:       # (ROSCO: <; = 0 with no minimum)
+        w_in = wp[WP_WFLOOR] + _EPS
+    b_in = min(max(beta, wp[WP_BMIN]), wp[WP_BMAX])
+    t_in = max(torque, wp[WP_TFLOOR])
+    first = ws[WS_OP] != ws[WS_OP]
+    op = 1.0 if (b_in == beta and t_in == torque and w_in == omega) \
+        else 0.0
+    restart = first or op != ws[WS_OP]
+    vw_last = v if first else ws[WS_VW]
+    # the hub wind's filter (ROSCO's LPFilter), reset to the last estimate
+    if restart:
+        hx1 = vw_last
+        hy1 = vw_last
+    else:
+        hx1 = ws[WS_HX1]
+        hy1 = ws[WS_HY1]
+    wdt = hub_corner * dt
+    hub = 1.0 / (2.0 + wdt) * (-(wdt - 2.0) * hy1 + wdt * v + wdt * hx1)
+    for r in range(WS_SIZE):
+        out[r] = ws[r]
+    out[WS_OP] = op
+    out[WS_HX1] = v
+    out[WS_HY1] = hub
+    if op == 0.0:
+        out[WS_VW] = hub
+    return w_in, b_in, t_in, op, restart, vw_last, hub
+
+
+@kernel
+def ii_wind_step(wp, ws, out, omega, beta, torque, torque_f, v, dt,
+                 hub_corner):
+    """One sample of ROSCO's immersion and invariance wind-speed estimator
+    (``WindSpeedEstimator``, ``WE_Mode = 1``), on the rotor shaft:
+    İ = γ/J (T_g − T_aero(ω, v̂(k−1), β)), v̂ = I + γ ω, γ the adaption
+    gain (``WE_Gamma``, ``wp``); I starts at v − γ ω (the first call, `ws`
+    NaN).  Its inputs' range and the hub wind's filter as
+    :func:`ekf_wind_step` (ROSCO's common part: the filtered torque
+    `torque_f` is checked; the law takes the last torque `torque`).
+
+    Returns
+    -------
+    v_hat : float
+        The estimate (m/s; ROSCO's ``WE_Vw``).
+    """
+    first = ws[WS_OP] != ws[WS_OP]
+    w_in, b_in, t_in, op, restart, vw_last, hub = _estimator_inputs(
+        wp, ws, out, omega, beta, torque_f, v, dt, hub_corner)
+    vi = v - wp[WP_GAMMA] * omega if first else ws[WS_VI]
+    out[WS_VI] = vi
+    if op == 0.0:
+        return hub
+    R = wp[WP_RADIUS]
+    w_est = max(vw_last, _EPS)
+    cp = estimator_cp(wp, omega * R / w_est, beta)
+    tau = max(0.5 * (wp[WP_RHO] * math.pi * R ** 2)
+              * (vw_last ** 3 / omega) * cp, 0.0)
+    vi = vi + wp[WP_GAMMA] / wp[WP_INERTIA] * (torque - tau) * dt
+    out[WS_VI] = vi
+    v_hat = vi + wp[WP_GAMMA] * omega
+    out[WS_VW] = v_hat
+    return v_hat
+
+
+@kernel
 def ekf_wind_step(wp, ws, out, omega, beta, torque, v, dt, hub_corner):
     """One sample of ROSCO's extended Kalman filter wind-speed estimator
     (``WindSpeedEstimator``, ``WE_Mode = 2``), on the rotor shaft.
@@ -1681,32 +1766,9 @@ def ekf_wind_step(wp, ws, out, omega, beta, torque, v, dt, hub_corner):
     v_hat : float
         The estimate (m/s; ROSCO's ``WE_Vw``).
     """
-    w_in = omega
-    if omega <= wp[WP_WFLOOR]:       # (ROSCO: <; = 0 with no minimum)
-        w_in = wp[WP_WFLOOR] + _EPS
-    b_in = min(max(beta, wp[WP_BMIN]), wp[WP_BMAX])
-    t_in = max(torque, wp[WP_TFLOOR])
-    first = ws[WS_OP] != ws[WS_OP]
-    op = 1.0 if (b_in == beta and t_in == torque and w_in == omega) \
-        else 0.0
-    restart = first or op != ws[WS_OP]
-    vw_last = v if first else ws[WS_VW]
-    # the hub wind's filter (ROSCO's LPFilter), reset to the last estimate
-    if restart:
-        hx1 = vw_last
-        hy1 = vw_last
-    else:
-        hx1 = ws[WS_HX1]
-        hy1 = ws[WS_HY1]
-    wdt = hub_corner * dt
-    hub = 1.0 / (2.0 + wdt) * (-(wdt - 2.0) * hy1 + wdt * v + wdt * hx1)
-    for r in range(WS_VW):
-        out[r] = ws[r]
-    out[WS_OP] = op
-    out[WS_HX1] = v
-    out[WS_HY1] = hub
+    w_in, b_in, t_in, op, restart, vw_last, hub = _estimator_inputs(
+        wp, ws, out, omega, beta, torque, v, dt, hub_corner)
     if op == 0.0:
-        out[WS_VW] = hub
         return hub
     if restart:
         vm = max(hub, EKF_V_START)
@@ -1813,13 +1875,15 @@ def ekf_wind_step(wp, ws, out, omega, beta, torque, v, dt, hub_corner):
 @kernel
 def env_wind_estimate(ep, wp, es, ws, omega, v, out):
     """The wind estimate of the envelope controller at one sample (m/s):
-    ROSCO's extended Kalman filter (:func:`ekf_wind_step` on the state
-    `ws`, the next state to `out`) fed with the low-pass filtered speed
-    (without the notch, as ROSCO's ``RotSpeedF``), the last pitch command
-    and the last torque command filtered by ROSCO's second-order filter at
-    the speed filter's corner (damping 0.7; unfiltered with the speed
-    filter off); NaN with the hub estimator."""
-    if int(ep[EP_WE]) != WE_EKF:
+    ROSCO's extended Kalman filter (:func:`ekf_wind_step`) or immersion and
+    invariance estimator (:func:`ii_wind_step`) on the state `ws` (the next
+    state to `out`), fed with the low-pass filtered speed (without the
+    notch, as ROSCO's ``RotSpeedF``), the last pitch command and the last
+    torque command filtered by ROSCO's second-order filter at the speed
+    filter's corner (damping 0.7; unfiltered with the speed filter off;
+    the I&I law takes it unfiltered); NaN with the hub estimator."""
+    code = int(ep[EP_WE])
+    if code == WE_HUB:
         return math.nan
     kind = int(ep[EP_LPF])
     dt = ep[EP_DT]
@@ -1828,6 +1892,9 @@ def env_wind_estimate(ep, wp, es, ws, omega, v, out):
     if kind != LPF_NONE:
         tq = _filter_at(LPF_SECOND, tq, es, ES_TX1, ep[EP_LPF_W],
                         PITCH_FILTER_DAMPING, dt)
+    if code == WE_II:
+        return ii_wind_step(wp, ws, out, wl, es[ES_BETA], es[ES_TG], tq, v,
+                            dt, ep[EP_WIND_W] / EKF_HUB_RATIO)
     return ekf_wind_step(wp, ws, out, wl, es[ES_BETA], tq, v, dt,
                          ep[EP_WIND_W] / EKF_HUB_RATIO)
 
@@ -1871,8 +1938,9 @@ def env_output(ep, sb, skp, ski, pw, pb, wp, es, ws, p_prm, p_a, p_b,
     Returns
     -------
     With the estimator (``ep[EP_WE]``, parameters `wp`) the wind
-    estimate v̂ is ROSCO's extended Kalman filter's
-    (:func:`env_wind_estimate`), else the filtered hub wind.  With TSR
+    estimate v̂ is ROSCO's extended Kalman filter's or immersion and
+    invariance estimator's (:func:`env_wind_estimate`), else the filtered
+    hub wind.  With TSR
     tracking (``ep[EP_TSR]``, baseline torque mode) the torque PI's
     reference is ω_ref = speed_gain · v̂ low-pass filtered at
     ``reference_corner``, in [ω_min, ω_rated] (ROSCO's
@@ -1891,7 +1959,7 @@ def env_output(ep, sb, skp, ski, pw, pb, wp, es, ws, p_prm, p_a, p_b,
     t_rated = ep[EP_TRATED]
     wf, bf, vf, bmin, shift = env_filtered(ep, pw, pb, es, ws, omega, v)
     v_hat = vf
-    if int(ep[EP_WE]) == WE_EKF:
+    if int(ep[EP_WE]) != WE_HUB:
         v_hat = env_wind_estimate(ep, wp, es, ws, omega, v,
                                   np.empty(WS_SIZE))
     tg_prev = es[ES_TG]
@@ -1989,7 +2057,7 @@ def env_update(ep, sb, skp, ski, pw, pb, wp, es, ws, p_prm, p_a, p_b,
         ext_beta)
     wf, bf, vf, bmin, shift = env_filtered(ep, pw, pb, es, ws, omega, v)
     v_in = _wind_input(ep, ws, v)
-    if int(ep[EP_WE]) == WE_EKF:
+    if int(ep[EP_WE]) != WE_HUB:
         # (before the speed and torque filters move: it reads them)
         env_wind_estimate(ep, wp, es, ws, omega, v, ws)
         if int(ep[EP_LPF]) != LPF_NONE:

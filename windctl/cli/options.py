@@ -21,7 +21,8 @@ option                    commands
 baseline tuning           run (``--zeta``, ``--omega-n``, ``--torque-law``,
                           ``--torque-zeta``, ``--torque-omega-n``,
                           ``--schedule``, ``--wind-estimator``,
-                          ``--torque-control``, ``--tsr``)
+                          ``--estimator-gamma``, ``--torque-control``,
+                          ``--tsr``)
 ``--csv``/``--json``      operating-points, schedule (a table on standard
                           output)
 ``--structure``           run, envelope, compare, modes
@@ -402,6 +403,7 @@ BASELINE_TUNING = (("--zeta", "zeta"), ("--omega-n", "omega_n"),
                    ("--torque-omega-n", "torque_omega_n"),
                    ("--schedule", "schedule"),
                    ("--wind-estimator", "wind_estimator"),
+                   ("--estimator-gamma", "estimator_gamma"),
                    ("--torque-control", "torque_control"),
                    ("--tsr", "tsr"))
 
@@ -410,8 +412,8 @@ def add_baseline_tuning(parser):
     """The baseline's tuning (:class:`windctl.design.baseline.BaselineParams`):
     ``--zeta`` and ``--omega-n`` of the pitch PI, ``--torque-law``,
     ``--torque-zeta`` and ``--torque-omega-n`` of the region-2.5 torque
-    PI, ``--schedule``, ``--wind-estimator``, ``--torque-control`` and
-    ``--tsr``; None when not given (the defaults of :class:`BaselineParams`,
+    PI, ``--schedule``, ``--wind-estimator`` (and ``--estimator-gamma``),
+    ``--torque-control`` and ``--tsr``; None when not given (the defaults of :class:`BaselineParams`,
     stated in the help).  Numbers must be finite and > 0 (NaN, inf, 0 and
     negative values are refused by the parser, one line and exit status
     2), the choices among theirs (:data:`~windctl.design.baseline.SCHEDULES`,
@@ -447,9 +449,15 @@ def add_baseline_tuning(parser):
                             f"{d.schedule})")
     group.add_argument("--wind-estimator", choices=WIND_ESTIMATORS,
                        default=None,
-                       help=f"wind estimate: the filtered hub wind or "
-                            f"ROSCO's extended Kalman filter (WE_Mode 2) "
-                            f"(default {d.wind_estimator})")
+                       help=f"wind estimate: the filtered hub wind, "
+                            f"ROSCO's extended Kalman filter (WE_Mode 2) or "
+                            f"immersion and invariance estimator (WE_Mode "
+                            f"1, with --estimator-gamma) (default "
+                            f"{d.wind_estimator})")
+    group.add_argument("--estimator-gamma", type=positive_float,
+                       default=None,
+                       help="adaption gain of --wind-estimator ii, m/rad "
+                            "(ROSCO's WE_Gamma)")
     group.add_argument("--torque-control", choices=TORQUE_CONTROLS,
                        default=None,
                        help=f"torque law below rated: K omega^2 or ROSCO's "

@@ -69,7 +69,8 @@ from .._checks import check_positive, check_choice
 from .ip import IPParams, ip_kernel_arrays, ESTIMATOR_FORMS
 from .. import kernels
 
-__all__ = ["EnvelopeControl", "WindEstimator", "envelope_controller",
+__all__ = ["EnvelopeControl", "WindEstimator", "ESTIMATOR_METHODS",
+           "envelope_controller",
            "controller_arrays", "TORQUE_LAWS", "SPEED_FILTER_ORDERS",
            "ENVELOPE_OUTPUTS", "ESTIMATE_OUTPUT", "LAW_INPUTS",
            "STATE_POSITIONS"]
@@ -87,11 +88,18 @@ ENVELOPE_OUTPUTS = ("Tg", "beta", "omega_ref", "mode")
 ESTIMATE_OUTPUT = "v_hat"
 
 
+#: The wind estimators of :class:`WindEstimator`: ROSCO's extended Kalman
+#: filter and immersion and invariance estimator.
+ESTIMATOR_METHODS = ("ekf", "ii")
+
+
 @dataclass(frozen=True, eq=False)
 class WindEstimator:
-    """ROSCO's extended Kalman filter wind-speed estimator
-    (``WE_Mode = 2``, :func:`windctl.kernels.ekf_wind_step`): its
-    parameters, on the rotor shaft.
+    """ROSCO's wind-speed estimator: its extended Kalman filter
+    (``WE_Mode = 2``, :func:`windctl.kernels.ekf_wind_step`) or its
+    immersion and invariance estimator (``WE_Mode = 1``,
+    :func:`windctl.kernels.ii_wind_step`), with its parameters on the
+    rotor shaft.
 
     Attributes
     ----------
@@ -118,6 +126,11 @@ class WindEstimator:
     cp : array_like
         Cp, shape (len(tsr), len(pitch)) (``PerfFileName``'s Cp_mat),
         interpolated as ROSCO's ``interp2d``.
+    method : {"ekf", "ii"}
+        The estimator, default ``"ekf"``.
+    gamma : float
+        The adaption gain of ``"ii"`` (m/rad, ``WE_Gamma``), > 0 with it;
+        default 0 (unused by ``"ekf"``).
 
     Examples
     --------
@@ -125,7 +138,7 @@ class WindEstimator:
     ...                   [-0.02, -0.4], [2, 12], [0, 30],
     ...                   [[0.1, 0.0], [0.3, 0.0]])
     >>> e.array().size          # WP_FIELDS, 2 + 2 poles, 2 + 2 + 4 Cp
-    22
+    23
     """
 
     inertia: float
@@ -139,10 +152,15 @@ class WindEstimator:
     tsr: object
     pitch: object
     cp: object
+    method: str = "ekf"
+    gamma: float = 0.0
 
     def __post_init__(self):
         for name in ("inertia", "radius", "rho", "torque_rated"):
             check_positive(name, getattr(self, name))
+        check_choice("method", self.method, ESTIMATOR_METHODS)
+        object.__setattr__(self, "gamma", check_positive(
+            "gamma", self.gamma, allow_zero=self.method != "ii"))
         check_positive("omega_min", self.omega_min, allow_zero=True)
         for name in ("poles_v", "poles", "tsr", "pitch", "cp"):
             object.__setattr__(self, name, np.array(
@@ -169,7 +187,7 @@ class WindEstimator:
             rho=self.rho, speed_floor=0.25 * self.omega_min,
             torque_floor=1e-4 * self.torque_rated,
             pitch_min=self.pitch_min, pitch_max=float(self.pitch[-1]),
-            n_poles=self.poles.size, n_tsr=self.tsr.size,
+            gamma=self.gamma, n_poles=self.poles.size, n_tsr=self.tsr.size,
             n_pitch=self.pitch.size)
         return np.concatenate([head, self.poles_v, self.poles, self.tsr,
                                self.pitch, self.cp.ravel()])
@@ -233,7 +251,8 @@ class EnvelopeControl:
         ``F_SSCornerFreq`` in rad/s) in place of the switching rule; None
         (default): the switching rule.
     wind_estimator : WindEstimator or None
-        ROSCO's extended Kalman filter wind-speed estimator: the estimate
+        ROSCO's wind-speed estimator (its extended Kalman filter or its
+        immersion and invariance estimator): the estimate
         replaces the filtered hub wind of the minimum-pitch table (its last
         value, filtered at `wind_filter_corner`, as ROSCO's ``WE_Vw_F``)
         and of TSR tracking, and is the block's extra output
@@ -371,6 +390,8 @@ class EnvelopeControl:
             notch=self.notch is not None, notch_frequency=w_n,
             notch_beta_num=b_num, notch_beta_den=b_den,
             estimator_code=(kernels.WE_HUB if self.wind_estimator is None
+                            else kernels.WE_II
+                            if self.wind_estimator.method == "ii"
                             else kernels.WE_EKF),
             tsr_tracking=bool(self.tsr_tracking),
             reference_corner=self.reference_corner)

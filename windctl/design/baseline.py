@@ -58,7 +58,10 @@ Two of ROSCO's features are options that are off by default (windctl's
 baseline keeps its K ω² law and the filtered measured hub wind):
 
 * ``wind_estimator`` (``WE_Mode``): ``"hub"`` (default), the hub wind
-  low-pass filtered at ``wind_filter_corner``; ``"ekf"``, ROSCO's extended
+  low-pass filtered at ``wind_filter_corner``; ``"ii"``, ROSCO's immersion
+  and invariance estimator (``WE_Mode = 1``,
+  :func:`windctl.kernels.ii_wind_step`, gain ``estimator_gamma``);
+  ``"ekf"``, ROSCO's extended
   Kalman filter (``WE_Mode = 2``, :func:`windctl.kernels.ekf_wind_step`)
   on the filtered speed, the last pitch command and the last torque
   command filtered, with the turbine's inertia, radius, air density, the
@@ -99,8 +102,9 @@ __all__ = ["BaselineParams", "baseline_control", "torque_pi_gains",
            "ESTIMATOR_TSR", "ESTIMATOR_PITCH_STEP", "estimator_rotor_table",
            "estimator_poles", "wind_estimator"]
 
-#: The baseline's wind estimates: the filtered hub wind, ROSCO's EKF.
-WIND_ESTIMATORS = ("hub", "ekf")
+#: The baseline's wind estimates: the filtered hub wind, ROSCO's extended
+#: Kalman filter, ROSCO's immersion and invariance estimator.
+WIND_ESTIMATORS = ("hub", "ekf", "ii")
 
 #: The baseline's torque control below rated: K ω², ROSCO's TSR tracking.
 TORQUE_CONTROLS = ("k-omega-squared", "tsr-tracking")
@@ -166,8 +170,12 @@ class BaselineParams:
         default ROSCO's 1.0, 0.05 and 0.6283.
     gearbox_efficiency : float
         In (0, 1], default 1 (ROSCO's NREL-5MW ``GBoxEff`` 100 %).
-    wind_estimator : {"hub", "ekf"}
+    wind_estimator : {"hub", "ekf", "ii"}
         The wind estimate (see the module), default ``"hub"``.
+    estimator_gamma : float or None
+        The adaption gain (m/rad) of ``"ii"`` (ROSCO's ``WE_Gamma``),
+        positive; default None, which ``"ii"`` refuses (ROSCO's toolbox
+        writes 0, which freezes the estimate at its start).
     torque_control : {"k-omega-squared", "tsr-tracking"}
         The torque law below rated (see the module), default
         ``"k-omega-squared"``.
@@ -221,6 +229,7 @@ class BaselineParams:
     gearbox_efficiency: float = 1.0
     rated_wind: float = None
     wind_estimator: str = "hub"
+    estimator_gamma: float = None
     torque_control: str = "k-omega-squared"
     tsr: float = None
     tsr_reference_corner: float = 0.20944
@@ -253,6 +262,12 @@ class BaselineParams:
             object.__setattr__(self, "rated_wind", check_positive(
                 "rated_wind", self.rated_wind))
         check_choice("wind_estimator", self.wind_estimator, WIND_ESTIMATORS)
+        if self.estimator_gamma is not None:
+            object.__setattr__(self, "estimator_gamma", check_positive(
+                "estimator_gamma", self.estimator_gamma))
+        elif self.wind_estimator == "ii":
+            raise ValueError("wind_estimator 'ii' needs estimator_gamma (its "
+                             "adaption gain, m/rad, > 0)")
         check_choice("torque_control", self.torque_control, TORQUE_CONTROLS)
         if self.tsr is not None:
             object.__setattr__(self, "tsr", check_positive("tsr", self.tsr))
@@ -410,8 +425,10 @@ def baseline_control(turbine=None, params=None):
         smoothing=((b.smoothing_vs_gain, b.smoothing_pc_gain,
                     b.smoothing_corner) if b.smoothing else None),
         wind_estimator=(wind_estimator(p, b.torque_law, b.rated_wind,
-                                       b.tsr_of(p) if tsr else None)
-                        if b.wind_estimator == "ekf" else None),
+                                       b.tsr_of(p) if tsr else None,
+                                       b.wind_estimator,
+                                       b.estimator_gamma or 0.0)
+                        if b.wind_estimator != "hub" else None),
         tsr_tracking=tsr, lam_opt=b.tsr_of(p) if tsr else 0.0,
         reference_corner=b.tsr_reference_corner,
         notes=dict(schedule=sched, params=b, min_pitch_table=table))
@@ -514,10 +531,12 @@ def estimator_poles(turbine=None, torque_law="constant-power",
 
 
 def wind_estimator(turbine=None, torque_law="constant-power",
-                   rated_wind=None, tsr=None):
-    """ROSCO's extended Kalman filter wind estimator for a turbine: its
-    inertia, radius, air density, minimum speed, rated torque and fine
-    pitch, the poles of :func:`estimator_poles` and the Cp table of
+                   rated_wind=None, tsr=None, method="ekf", gamma=0.0):
+    """ROSCO's wind estimator for a turbine (its extended Kalman filter, or
+    with `method` ``"ii"`` its immersion and invariance estimator of gain
+    `gamma`, m/rad): the turbine's inertia, radius, air density, minimum
+    speed, rated torque and fine pitch, the poles of
+    :func:`estimator_poles` and the Cp table of
     :func:`estimator_rotor_table`.
 
     Returns
@@ -538,7 +557,7 @@ def wind_estimator(turbine=None, torque_law="constant-power",
         omega_min=p.omega_min,
         torque_rated=p.torque_rated,
         pitch_min=p.pitch_min, poles_v=v, poles=poles, tsr=t.tsr,
-        pitch=t.pitch, cp=t.cp)
+        pitch=t.pitch, cp=t.cp, method=method, gamma=gamma)
 
 
 def has_thrust_table(turbine=None):

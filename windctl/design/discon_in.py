@@ -44,10 +44,11 @@ entries                            windctl's value
 ``SS_Mode``, ``PS_Mode``,          0 when the option is off
 ``WE_Mode``                        (``BaselineParams.plain()``: the switching
                                    rule, no peak shaving); ``WE_Mode`` 0
-                                   unless ``wind_estimator="ekf"``
+                                   unless ``wind_estimator`` is set
 ``WE_Mode``, ``WE_FOPoles_N``,     with ``BaselineParams.wind_estimator``
-``WE_FOPoles_v``, ``WE_FOPoles``   ``"ekf"``: 2 and the estimator's poles
-                                   (:func:`~windctl.design.baseline.estimator_poles`)
+``WE_FOPoles_v``, ``WE_FOPoles``,  ``"ekf"``: 2 and the estimator's poles
+``WE_Gamma``                       (:func:`~windctl.design.baseline.estimator_poles`);
+                                   ``"ii"``: 1 and ``estimator_gamma``
 ``VS_ControlMode``, ``VS_TSRopt``, with ``BaselineParams.torque_control``
 ``F_VSRefSpdCornerFreq``           ``"tsr-tracking"``: 2, the TSR and the
                                    reference filter's corner
@@ -239,7 +240,8 @@ def _rosco_options(b, c):
                    F_WECornerFreq=b.wind_filter_corner)
     e = c.wind_estimator
     if e is not None:
-        out.update(WE_Mode=2, WE_FOPoles_N=int(e.poles.size),
+        out.update(WE_Mode=1 if e.method == "ii" else 2,
+                   WE_Gamma=e.gamma, WE_FOPoles_N=int(e.poles.size),
                    WE_FOPoles_v=e.poles_v, WE_FOPoles=e.poles,
                    F_WECornerFreq=b.wind_filter_corner)
     if c.tsr_tracking:
