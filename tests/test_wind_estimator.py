@@ -12,7 +12,7 @@ import pytest
 from scipy.optimize import brentq
 
 from windctl import kernels
-from windctl.control.envelope import WindEstimator
+from windctl.control.envelope import WindEstimator, controller_arrays
 from windctl.design.baseline import (BaselineParams, baseline_control,
                                      estimator_poles, estimator_rotor_table,
                                      wind_estimator)
@@ -358,3 +358,24 @@ def test_v_hat_is_in_the_result_with_its_unit(tmp_path):
     head = (tmp_path / "on.csv").read_text().splitlines()[0]
     assert head.endswith(",v_hat (m/s)")
     assert "v_hat" not in (tmp_path / "off.csv").read_text().splitlines()[0]
+
+
+@pytest.mark.parametrize("estimator, looked_up", [("hub", 8.0),
+                                                  ("ekf", 12.0)])
+def test_the_minimum_pitch_follows_the_estimate(estimator, looked_up):
+    """With the estimator the peak-shaving table is looked up on its last
+    estimate (ROSCO's WE_Vw_F; at the filter's first call the filter's
+    output is its input), with the hub estimate on the hub wind: a state
+    whose last estimate is 12 m/s with a hub wind of 8 m/s."""
+    c = baseline_control(NREL, BaselineParams(wind_estimator=estimator))
+    args = dict(zip(kernels.ENV_ARGS, controller_arrays(
+        c, DT, *envelope_start(c, 8.0))))
+    args["ws"][kernels.WS_VW] = 12.0
+    args["ws"][kernels.WS_OP] = 1.0
+    pw, pb = c.min_pitch_table
+    *_, vf, bmin, _ = kernels.env_filtered(args["ep"], args["pw"],
+                                           args["pb"], args["es"],
+                                           args["ws"], 0.9, 8.0)
+    assert vf == looked_up
+    assert bmin == max(NREL.pitch_min, float(np.interp(looked_up, pw, pb)))
+    assert bmin > 0.5 if estimator == "ekf" else bmin == 0.0
