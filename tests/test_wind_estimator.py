@@ -379,3 +379,26 @@ def test_the_minimum_pitch_follows_the_estimate(estimator, looked_up):
     assert vf == looked_up
     assert bmin == max(NREL.pitch_min, float(np.interp(looked_up, pw, pb)))
     assert bmin > 0.5 if estimator == "ekf" else bmin == 0.0
+
+
+GOOD = dict(inertia=4e7, radius=63.0, rho=1.225, omega_min=0.7,
+            torque_rated=4.2e6, pitch_min=0.0, poles_v=[3.0, 25.0],
+            poles=[-0.02, -0.4], tsr=[2.0, 12.0], pitch=[0.0, 30.0],
+            cp=[[0.1, 0.0], [0.3, 0.0]])
+
+
+@pytest.mark.parametrize("changes, match", [
+    (dict(inertia=0.0), r"inertia must be positive, got 0\.0"),
+    (dict(omega_min=float("nan")), r"omega_min"),
+    (dict(method="kalman"), r"unknown method 'kalman'"),
+    (dict(method="ii"), r"gamma must be positive, got 0\.0"),
+    (dict(poles=[-0.02]), r"poles_v and poles must be vectors of one "
+                          r"length"),
+    (dict(tsr=[12.0, 2.0]), r"tsr must be an increasing vector"),
+    (dict(cp=[[0.1, 0.0, 0.0], [0.3, 0.0, 0.0]]),
+     r"cp must have shape \(len\(tsr\), len\(pitch\)\) = \(2, 2\)"),
+])
+def test_bad_estimator_parameters_are_refused(changes, match):
+    with pytest.raises(ValueError, match=match):
+        WindEstimator(**{**GOOD, **changes})
+    WindEstimator(**GOOD)

@@ -65,7 +65,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import control as ct
 
-from .._checks import check_positive, check_choice
+from .._checks import check_positive, check_choice, check_real
 from .ip import IPParams, ip_kernel_arrays, ESTIMATOR_FORMS
 from .. import kernels
 
@@ -157,11 +157,15 @@ class WindEstimator:
 
     def __post_init__(self):
         for name in ("inertia", "radius", "rho", "torque_rated"):
-            check_positive(name, getattr(self, name))
+            object.__setattr__(self, name, check_positive(
+                name, getattr(self, name)))
         check_choice("method", self.method, ESTIMATOR_METHODS)
         object.__setattr__(self, "gamma", check_positive(
             "gamma", self.gamma, allow_zero=self.method != "ii"))
-        check_positive("omega_min", self.omega_min, allow_zero=True)
+        object.__setattr__(self, "omega_min", check_positive(
+            "omega_min", self.omega_min, allow_zero=True))
+        object.__setattr__(self, "pitch_min", check_real(
+            "pitch_min", self.pitch_min))
         for name in ("poles_v", "poles", "tsr", "pitch", "cp"):
             object.__setattr__(self, name, np.array(
                 getattr(self, name), dtype=float))

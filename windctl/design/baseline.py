@@ -44,10 +44,11 @@ fine pitch and the switching rule of :mod:`windctl.control.envelope`):
   unshaved peak, from the rotor table's Ct), looked up on the hub wind
   low-pass filtered at ``wind_filter_corner`` (ROSCO's ``F_WECornerFreq``;
   ROSCO looks it up on its wind-speed estimate, which in steady wind is
-  the wind: windctl's block takes the measured hub wind instead of an
-  estimator); default 0.8, applied where the turbine's rotor table has a
-  thrust coefficient: a turbine without Ct (the paper's analytic
-  Cp(λ, β)) runs without peak shaving, its minimum pitch fine pitch;
+  the wind: by default windctl's block takes the measured hub wind, with
+  ``wind_estimator`` the estimate, below); default 0.8, applied where the
+  turbine's rotor table has a thrust coefficient: a turbine without Ct
+  (the paper's analytic Cp(λ, β)) runs without peak shaving, its minimum
+  pitch fine pitch;
 * ``smoothing`` (``SS_Mode = 1``, ``SS_VSGain``, ``SS_PCGain``,
   ``F_SSCornerFreq``): set-point smoothing in place of the switching
   rule; default on;
