@@ -1,6 +1,8 @@
 """pytest configuration: headless plotting and the doctest namespace."""
 
 import os
+import subprocess
+import sys
 
 os.environ.setdefault("MPLBACKEND", "Agg")
 
@@ -63,15 +65,25 @@ def pytest_configure(config):
     from windctl import kernels
     if not kernels.numba_available():
         return
+    # the envelope kernel compiles in a second process meanwhile (the two
+    # compilations are independent: ≈ 8 s and ≈ 5 s of one core each)
+    envelope = subprocess.Popen(
+        [sys.executable, "-c", _WARM_ENVELOPE], stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL)
     try:
-        from windctl.studies.envelope import run_envelope
         from windctl.studies.scenarios import run_scenario
         run_scenario("low-wind", "ip", engine="fast", duration=1.0)
         run_scenario("low-wind", "pi", engine="fast", duration=1.0,
                      low_wind_pitch="optimal")
         run_scenario("high-wind", "ip", engine="fast", duration=1.0)
-        for turbine in ("paper-600kw", "nrel-5mw"):     # analytic, table Cp
-            run_envelope("rated-crossing", "baseline", turbine,
-                         engine="fast", duration=20.0)
     except Exception:       # a broken engine: its tests say what is wrong
         pass
+    envelope.wait()
+
+
+_WARM_ENVELOPE = """
+from windctl.studies.envelope import run_envelope
+for turbine in ("paper-600kw", "nrel-5mw"):     # analytic, table Cp
+    run_envelope("rated-crossing", "baseline", turbine, engine="fast",
+                 duration=20.0)
+"""
