@@ -2,10 +2,13 @@
 
 import io
 import json
+import sys
+import warnings
 
 import numpy as np
 import pytest
 
+from windctl._checks import MarginWarning
 from windctl.cli import main
 from windctl.design.tuning import tune_loop
 
@@ -178,34 +181,39 @@ def test_tune_needs_loop_and_wind(capsys):
         run(["tune", "--loop", "torque-speed", "--wind", "-3"])
 
 
-def _env():
-    import os
-    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-    path = os.environ.get("PYTHONPATH")
-    return {**os.environ,
-            "PYTHONPATH": root + (os.pathsep + path if path else "")}
+def _tune_with_warnings(argv, capsys):
+    """`windctl tune ARGV` in this process with MarginWarning shown (the
+    suite ignores it elsewhere): (status, stdout, stderr)."""
+    stdout = io.StringIO()
+    def show(message, category, filename, lineno, file=None, line=None):
+        # as Python's own showwarning (pytest records warnings instead)
+        sys.stderr.write(warnings.formatwarning(message, category, filename,
+                                                lineno, line))
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("always", MarginWarning)
+        warnings.showwarning = show
+        status = main(["tune", *argv], out=stdout)
+    return status, stdout.getvalue(), capsys.readouterr().err
 
 
-def test_tune_warns_of_margins_in_one_line():
-    import subprocess
-    import sys
-    argv = [sys.executable, "-m", "windctl.cli", "tune", "--loop",
-            "torque-speed", "--wind", "8"]
-    res = subprocess.run(argv, capture_output=True, text=True, env=_env())
-    assert res.returncode == 0
-    assert res.stderr == ("windctl tune: warning: the tuned torque-speed "
-                          "loop at V = 8 m/s (zn-ultimate PI) has gain "
-                          "margin 1.47 < 2 and phase margin 11.1 deg < 30 "
-                          "deg: expect a poorly damped loop\n")
+def test_tune_warns_of_margins_in_one_line(capsys):
+    argv = ["--loop", "torque-speed", "--wind", "8"]
+    status, out, err = _tune_with_warnings(argv, capsys)
+    assert status == 0
+    assert err == ("windctl tune: warning: the tuned torque-speed "
+                   "loop at V = 8 m/s (zn-ultimate PI) has gain "
+                   "margin 1.47 < 2 and phase margin 11.1 deg < 30 "
+                   "deg: expect a poorly damped loop\n")
     assert ("closed-loop step at the samples: rise <= 0.05 s (within one "
-            "sample), overshoot 96.2 %") in res.stdout
+            "sample), overshoot 96.2 %") in out
     assert ("margins below the rules (gain margin >= 2, phase margin >= 30 "
-            "deg)") in res.stdout
-    res = subprocess.run(argv + ["--min-gain-margin", "1.4",
-                                 "--min-phase-margin", "10"],
-                         capture_output=True, text=True, env=_env())
-    assert res.returncode == 0 and res.stderr == ""
-    assert "margins below" not in res.stdout
+            "deg)") in out
+    status, out, err = _tune_with_warnings(
+        argv + ["--min-gain-margin", "1.4", "--min-phase-margin", "10"],
+        capsys)
+    assert status == 0 and err == ""
+    assert "margins below" not in out
 
 
 def test_tune_margin_rule_refused(capsys):
