@@ -2,6 +2,8 @@
 
 import math
 
+import warnings
+
 import numpy as np
 import pytest
 from numpy.testing import assert_allclose
@@ -83,6 +85,28 @@ def test_paired_difference_equals_scipy_ttest_rel():
     assert_allclose(row.p_value, scipy_stats.ttest_rel(x, y).pvalue,
                     rtol=1e-10)
     assert_allclose(row.relative, np.mean(x - y) / np.mean(y), rtol=1e-12)
+
+
+def test_differences_equal_to_round_off_give_the_t_test_without_a_warning():
+    """Differences of 3 apart by 2 ulp (two controllers apart by a
+    constant): scipy's ttest_rel warns of catastrophic cancellation; the
+    test on the differences is the closed form t = mean / (s / sqrt(n)),
+    and says nothing."""
+    x = np.array([10.0, 11.0, 12.0])
+    y = x - np.array([3.0, 3.0 + 2 * np.finfo(float).eps * 2, 3.0])
+    assert np.ptp(x - y) > 0
+    with pytest.warns(RuntimeWarning, match="catastrophic cancellation"):
+        scipy_stats.ttest_rel(x, y)
+    df = pd.DataFrame({"wind": 10.0, "seed": [0, 1, 2, 0, 1, 2],
+                       "controller": ["ip"] * 3 + ["pi"] * 3,
+                       "omega_mae": np.concatenate([x, y])})
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        row = paired_differences(df, "omega_mae", baseline="pi").iloc[0]
+    d = x - y
+    t = np.mean(d) / (np.std(d, ddof=1) / np.sqrt(3))
+    assert_allclose(row.p_value, 2 * scipy_stats.t.sf(t, 2), rtol=1e-9)
+    assert row.p_value < 1e-10 and row.resolved
 
 
 @pytest.mark.parametrize("kwargs, match", [

@@ -275,7 +275,7 @@ def paired_differences(df, metric, baseline, by="wind", pair_on="seed",
     (True, True)
     """
     pd = _pandas()
-    from scipy.stats import ttest_rel
+    from scipy.stats import t as student_t
     by = [by] if isinstance(by, str) else list(by)
     _check_frame(df, by + [pair_on, controller_column, metric])
     conf = _confidence(confidence)
@@ -312,7 +312,11 @@ def paired_differences(df, metric, baseline, by="wind", pair_on="seed",
             h = float(_t_half_width(std, n, conf))
             p = math.nan
             if n >= 2 and np.ptp(d) > 0:
-                p = float(ttest_rel(pair[c], pair[baseline]).pvalue)
+                # the paired t test (scipy's ttest_rel) on the differences
+                # themselves: differences equal but for round-off (two
+                # controllers apart by a constant) lose nothing more
+                p = float(2.0 * student_t.sf(abs(mean) / (std / math.sqrt(n)),
+                                             n - 1))
             base_mean = float(pair[baseline].mean()) if n else math.nan
             lo, hi = mean - h, mean + h
             resolved = bool(lo > 0 or hi < 0)       # False for NaN
