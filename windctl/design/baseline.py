@@ -435,11 +435,13 @@ def baseline_control(turbine=None, params=None):
         notes=dict(schedule=sched, params=b, min_pitch_table=table))
 
 
-def estimator_rotor_table(turbine=None):
+def estimator_rotor_table(turbine=None, tsr=ESTIMATOR_TSR,
+                          pitch_step=ESTIMATOR_PITCH_STEP):
     """The Cp table of the wind estimator (ROSCO's ``PerfFileName``): the
-    turbine's rotor table, or its analytic surface tabulated on
-    :data:`ESTIMATOR_TSR` and pitch_min … pitch_max in steps of
-    :data:`ESTIMATOR_PITCH_STEP` (Cq = Cp/λ, Ct = 0).
+    turbine's rotor table, or its analytic surface tabulated on the
+    tip-speed ratios `tsr` (default :data:`ESTIMATOR_TSR`) and pitch_min …
+    min(pitch_max, 90) deg in steps of at most `pitch_step` (deg, default
+    :data:`ESTIMATOR_PITCH_STEP`) (Cq = Cp/λ, Ct = 0).
 
     Examples
     --------
@@ -452,11 +454,11 @@ def estimator_rotor_table(turbine=None):
     if table is not None:
         return table
     top = min(p.pitch_max, 90.0)
-    n = int(np.ceil((top - p.pitch_min) / ESTIMATOR_PITCH_STEP - 1e-9))
+    n = int(np.ceil((top - p.pitch_min) / pitch_step - 1e-9))
     pitch = np.linspace(p.pitch_min, top, max(n, 3) + 1)
-    lam, beta = np.meshgrid(ESTIMATOR_TSR, pitch, indexing="ij")
+    lam, beta = np.meshgrid(tsr, pitch, indexing="ij")
     cp = np.asarray(p.surface.cp(lam, beta), dtype=float)
-    return RotorTable(pitch=pitch, tsr=ESTIMATOR_TSR, cp=cp,
+    return RotorTable(pitch=pitch, tsr=np.asarray(tsr, dtype=float), cp=cp,
                       ct=np.zeros_like(cp), cq=cp / lam, wind_speed=0.0,
                       name=p.name)
 

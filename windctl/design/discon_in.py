@@ -94,10 +94,11 @@ import numpy as np
 from ..control.discon import (DisconControl, edit_discon_in, read_discon_in,
                               rosco_control, rosco_example_for,
                               rosco_library_path, rosco_test_case)
-from ..model.rotor import RotorTable, write_rotor_table
+from ..model.rotor import write_rotor_table
 from ..model.steady import optimal_tip_speed_ratio
 from ..model.turbine import load_turbine
-from .baseline import BaselineParams, baseline_control
+from .baseline import (BaselineParams, baseline_control,
+                       estimator_rotor_table)
 
 __all__ = ["UNLIMITED_RATE", "TEMPLATE", "ANALYTIC_TSR", "ANALYTIC_PITCH_STEP",
            "discon_in_values", "write_discon_in", "DisconInWriter",
@@ -131,18 +132,9 @@ def _table_name(p):
 
 def _rotor_table(p):
     """The turbine's rotor table, or its analytic surface tabulated on
-    :data:`ANALYTIC_TSR` and pitch_min … pitch_max (Cq = Cp/λ, Ct = 0)."""
-    table = getattr(p.surface, "table", None)
-    if table is not None:
-        return table
-    top = min(p.pitch_max, 90.0)
-    n = int(math.ceil((top - p.pitch_min) / ANALYTIC_PITCH_STEP - 1e-9))
-    pitch = np.linspace(p.pitch_min, top, max(n, 3) + 1)
-    lam, beta = np.meshgrid(ANALYTIC_TSR, pitch, indexing="ij")
-    cp = np.asarray(p.surface.cp(lam, beta), dtype=float)
-    return RotorTable(pitch=pitch, tsr=ANALYTIC_TSR, cp=cp,
-                      ct=np.zeros_like(cp), cq=cp / lam, wind_speed=0.0,
-                      name=p.name)
+    :data:`ANALYTIC_TSR` and :data:`ANALYTIC_PITCH_STEP`
+    (:func:`~windctl.design.baseline.estimator_rotor_table`)."""
+    return estimator_rotor_table(p, ANALYTIC_TSR, ANALYTIC_PITCH_STEP)
 
 
 def discon_in_values(turbine, params=None):
