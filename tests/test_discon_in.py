@@ -356,6 +356,7 @@ def test_a_turbine_file_needs_the_discon_in_entries(tmp_path):
         turbine_file_from_discon_in(bad, tmp_path / "t.toml")
 
 
+@needs_rosco
 def test_written_file_has_the_estimator_and_tsr_tracking(tmp_path):
     """wind_estimator="ekf" and TSR tracking in windctl's DISCON.IN:
     WE_Mode 2 with the estimator's poles, VS_ControlMode 2 with the TSR
