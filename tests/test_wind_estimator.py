@@ -342,6 +342,21 @@ def test_bad_estimator_and_tsr_options_are_refused(field, value, match):
         BaselineParams(**{field: value})
 
 
+def test_a_tsr_without_tsr_tracking_is_refused():
+    with pytest.raises(ValueError, match=r"tsr = 9 is the TSR that "
+                       r"torque_control='tsr-tracking' holds; torque_control "
+                       r"is 'k-omega-squared'"):
+        BaselineParams(tsr=9.0)
+
+
+@pytest.mark.parametrize("tsr", [1.0, 30.0])
+def test_a_tsr_outside_the_rotor_table_is_refused(tsr):
+    b = BaselineParams(torque_control="tsr-tracking", tsr=tsr)
+    with pytest.raises(ValueError, match=rf"tsr = {tsr:g} is outside the "
+                       r"rotor table of 'nrel-5mw': lambda in \[2, 14\.5\]"):
+        baseline_control("nrel-5mw", b)
+
+
 def test_v_hat_is_in_the_result_with_its_unit(tmp_path):
     """With the estimator the run's result has the signal v_hat (m/s),
     also in its CSV; without it, not (the defaults' outputs unchanged)."""

@@ -272,6 +272,11 @@ class BaselineParams:
         check_choice("torque_control", self.torque_control, TORQUE_CONTROLS)
         if self.tsr is not None:
             object.__setattr__(self, "tsr", check_positive("tsr", self.tsr))
+            if self.torque_control != "tsr-tracking":
+                raise ValueError(
+                    f"tsr = {self.tsr:g} is the TSR that torque_control="
+                    f"'tsr-tracking' holds; torque_control is "
+                    f"{self.torque_control!r}")
         object.__setattr__(self, "tsr_reference_corner", check_positive(
             "tsr_reference_corner", self.tsr_reference_corner))
 
@@ -283,12 +288,24 @@ class BaselineParams:
         --------
         >>> BaselineParams().tsr_of("nrel-5mw")
         7.5
-        >>> BaselineParams(tsr=9.0).tsr_of("nrel-5mw")
+        >>> BaselineParams(torque_control="tsr-tracking",
+        ...                tsr=9.0).tsr_of("nrel-5mw")
         9.0
+
+        Raises
+        ------
+        ValueError
+            If `tsr` lies outside the λ range of the turbine's rotor table.
         """
-        if self.tsr is not None:
-            return self.tsr
         p = load_turbine(turbine)
+        if self.tsr is not None:
+            if p.rotor is not None:
+                lo, hi = p.rotor.lambda_range
+                if not lo <= self.tsr <= hi:
+                    raise ValueError(
+                        f"tsr = {self.tsr:g} is outside the rotor table of "
+                        f"{p.name!r}: lambda in [{lo:g}, {hi:g}]")
+            return self.tsr
         return float(optimal_tip_speed_ratio(p.pitch_min, p)[0])
 
     def speed_filter_of(self, turbine=None):
