@@ -87,3 +87,37 @@ for turbine in ("paper-600kw", "nrel-5mw"):     # analytic, table Cp
     run_envelope("rated-crossing", "baseline", turbine, engine="fast",
                  duration=20.0)
 """
+
+
+def _children(pid):
+    """The child processes of `pid` (Linux: /proc; empty elsewhere)."""
+    from pathlib import Path
+    kids = set()
+    for task in Path(f"/proc/{pid}/task").glob("*"):
+        try:
+            kids |= {int(x) for x in (task / "children").read_text().split()}
+        except OSError:
+            pass
+    return kids
+
+
+@pytest.fixture
+def wait_for_workers():
+    """``wait(pid, n=2, timeout=60)``: until the command `pid` has `n`
+    child processes (its pool's workers) and they have had ``settle`` s to
+    start their runs; where /proc cannot tell (not Linux), ``fallback`` s.
+    Returns the children found."""
+    import time
+
+    def wait(pid, n=2, timeout=60.0, settle=0.5, fallback=4.0):
+        if not os.path.exists(f"/proc/{pid}/task"):
+            time.sleep(fallback)
+            return set()
+        deadline = time.monotonic() + timeout
+        kids = _children(pid)
+        while time.monotonic() < deadline and len(kids) < n:
+            time.sleep(0.1)
+            kids = _children(pid)
+        time.sleep(settle)
+        return kids
+    return wait

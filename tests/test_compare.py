@@ -10,7 +10,6 @@ from numpy.testing import assert_allclose
 
 pd = pytest.importorskip("pandas")
 
-from windctl.analysis import loads
 from windctl.cli import main
 from windctl.studies.compare import (compare, paper_comparison,
                                      write_paper_report, run_until_failure,
@@ -556,7 +555,7 @@ def test_compare_takes_a_turbine_file(tmp_path, capsys):
                 seeds=1, jobs=1)
 
 
-def test_ctrl_c_to_compare_is_one_line_and_130(tmp_path):
+def test_ctrl_c_to_compare_is_one_line_and_130(tmp_path, wait_for_workers):
     """Ctrl-C (twice, as an impatient user) to a running compare: its one
     line, exit 130, no "Exception ignored in <module 'threading'>"
     traceback."""
@@ -571,7 +570,7 @@ def test_ctrl_c_to_compare_is_one_line_and_130(tmp_path):
          "--jobs", "2"], cwd=tmp_path, env=env, stdout=subprocess.PIPE,
         stderr=subprocess.PIPE, text=True, start_new_session=True,
         preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
-    time.sleep(4.0)
+    wait_for_workers(proc.pid)
     assert proc.poll() is None
     for _ in range(3):
         try:

@@ -440,7 +440,7 @@ def test_cli_sweep_refuses_a_bad_value_before_any_run(tmp_path, capsys):
 
 
 @pytest.mark.skipif(sys.platform == "win32", reason="POSIX signals")
-def test_ctrl_c_stops_the_sweep_and_its_workers(tmp_path):
+def test_ctrl_c_stops_the_sweep_and_its_workers(tmp_path, wait_for_workers):
     """SIGINT to the process group (what Ctrl-C sends) ends the command
     at once, with a one-line message, and leaves no worker behind."""
     env = dict(os.environ, PYTHONPATH=os.pathsep.join(
@@ -456,7 +456,7 @@ def test_ctrl_c_stops_the_sweep_and_its_workers(tmp_path):
         env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
         start_new_session=True,
         preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
-    time.sleep(4.0)
+    wait_for_workers(proc.pid)
     assert proc.poll() is None          # still running
     t0 = time.perf_counter()
     os.killpg(proc.pid, signal.SIGINT)
