@@ -22,7 +22,7 @@ from windctl.control.discon import (ControllerLibrary, ControllerLibraryError,
                             read_discon_in, rosco_discon_in)
 from windctl.control.envelope import ENVELOPE_OUTPUTS
 from windctl.studies.envelope import ENVELOPE_SIGNALS, envelope_metrics
-from windctl.model.turbine import (TurbineParams, load_turbine, aero_torque, turbine_step,
+from windctl.model.turbine import (load_turbine, aero_torque, turbine_step,
                              turbine_system)
 
 DT = 0.05

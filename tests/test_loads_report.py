@@ -12,7 +12,7 @@ import pytest
 
 from windctl.cli import main
 from windctl.model.turbine import load_turbine
-from windctl.report.loads import (loads_markdown, write_loads_report,
+from windctl.report.loads import (loads_markdown,
                                   verdict, REPORT_METRICS)
 from windctl.studies.compare import compare, DEFAULT_METRICS
 from windctl.analysis.loads import STRUCTURAL_LOADS

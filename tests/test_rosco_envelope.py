@@ -17,7 +17,7 @@ import pytest
 from windctl.cli import main
 from windctl.control import discon
 from windctl.control.discon import (DisconControl, check_discon_turbine,
-                                    read_discon_in, rosco_control,
+                                    rosco_control,
                                     rosco_discon_in)
 from windctl.model.turbine import load_turbine
 from windctl.sim.loops import ENVELOPE_SIGNALS, Loop, envelope_start

@@ -12,7 +12,7 @@ from windctl import kernels
 from windctl.sim import fast as engine
 from windctl.control import PIParams
 from windctl.sim.loops import low_wind_loop, initial_state
-from windctl.model.rotor import TableSurface, AnalyticSurface
+from windctl.model.rotor import AnalyticSurface
 from windctl.model.turbine import TurbineParams, turbine_system
 from windctl.model.turbine import load_turbine
 
