@@ -7,14 +7,13 @@ import control as ct
 
 import windctl
 from windctl.model.steady import operating_point
-from windctl.model.turbine import aero_state, load_turbine
 from windctl import kernels
 from windctl.sim import fast as engine
 from windctl.control import PIParams
 from windctl.sim.loops import low_wind_loop, initial_state
 from windctl.model.rotor import AnalyticSurface
-from windctl.model.turbine import TurbineParams, turbine_system
-from windctl.model.turbine import load_turbine
+from windctl.model.turbine import (TurbineParams, aero_state, load_turbine,
+                                   turbine_system)
 
 NREL = load_turbine("nrel-5mw")
 

@@ -10,8 +10,7 @@ import pytest
 import windctl
 from windctl.model.rotor import AnalyticSurface, TableSurface
 from windctl.model.turbine import TurbineParams, load_turbine
-from windctl.model.turbines import (PRESETS, data_file, read_turbine_file,
-                                    TURBINE_FILE_KEYS)
+from windctl.model.turbines import PRESETS, data_file, TURBINE_FILE_KEYS
 
 # ROSCO's NREL-5MW DISCON.IN (ROSCO 2.10.1 tuning): WE_Jtot, VS_ArSatTq,
 # VS_RefSpd, VS_MaxTq (HSS)
