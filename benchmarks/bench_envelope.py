@@ -3,8 +3,9 @@
     python benchmarks/bench_envelope.py [--repeat 3] [--duration 120]
 
 In one process, on `rated-crossing` (the hardest case for the switching)
-of the NREL 5 MW at dt = 0.05 s, for each controller (baseline, ip with a
-2 s window, Z–N pi): best-of-`repeat` wall time per run of
+of the NREL 5 MW at dt = 0.05 s, for each controller (baseline; baseline
+with ROSCO's extended Kalman filter wind estimator and TSR tracking; ip
+with a 2 s window; Z–N pi): best-of-`repeat` wall time per run of
 :func:`windctl.studies.envelope.envelope_response` with ``engine="control"``,
 ``engine="fast"`` plain Python and compiled (numba, warm cache), and the
 largest difference between the paths (relative, every signal).  Timings
@@ -41,10 +42,13 @@ def main(argv=None):
     jit = kernels.numba_available()
     print(f"{a.turbine}, rated-crossing, {a.duration:g} s at dt = 0.05 s "
           f"({T.size} samples), best of {a.repeat}")
-    print(f"{'controller':>10} {'control (s)':>12} {'plain (s)':>10} "
+    print(f"{'controller':>16} {'control (s)':>12} {'plain (s)':>10} "
           f"{'numba (s)':>10} {'control/numba':>14} {'max rel. diff':>14}")
-    for name, opts in (("baseline", {}), ("ip", {"window": 2.0}),
-                       ("pi", {})):
+    rows = (("baseline", "baseline", {}),
+            ("baseline+ekf+tsr", "baseline",
+             {"wind_estimator": "ekf", "torque_control": "tsr-tracking"}),
+            ("ip", "ip", {"window": 2.0}), ("pi", "pi", {}))
+    for label, name, opts in rows:
         c = envelope_control(name, a.turbine, **opts)
         tc, ref = best(lambda: envelope_response(c, T, v, "control"),
                        a.repeat)
@@ -58,7 +62,7 @@ def main(argv=None):
             tj, fast = float("nan"), ref
         diff = max(float(np.max(np.abs(fast[k] - ref[k])
                                 / (1.0 + np.abs(ref[k])))) for k in ref)
-        print(f"{name:>10} {tc:12.3f} {tp:10.3f} {tj:10.4f} "
+        print(f"{label:>16} {tc:12.3f} {tp:10.3f} {tj:10.4f} "
               f"{tc / tj:14.0f} {diff:14.2e}")
 
 
