@@ -8,7 +8,7 @@ import control as ct
 from scipy.integrate import solve_ivp
 
 import windctl
-from windctl.model.turbine import (TurbineParams, turbine_step,
+from windctl.model.turbine import (TurbineParams, load_turbine, turbine_step,
                                    OVERSPEED_TRIP_FACTOR)
 
 
@@ -239,3 +239,17 @@ def test_overspeed_limit_default_and_checks():
                        r"omega_rated = 2 \(the safety limit lies inside "
                        r"the model's domain\)"):
         TurbineParams(overspeed_factor=2.5)
+
+
+@pytest.mark.parametrize("name", ["paper-600kw", "nrel-5mw"])
+def test_a_pickled_turbine_keeps_its_kernel_arrays_read_only(name):
+    """A process pool's worker unpickles the turbine: its packed arrays
+    stay read-only (numba types a writable array apart, and would compile
+    every kernel again in each worker)."""
+    import pickle
+    p = load_turbine(name)
+    q = pickle.loads(pickle.dumps(p))
+    for a, b in zip((p.kernel_params()[2], *p.structure_params()),
+                    (q.kernel_params()[2], *q.structure_params())):
+        assert not a.flags.writeable and not b.flags.writeable
+        np.testing.assert_array_equal(a, b)

@@ -442,8 +442,20 @@ class TurbineParams:
                 value = getattr(s, name)
                 sp[slot] = math.nan if value is None else value
         sp.flags.writeable = False
+        # read-only as the packed table: one type for the compiled kernels
+        # (numba compiles a kernel again for a writable array)
+        ct_coeffs.flags.writeable = False
         object.__setattr__(self, "_structure_params", sp)
         object.__setattr__(self, "_ct_coeffs", ct_coeffs)
+
+    def __setstate__(self, state):
+        # unpickled (in a process pool's worker): the packed arrays
+        # read-only again, as built (pickle drops the flag, and numba
+        # would compile every kernel again for writable arrays)
+        for key in ("_cp_coeffs", "_structure_params", "_ct_coeffs"):
+            if isinstance(state.get(key), np.ndarray):
+                state[key].flags.writeable = False
+        self.__dict__.update(state)
 
     def structure_params(self):
         """``(sp, ct_coeffs)``: the structure's arguments of the kernels
