@@ -6,6 +6,16 @@ import sys
 
 os.environ.setdefault("MPLBACKEND", "Agg")
 
+# Bytecode caches: the suite starts many Python processes (the xdist
+# workers, notebook kernels, process pools, Dask workers, CLI subprocesses).
+# Where PYTHONDONTWRITEBYTECODE is set and the packages were installed
+# without their bytecode (the README's `pip install --no-compile`), each of
+# them would compile every module it imports again, ≈ 4-6 s of CPU a
+# process; the suite lets Python write its caches as it does by default,
+# so each module is compiled once.
+os.environ.pop("PYTHONDONTWRITEBYTECODE", None)
+sys.dont_write_bytecode = False
+
 import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 
