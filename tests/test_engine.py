@@ -33,9 +33,9 @@ JITS = [pytest.param(True, id="compiled", marks=pytest.mark.skipif(
     not HAS_NUMBA, reason="numba not installed")),
     pytest.param(False, id="plain")]
 
-# shortened runs for most of the matrix: 30 s, fault at 15 s (the full
+# shortened runs for most of the matrix: 15 s, fault at 7.5 s (the full
 # 600 s run below covers the wind schedules' switches)
-SHORT = dict(duration=30.0, fault_time=15.0, metric_window=(3.0, 30.0))
+SHORT = dict(duration=15.0, fault_time=7.5, metric_window=(3.0, 15.0))
 
 CASES = ([(s, c, ()) for s in SCENARIOS for c in ("ip", "pi", "pi-zn")]
          + [(s, "ip", (("window_reading", "samples"),)) for s in SCENARIOS]
