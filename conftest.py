@@ -3,6 +3,7 @@
 import os
 import subprocess
 import sys
+from importlib import metadata
 
 os.environ.setdefault("MPLBACKEND", "Agg")
 
@@ -131,3 +132,21 @@ def wait_for_workers():
         time.sleep(settle)
         return kids
     return wait
+
+
+@pytest.fixture
+def iea15_file(tmp_path):
+    """A windctl turbine file of the IEA-15-240-RWT written from ROSCO's
+    data (its DISCON.IN and Cp table, `turbine_file_from_discon_in`; cut-in
+    3 m/s, below the table's λ range at ω_min) in `tmp_path`; the test is
+    skipped without the rosco package."""
+    try:
+        root = metadata.distribution("rosco").locate_file(
+            "Examples/Test_Cases/IEA-15-240-RWT")
+    except metadata.PackageNotFoundError:
+        pytest.skip("the rosco package is not installed")
+    from windctl.design.discon_in import turbine_file_from_discon_in
+    case = os.path.join(os.fspath(root), "IEA-15-240-RWT-Monopile")
+    return turbine_file_from_discon_in(
+        os.path.join(case, "IEA-15-240-RWT-Monopile_DISCON.IN"),
+        tmp_path / "iea-15mw.toml", name="iea-15mw")

@@ -1,16 +1,13 @@
-"""Defect 4 of issue 16: the baseline's tuning on the command line
-(``windctl run --zeta --omega-n --torque-law --torque-zeta
---torque-omega-n``), through BaselineParams."""
+"""The baseline's tuning on the command line (``windctl run --zeta
+--omega-n --torque-law --torque-zeta --torque-omega-n`` and the rest),
+through BaselineParams."""
 
 import io
-import os
-from importlib import metadata
 
 import pytest
 
 from windctl.cli import main
 from windctl.design.baseline import BaselineParams
-from windctl.design.discon_in import turbine_file_from_discon_in
 from windctl.studies.envelope import run_envelope
 
 TUNING = ["--zeta", "1.0", "--omega-n", "0.2", "--torque-law",
@@ -85,29 +82,13 @@ def test_baseline_params_refuse_bad_values():
         BaselineParams(torque_law="constant-speed")
 
 
-def _iea15_file(folder):
-    """A turbine file from ROSCO's IEA-15-240-RWT data (its DISCON.IN and
-    Cp table; cut-in 3 m/s, below the table's λ range at ω_min), or None
-    without the rosco package."""
-    try:
-        root = metadata.distribution("rosco").locate_file(
-            "Examples/Test_Cases/IEA-15-240-RWT")
-    except metadata.PackageNotFoundError:
-        return None
-    case = os.path.join(os.fspath(root), "IEA-15-240-RWT-Monopile")
-    return turbine_file_from_discon_in(
-        os.path.join(case, "IEA-15-240-RWT-Monopile_DISCON.IN"),
-        folder / "iea-15mw.toml")
-
-
-def test_the_iea15mw_gust_step_runs_with_roscos_tuning(tmp_path, capsys):
+def test_the_iea15mw_gust_step_runs_with_roscos_tuning(iea15_file,
+                                                       capsys):
     # with NREL 5MW's tuning and the exact-point schedule it stalls
     # (lambda 1.99 at t = 214.85 s); with ROSCO's schedule fit (the
     # default) it runs, and so it does with ROSCO's tuning (zeta 1,
     # omega_n 0.2, constant torque)
-    path = _iea15_file(tmp_path)
-    if path is None:
-        pytest.skip("the rosco package is not installed")
+    path = iea15_file
     argv = ["run", "gust-step", "--turbine", path, "--controller",
             "baseline", "--engine", "fast"]
     status, text = cli(argv)

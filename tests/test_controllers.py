@@ -214,7 +214,7 @@ def test_pi_bad_dt():
         pi_controller(PIParams(Kp=1, Ki=1), 0)
 
 
-# ---- wrong types and signs (issue 8 §3) -------------------------------------
+# ---- wrong types and signs -------------------------------------------------
 
 @pytest.mark.parametrize("kwargs, error, match", [
     (dict(K_P=0, alpha=1), ValueError, r"K_P must be > 0 .* got K_P = 0\.0"),

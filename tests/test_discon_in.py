@@ -1,6 +1,6 @@
-"""DISCON.IN written by windctl from its baseline design (issue 16, item 3,
-the writing half): round trip, ROSCO's template for every other entry, the
-``rosco`` controller on a turbine without a DISCON.IN of ROSCO's.
+"""DISCON.IN written by windctl from its baseline design: round trip,
+ROSCO's template for every other entry, the ``rosco`` controller on a
+turbine without a DISCON.IN of ROSCO's.
 
 The tests that need ROSCO's template or library skip without the ``rosco``
 package (``pip install --no-deps "rosco==2.10.6"``)."""

@@ -208,8 +208,8 @@ def test_linear_schedule_errors():
                                   "torque-power"])
 @pytest.mark.parametrize("v", [8.5, 13.25, 17.3])
 def test_plant_names_at_fractional_winds(loop, v):
-    """python-control refuses '.' in system names (issue 8: 'tune --wind
-    8.5' failed)."""
+    """python-control refuses '.' in system names ('tune --wind 8.5'
+    failed)."""
     from windctl.model.linear import system_name
     G = plant_transfer_function(loop, windctl.operating_point(v))
     assert G.name == system_name(loop, v) and "." not in G.name

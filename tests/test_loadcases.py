@@ -247,7 +247,7 @@ def test_without_rainflow_runs_warn_and_leave_out_the_dels(monkeypatch):
 
 
 def test_turbine_preset_hook():
-    """A turbine with hub_height and cut_out attributes (issue 10's
+    """A turbine with hub_height and cut_out attributes (as the
     presets) sets the EOG's cut-out and the turbulence's hub height."""
     class Preset(TurbineParams):
         pass

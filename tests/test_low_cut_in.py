@@ -1,6 +1,6 @@
-"""Defect 2 of issue 16: a turbine file with its own cut-in below the rotor
-table's λ range (the minimum-speed point at cut-in is outside the table)
-loads, schedules, gives its operating points and runs."""
+"""A turbine file with its own cut-in below the rotor table's λ range
+(the minimum-speed point at cut-in is outside the table) loads,
+schedules, gives its operating points and runs."""
 
 import io
 

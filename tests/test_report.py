@@ -227,16 +227,6 @@ def test_run_checks_output_paths_before_running(tmp_path, args, match,
         f"windctl run: error: {match}")
 
 
-def _children(pid):
-    kids = set()
-    for task in Path(f"/proc/{pid}/task").glob("*"):
-        try:
-            kids |= {int(x) for x in (task / "children").read_text().split()}
-        except OSError:
-            pass
-    return kids
-
-
 def _alive(pid):
     try:
         state = Path(f"/proc/{pid}/stat").read_text().split(")")[-1].split()
@@ -247,15 +237,11 @@ def _alive(pid):
 
 @pytest.mark.skipif(not Path("/proc/self/task").exists(),
                     reason="needs /proc to find the worker processes")
-def test_ctrl_c_exits_130_and_stops_the_workers(tmp_path):
+def test_ctrl_c_exits_130_and_stops_the_workers(tmp_path, wait_for_workers):
     proc = _cli(["reproduce", "--jobs", "2", "--out", "o"], tmp_path)
-    deadline = time.monotonic() + 60
-    workers = set()
-    while time.monotonic() < deadline and len(workers) < 2:
-        time.sleep(0.2)
-        workers = _children(proc.pid)
+    # the pool's two workers, given 1 s to start their runs
+    workers = wait_for_workers(proc.pid, settle=1.0)
     assert len(workers) >= 2, "the worker processes did not start"
-    time.sleep(1.0)                 # let them start their runs
     proc.send_signal(signal.SIGINT)       # the parent alone
     _, err = proc.communicate(timeout=20)
     assert proc.returncode == 130

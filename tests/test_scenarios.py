@@ -125,7 +125,7 @@ def test_omega_rated_option_moves_the_high_wind_reference():
     assert r.options.turbine.omega_rated == 4.29
 
 
-# ---- bad options, each refused at the boundary (issue 8 §3) -------------
+# ---- bad options, each refused at the boundary ---------------------------
 
 @pytest.mark.parametrize("kwargs, error, match", [
     (dict(dt="0.1"), TypeError, r"dt must be a real number, got '0.1'"),

@@ -151,7 +151,7 @@ def test_torque_loop_with_matched_lags_meets_the_closed_form(v):
     np.testing.assert_allclose(r.Ku, a * (1 + p) / (b * (1 - p)),
                                rtol=1e-8)
     np.testing.assert_allclose(r.Tu, 2 * T, rtol=1e-12)
-    if v == 8.0:                    # issue 8: 1.56e7 (not 2.46e7)
+    if v == 8.0:                    # 1.56e7 (not 2.46e7)
         np.testing.assert_allclose(r.Ku, 1.556e7, rtol=1e-3)
         # the half-sample Padé model crosses -180 deg at 63.3 rad/s, just
         # above Nyquist: the continuous analysis now refuses it ...
@@ -203,8 +203,8 @@ def test_ultimate_gain_puts_a_pole_on_the_unit_circle(loop, v, lags):
 
 def test_torque_power_loop_oscillates_at_nyquist():
     """Matched lags: P_e,meas(k) = T_g(k−1) ω(k) makes the loop ≈ ω₀ z⁻¹,
-    so the ultimate gain is ≈ 1/ω₀ at z = −1: Tu = 2 Ts = 0.1 s.  Issue 8
-    quoted Tu ≈ 0.148 s: that is the continuous (Padé) crossover below
+    so the ultimate gain is ≈ 1/ω₀ at z = −1: Tu = 2 Ts = 0.1 s, not
+    Tu ≈ 0.148 s: that is the continuous (Padé) crossover below
     Nyquist (1.5 samples of delay: Tu ≈ 3 Ts), not the sampled loop's."""
     r = tune_loop("torque-power", 16.0, lags=MATCHED["torque-power"])
     np.testing.assert_allclose(r.Tu, 0.1, rtol=1e-12)
@@ -525,7 +525,7 @@ def test_zn_ultimate_pi_margins_of_the_sampled_loop(loop, v, pm_range):
 
 
 def test_old_zn_gains_have_a_true_gain_margin_near_one():
-    """Issue 8: the matched-lags torque-speed gains of the Padé analysis
+    """The matched-lags torque-speed gains of the Padé analysis
     (Kp = 1.109e7, Ki = 1.341e8) have a gain margin of ≈ 1.08 in the
     sampled loop, not the 1.86 the continuous model reports."""
     r = tune_loop("torque-speed", 8.0, lags="zoh=0.05")

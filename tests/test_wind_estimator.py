@@ -5,7 +5,6 @@ ROSCO's IEA-15MW operating point."""
 import math
 import os
 import tempfile
-from importlib import metadata
 
 import numpy as np
 import pytest
@@ -292,27 +291,15 @@ def test_tsr_tracking_settles_at_the_tsr(turbine, v, tsr, estimator):
     assert out["omega_ref"][-1] == pytest.approx(w, rel=1e-7)
 
 
-def _iea15_file(folder):
-    try:
-        root = metadata.distribution("rosco").locate_file(
-            "Examples/Test_Cases/IEA-15-240-RWT")
-    except metadata.PackageNotFoundError:
-        return None
-    from windctl.design.discon_in import turbine_file_from_discon_in
-    case = os.path.join(os.fspath(root), "IEA-15-240-RWT-Monopile")
-    return turbine_file_from_discon_in(
-        os.path.join(case, "IEA-15-240-RWT-Monopile_DISCON.IN"),
-        folder / "iea-15mw.toml", name="iea-15mw")
-
-
 @needs_rosco
 @pytest.mark.parametrize("estimator", ["hub", "ekf"])
-def test_iea15mw_tsr_tracking_gives_roscos_rotor_speed(tmp_path, estimator):
+def test_iea15mw_tsr_tracking_gives_roscos_rotor_speed(iea15_file,
+                                                       estimator):
     """IEA-15MW at 9 m/s (200 s from the K ω² steady state): K ω² tracks
     λ 8.50 (6.039 rpm); TSR tracking at tsr = 9.0 gives 6.3941 rpm with
     the hub wind and 6.3942 with the estimator, ROSCO's 6.3941 (its
     VS_ControlMode = 2 with its estimator, docs/rosco.md)."""
-    path = _iea15_file(tmp_path)
+    path = iea15_file
     p = load_turbine(path)
     n = int(round(200 / DT)) + 1
     rpm = 30 / math.pi

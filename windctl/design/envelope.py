@@ -83,8 +83,8 @@ def ip_envelope_control(turbine=None, window=20.0, torque_law="constant-power",
     region 3 on another): on the paper's turbine α is the paper's.  With
     ``scheduled=True`` the pitch iP's α follows the plant's gain over the
     operating points (the same ratio α/b at every integer wind speed of
-    region 3), scheduled on the pitch — issue 10, item 8 for the iP: the
-    pitch gain b falls by an order of magnitude from rated to cut-out.
+    region 3), scheduled on the pitch: the pitch gain b falls by an
+    order of magnitude from rated to cut-out.
 
     Parameters
     ----------
@@ -169,8 +169,8 @@ def pi_envelope_control(turbine=None, torque_law="constant-power",
     middle of region 2, rounded to m/s), the pitch at `v_pitch` (default
     the middle of region 3, rounded) — or, with ``scheduled=True``, the
     pitch gains tuned at each integer wind speed of region 3 and scheduled
-    on the pitch (issue 10,
-    item 8: Ku falls with the wind, fixed gains lose their margin).
+    on the pitch (Ku falls with the wind: fixed gains lose their
+    margin).
     `speed_filter`, `filter_corner`, `filter_damping`: ROSCO's
     generator-speed low-pass filter in front of both PIs, as
     :func:`ip_envelope_control` (default off; the gains are tuned without

@@ -4,7 +4,7 @@
 
 with T_t the aerodynamic torque of :mod:`windctl.model.aero`, T_g the generator
 torque referred to the low-speed (rotor) shaft, and the gearbox folded into
-J_t and K_t (see ``shared/notes/model-notes.md``).
+J_t and K_t (``docs/units.md``: the shaft conventions).
 
 :func:`turbine_system` returns a :class:`control.NonlinearIOSystem` with
 
