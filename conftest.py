@@ -53,7 +53,22 @@ _LONG_FIRST = (
 )
 
 
+def _have_rosco():
+    """True if the rosco package (ROSCO's compiled controller) imports."""
+    try:
+        import rosco  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
 def pytest_collection_modifyitems(config, items):
+    # tests marked rosco need ROSCO's library: skipped without the package
+    if not _have_rosco():
+        skip = pytest.mark.skip(reason="the rosco package is not installed")
+        for item in items:
+            if item.get_closest_marker("rosco"):
+                item.add_marker(skip)
     # a stable sort: the order within each part is the collected order;
     # then the xdist groups (one worker each, their shared fixtures
     # computed once), then the rest

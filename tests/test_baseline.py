@@ -25,16 +25,8 @@ from windctl.model.steady import operating_point
 from windctl.studies.envelope import run_envelope
 
 
-def _have_rosco():
-    try:
-        import rosco  # noqa: F401
-    except ImportError:
-        return False
-    return True
-
-
-needs_rosco = pytest.mark.skipif(not _have_rosco(),
-                                 reason="the rosco package is not installed")
+#: ROSCO's library: skipped without the rosco package (conftest.py)
+needs_rosco = pytest.mark.rosco
 
 #: ROSCO's input rated wind speed of the NREL 5MW (its toolbox's
 #: ``v_rated``); windctl's own is 11.45 m/s.

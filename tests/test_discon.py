@@ -32,16 +32,8 @@ RATED_GEN_SPEED = 122.90967                # rad/s, ROSCO's PC_RefSpd
 
 
 
-def _have_rosco():
-    try:
-        import rosco  # noqa: F401
-    except ImportError:
-        return False
-    return True
-
-
-needs_rosco = pytest.mark.skipif(not _have_rosco(),
-                                 reason="the rosco package is not installed")
+#: ROSCO's library: skipped without the rosco package (conftest.py)
+needs_rosco = pytest.mark.rosco
 
 
 # ------------------------------------------------------------- fixtures

@@ -32,16 +32,8 @@ from windctl.studies import scenarios
 from windctl.studies.envelope import run_envelope
 
 
-def _have_rosco():
-    try:
-        import rosco  # noqa: F401
-    except ImportError:
-        return False
-    return True
-
-
-needs_rosco = pytest.mark.skipif(not _have_rosco(),
-                                 reason="the rosco package is not installed")
+#: ROSCO's library: skipped without the rosco package (conftest.py)
+needs_rosco = pytest.mark.rosco
 
 NREL = load_turbine("nrel-5mw")
 PAPER = load_turbine("paper-600kw")

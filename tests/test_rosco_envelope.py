@@ -28,16 +28,8 @@ from windctl.studies.envelope import (ENVELOPE_CONTROLLERS, envelope_control,
 from windctl.wind import wind_file_series
 
 
-def _have_rosco():
-    try:
-        import rosco  # noqa: F401
-    except ImportError:
-        return False
-    return True
-
-
-needs_rosco = pytest.mark.skipif(not _have_rosco(),
-                                 reason="the rosco package is not installed")
+#: ROSCO's library: skipped without the rosco package (conftest.py)
+needs_rosco = pytest.mark.rosco
 
 DT = 0.05
 
@@ -177,10 +169,9 @@ def test_run_envelope_with_rosco_is_a_scenario_result(nrel5mw):
 
 # ------------------------------------------------------------- --wind FILE
 
-@pytest.mark.parametrize("controller", ["baseline", "ip", "pi", "rosco"])
+@pytest.mark.parametrize("controller", ["baseline", "ip", "pi", pytest.param(
+    "rosco", marks=needs_rosco)])
 def test_run_wind_file(wind_csv, tmp_path, controller):
-    if controller == "rosco" and not _have_rosco():
-        pytest.skip("the rosco package is not installed")
     out = tmp_path / "out.csv"
     status, text = run(["run", "--wind", str(wind_csv), "--turbine",
                         "nrel-5mw", "--controller", controller, "--csv",

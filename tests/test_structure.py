@@ -421,16 +421,7 @@ def test_cli_run_envelope_with_structure_writes_the_signals(tmp_path):
     assert "M_tower_base (N*m)" in path.read_text().splitlines()[0]
 
 
-def _have_rosco():
-    try:
-        import rosco  # noqa: F401
-    except ImportError:
-        return False
-    return True
-
-
-@pytest.mark.skipif(not _have_rosco(), reason="the rosco package is not "
-                                              "installed")
+@pytest.mark.rosco
 def test_roscos_library_on_the_structured_turbine_both_engines():
     t = structured("full")
     T = 0.05 * np.arange(801)
@@ -650,8 +641,7 @@ def test_cli_compare_with_the_pitch_actuator(tmp_path):
     assert status == 0 and "0 failed" in text
 
 
-@pytest.mark.skipif(not _have_rosco(), reason="the rosco package is not "
-                    "installed")
+@pytest.mark.rosco
 def test_a_controller_library_refuses_the_actuator():
     t = with_actuator()
     with pytest.raises(ValueError, match="not available with a controller "
