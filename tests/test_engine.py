@@ -33,6 +33,21 @@ JITS = [pytest.param(True, id="compiled", marks=pytest.mark.skipif(
     not HAS_NUMBA, reason="numba not installed")),
     pytest.param(False, id="plain")]
 
+#: The fast engine's flavours a test that compares both engines runs:
+#: plain Python, and compiled where numba is installed.
+ENGINE_JITS = [False] + ([True] if HAS_NUMBA else [])
+
+
+def _assert_same_outputs(fast, ref, what=""):
+    """The fast engine's response `fast` has the python-control path's
+    signals `ref`, sample by sample (1e-12 relative, 1e-9 absolute)."""
+    assert fast.output_labels == ref.output_labels
+    for name in ref.output_labels:
+        np.testing.assert_allclose(fast.outputs[name], ref.outputs[name],
+                                   rtol=1e-12, atol=1e-9,
+                                   err_msg=f"{what} {name}".strip())
+
+
 # shortened runs for most of the matrix: 15 s, fault at 7.5 s (the full
 # 600 s run below covers the wind schedules' switches)
 SHORT = dict(duration=15.0, fault_time=7.5, metric_window=(3.0, 15.0))
@@ -318,7 +333,7 @@ def test_parity_baseline_rosco_options(changes):
     v = envelope_wind("rated-crossing", T, "nrel-5mw")
     ref = envelope_response(c, T, v, engine="control")
     assert np.ptp(ref["beta"]) > 1.0 and np.ptp(ref["Tg"]) > 1e4
-    for jit in [False] + ([True] if HAS_NUMBA else []):
+    for jit in ENGINE_JITS:
         fast = envelope_response(c, T, v, engine="fast", jit=jit)
         for name, x in ref.items():
             np.testing.assert_allclose(fast[name], x, rtol=1e-12, atol=1e-9,
@@ -341,7 +356,7 @@ def test_engines_agree_on_the_wind_estimate(structure, changes):
                    engine="control")
     assert ref.output_labels[-1] == "v_hat"
     assert np.ptp(ref.outputs["v_hat"]) > 1.0
-    for jit in [False] + ([True] if HAS_NUMBA else []):
+    for jit in ENGINE_JITS:
         fast = fast_envelope_response(c, T, v, jit=jit)
         assert fast.output_labels == ref.output_labels
         for name in ref.output_labels:
@@ -369,14 +384,8 @@ def test_engines_agree_on_the_structured_turbine(structure, controller):
                    engine="control")
     extra = list(structure_signals(structure))
     assert ref.output_labels[-len(extra):] == extra
-    for jit in (False, True):
-        if jit and not HAS_NUMBA:
-            continue
-        fast = fast_envelope_response(c, T, v, jit=jit)
-        assert fast.output_labels == ref.output_labels
-        for name in ref.output_labels:
-            np.testing.assert_allclose(fast.outputs[name], ref.outputs[name],
-                                       rtol=1e-12, atol=1e-9, err_msg=name)
+    for jit in ENGINE_JITS:
+        _assert_same_outputs(fast_envelope_response(c, T, v, jit=jit), ref)
 
 
 @pytest.mark.parametrize("controller", ["ip+lpf+notch"])
@@ -437,15 +446,9 @@ def test_engines_agree_on_the_structured_paper_loops(structure):
     for loop, v, beta in loops:
         ref = simulate(loop, T, v, beta=beta, engine="control")
         assert [s for s in ref.output_labels if s in extra] == extra
-        for jit in (False, True):
-            if jit and not HAS_NUMBA:
-                continue
-            fast = loop_response(loop, T, v, beta=beta, jit=jit)
-            assert fast.output_labels == ref.output_labels
-            for name in ref.output_labels:
-                np.testing.assert_allclose(
-                    fast.outputs[name], ref.outputs[name], rtol=1e-12,
-                    atol=1e-9, err_msg=f"{loop.kind} {name}")
+        for jit in ENGINE_JITS:
+            _assert_same_outputs(loop_response(loop, T, v, beta=beta,
+                                               jit=jit), ref, loop.kind)
 
 
 # --- the second-order pitch actuator -----------------------------------------
@@ -468,14 +471,8 @@ def test_engines_agree_with_the_pitch_actuator(structure, controller):
     assert ref.output_labels[-len(extra):] == extra
     assert np.max(np.abs(ref.outputs["beta"] - ref.outputs["beta_cmd"])) \
         > 0.1
-    for jit in (False, True):
-        if jit and not HAS_NUMBA:
-            continue
-        fast = fast_envelope_response(c, T, v, jit=jit)
-        assert fast.output_labels == ref.output_labels
-        for name in ref.output_labels:
-            np.testing.assert_allclose(fast.outputs[name], ref.outputs[name],
-                                       rtol=1e-12, atol=1e-9, err_msg=name)
+    for jit in ENGINE_JITS:
+        _assert_same_outputs(fast_envelope_response(c, T, v, jit=jit), ref)
 
 
 @pytest.mark.parametrize("structure", ["rigid", "full"])
@@ -498,12 +495,6 @@ def test_engines_agree_on_the_paper_loops_with_the_pitch_actuator(
         assert {"beta", "beta_cmd", "beta_rate"} <= set(ref.output_labels)
         gap = np.max(np.abs(ref.outputs["beta"] - ref.outputs["beta_cmd"]))
         assert gap > moved or (moved == 0.0 and gap >= 0.0)
-        for jit in (False, True):
-            if jit and not HAS_NUMBA:
-                continue
-            fast = loop_response(loop, T, vk, beta=bk, jit=jit)
-            assert fast.output_labels == ref.output_labels
-            for name in ref.output_labels:
-                np.testing.assert_allclose(
-                    fast.outputs[name], ref.outputs[name], rtol=1e-12,
-                    atol=1e-9, err_msg=f"{loop.kind} {name}")
+        for jit in ENGINE_JITS:
+            _assert_same_outputs(loop_response(loop, T, vk, beta=bk,
+                                               jit=jit), ref, loop.kind)
