@@ -394,7 +394,8 @@ def test_cli_modes_json_and_table():
     assert status == 0 and "drivetrain" in text and "tower" in text
 
 
-@pytest.mark.parametrize("argv, match", [
+#: Structure options the CLI refuses (exit 2, one line naming the rule).
+STRUCTURE_REFUSALS = [
     (["modes", "--turbine", "paper-600kw", "--structure", "tower", "--wind",
       "12"], "a Ct table missing where thrust is needed"),
     (["modes", "--structure", "rigid", "--wind", "12"],
@@ -404,11 +405,7 @@ def test_cli_modes_json_and_table():
      "the structural parameters shaft_stiffness, shaft_damping (Turbine"),
     (["sweep", "low-wind", "--vary", "torque.K_P=1,2", "--out", "x.csv",
       "--structure", "full"], "no structural data"),
-])
-def test_cli_structure_refusals(argv, match, capsys):
-    status, _ = run(argv)
-    assert status == 2
-    assert match in capsys.readouterr().err
+]
 
 
 def test_cli_run_envelope_with_structure_writes_the_signals(tmp_path):
@@ -614,7 +611,7 @@ def test_cli_run_and_modes_with_the_pitch_actuator(tmp_path):
                                rtol=1e-6)
 
 
-@pytest.mark.parametrize("argv, match", [
+@pytest.mark.parametrize("argv, match", STRUCTURE_REFUSALS + [
     (["envelope", "--pitch-actuator", "second-order"],
      "--pitch-actuator second-order on paper-600kw: pitch_actuator "
      "'second-order' needs pitch_omega_n, pitch_damping_ratio"),
@@ -625,7 +622,7 @@ def test_cli_run_and_modes_with_the_pitch_actuator(tmp_path):
     (["modes", "--structure", "rigid", "--wind", "12"],
      "give drivetrain, tower or full (or --pitch-actuator second-order)"),
 ])
-def test_cli_pitch_actuator_refusals(argv, match, capsys):
+def test_cli_structure_and_actuator_refusals(argv, match, capsys):
     status, _ = run(argv)
     assert status == 2
     assert match in capsys.readouterr().err
