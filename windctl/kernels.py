@@ -425,38 +425,42 @@ def _cell(nodes, off, n, x):
 @kernel
 def _bicubic(c, c_off, x_nodes, x_off, nx, y_nodes, y_off, ny, x, y):
     """Value and gradient of packed bicubic patches (flat coefficients
-    ``c[c_off + ((i (ny−1) + j) 4 + p) 4 + q]``), no range check."""
+    ``c[c_off + ((i (ny−1) + j) 4 + p) 4 + q]``), no range check.
+
+    f = Σ_p t^p r_p(u) with the rows r_p(u) = Σ_q c[p, q] u^q, each row
+    summed once; the reads go through float() so that plain Python
+    computes with floats rather than numpy scalars (≈ 3× faster there; the
+    same operations in the same order, so the same numbers)."""
     i = _cell(x_nodes, x_off, nx, x)
     j = _cell(y_nodes, y_off, ny, y)
-    hx = x_nodes[x_off + i + 1] - x_nodes[x_off + i]
-    hy = y_nodes[y_off + j + 1] - y_nodes[y_off + j]
-    t = (x - x_nodes[x_off + i]) / hx
-    u = (y - y_nodes[y_off + j]) / hy
-    base = c_off + (i * (ny - 1) + j) * 16
+    x0 = float(x_nodes[x_off + i])
+    y0 = float(y_nodes[y_off + j])
+    hx = float(x_nodes[x_off + i + 1]) - x0
+    hy = float(y_nodes[y_off + j + 1]) - y0
+    t = (x - x0) / hx
+    u = (y - y0) / hy
+    u2 = u * u
+    u3 = u2 * u
+    k = c_off + (i * (ny - 1) + j) * 16
     f = 0.0
-    ft = 0.0
+    ft = 0.0                       # Σ_p p t^(p−1) r_p
     fu = 0.0
     tp = 1.0                       # t**p
+    tq = 0.0                       # t**(p−1)
     for p in range(4):
-        row = 0.0                  # Σ_q c[p, q] u**q
-        drow = 0.0                 # d/du
-        uq = 1.0
-        for q in range(4):
-            row += c[base + 4 * p + q] * uq
-            if q < 3:
-                drow += (q + 1) * c[base + 4 * p + q + 1] * uq
-            uq *= u
+        a0 = float(c[k])
+        a1 = float(c[k + 1])
+        a2 = float(c[k + 2])
+        a3 = float(c[k + 3])
+        row = 0.0 + a0 + a1 * u + a2 * u2 + a3 * u3
+        drow = 0.0 + a1 + 2.0 * a2 * u + 3.0 * a3 * u2      # d row / du
+        if p > 0:
+            ft += p * tq * row
         f += tp * row
         fu += tp * drow
-        if p < 3:
-            # d/dt of t**(p+1) = (p+1) t**p, paired with row p + 1
-            nrow = 0.0
-            uq = 1.0
-            for q in range(4):
-                nrow += c[base + 4 * (p + 1) + q] * uq
-                uq *= u
-            ft += (p + 1) * tp * nrow
+        tq = tp
         tp *= t
+        k += 4
     return f, ft / hx, fu / hy
 
 

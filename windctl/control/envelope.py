@@ -535,14 +535,16 @@ def envelope_controller(control, dt, omega0, tg0, beta0, name="controller",
     args = controller_arrays(control, dt, omega0, tg0, beta0,
                              estimator_form)
     # the state vector: the ENV_STATE arrays end to end
-    cuts = np.cumsum([args[i].size for i in STATE_POSITIONS])[:-1]
+    ends = np.cumsum([args[i].size for i in STATE_POSITIONS]).tolist()
+    parts = [(i, slice(lo, hi)) for i, lo, hi
+             in zip(STATE_POSITIONS, [0] + ends[:-1], ends)]
     x0 = np.concatenate([args[i] for i in STATE_POSITIONS])
 
     def unpack(x):
         a = list(args)
-        parts = np.split(np.array(x, float), cuts)
-        for i, part in zip(STATE_POSITIONS, parts):
-            a[i] = part
+        x = np.array(x, float)              # a copy: the kernels write it
+        for i, part in parts:
+            a[i] = x[part]
         return a
 
     inputs = ["omega", "v"] + (["Tg_law"] if control.torque_block

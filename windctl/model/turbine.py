@@ -849,7 +849,8 @@ def turbine_outputs(t, x, u, turbine):
     """
     omega, (v, tg, beta) = float(x[0]), (float(a) for a in u)
     _check_signals(t, omega, v, tg, beta, turbine)
-    lam, tt, pt = aero_state(omega, v, beta, turbine)
+    lam, tt, pt = kernels.turbine_aero(omega, v, beta,
+                                       *turbine.kernel_params())
     return np.array([omega, turbine.generator_efficiency * tg * omega, pt,
                      tt, lam])
 
