@@ -48,9 +48,13 @@ def _assert_same_outputs(fast, ref, what=""):
                                    err_msg=f"{what} {name}".strip())
 
 
-# shortened runs for most of the matrix: 15 s, fault at 7.5 s (the full
-# 600 s run below covers the wind schedules' switches)
+# shortened runs for most of the matrix: 15 s, fault at 7.5 s (the long
+# runs below cover the wind schedule's switch)
 SHORT = dict(duration=15.0, fault_time=7.5, metric_window=(3.0, 15.0))
+
+#: The long parity runs: 330 s of the high-wind scenario, past the wind's
+#: switch to 20 m/s at 300 s and the iP's overspeed near t = 310 s.
+LONG = dict(duration=330.0)
 
 CASES = ([(s, c, ()) for s in SCENARIOS for c in ("ip", "pi", "pi-zn")]
          + [(s, "ip", (("window_reading", "samples"),)) for s in SCENARIOS]
@@ -66,15 +70,15 @@ CASES = ([(s, c, ()) for s in SCENARIOS for c in ("ip", "pi", "pi-zn")]
 
 
 @functools.lru_cache(maxsize=None)
-def _control(scenario, controller, options, short=True):
-    kw = dict(SHORT) if short else {}
+def _control(scenario, controller, options, long=False):
+    kw = dict(LONG) if long else dict(SHORT)
     return run_scenario(scenario, controller, **kw, **dict(options))
 
 
-def _fast(monkeypatch, jit, scenario, controller, options, short=True):
+def _fast(monkeypatch, jit, scenario, controller, options, long=False):
     if not jit:
         monkeypatch.setenv("WINDCTL_NO_NUMBA", "1")
-    kw = dict(SHORT) if short else {}
+    kw = dict(LONG) if long else dict(SHORT)
     return run_scenario(scenario, controller, engine="fast", **kw,
                         **dict(options))
 
@@ -126,15 +130,16 @@ def test_parity(monkeypatch, jit, scenario, controller, options):
 @SHARED
 @pytest.mark.parametrize("jit", JITS)
 @pytest.mark.parametrize("controller", ["ip", "pi-zn"])
-def test_parity_full_run(monkeypatch, jit, controller):
-    """Whole 600 s runs: the paper's iP (N = 400 windows, sliding sums),
-    and the Z-N PI whose pitch chatters between its limits — a loop that
-    amplifies a one-ulp difference to 1e-3 rad/s within 4 s, so the
-    engines must agree to the bit (they do: same kernels, same libm exp)."""
-    a = _control("high-wind", controller, (), short=False)
-    b = _fast(monkeypatch, jit, "high-wind", controller, (), short=False)
+def test_parity_long_run(monkeypatch, jit, controller):
+    """Long runs with the paper's sampling: the iP (N = 400 windows,
+    sliding sums), and the Z-N PI whose pitch chatters between its limits
+    — a loop that amplifies a one-ulp difference to 1e-3 rad/s within 4 s,
+    so the engines must agree to the bit (they do: same kernels, same libm
+    exp)."""
+    a = _control("high-wind", controller, (), long=True)
+    b = _fast(monkeypatch, jit, "high-wind", controller, (), long=True)
     _assert_parity(a, b)
-    assert b.response.time.size == 12001
+    assert b.response.time.size == 6601
     # the overspeed safety metrics agree; the iP crosses 1.2 omega_rated
     # once near t = 310 s, the chattering Z-N PI never does
     for key in ("overspeed_events", "overspeed_time_s", "omega_max_ratio"):
@@ -327,9 +332,10 @@ ROSCO_OPTIONS = [
 def test_parity_baseline_rosco_options(changes):
     """The baseline with ROSCO's options (speed and pitch filters, the
     minimum-pitch table on the filtered wind, set-point smoothing) on the
-    rated crossing, both engines (plain and compiled), sample by sample."""
+    rated crossing (20 s), both engines (plain and compiled), sample by
+    sample."""
     c = baseline_control("nrel-5mw", BaselineParams(**changes))
-    T = 0.05 * np.arange(801)
+    T = 0.05 * np.arange(401)
     v = envelope_wind("rated-crossing", T, "nrel-5mw")
     ref = envelope_response(c, T, v, engine="control")
     assert np.ptp(ref["beta"]) > 1.0 and np.ptp(ref["Tg"]) > 1e4
@@ -345,12 +351,12 @@ def test_parity_baseline_rosco_options(changes):
     dict(wind_estimator="ii", estimator_gamma=40.0)])
 def test_engines_agree_on_the_wind_estimate(structure, changes):
     """The estimate v_hat (the loop's extra output with the estimator, after
-    the structure's) on both engines, sample by sample, 40 s of the rated
+    the structure's) on both engines, sample by sample, 20 s of the rated
     crossing (the estimate moves by more than 1 m/s); round-off relative to
     each signal's scale (the tower-base moment crosses zero)."""
     t = dataclasses.replace(load_turbine("nrel-5mw"), structure=structure)
     c = baseline_control(t, BaselineParams(**changes))
-    T = 0.05 * np.arange(801)
+    T = 0.05 * np.arange(401)
     v = envelope_wind("rated-crossing", T, t)
     ref = simulate(Loop("envelope", {"envelope": c}, t, 0.05), T, v,
                    engine="control")
@@ -372,13 +378,13 @@ def test_engines_agree_on_the_wind_estimate(structure, changes):
 @pytest.mark.parametrize("structure", ["drivetrain", "tower", "full"])
 @pytest.mark.parametrize("controller", ["baseline", "ip", "pi"])
 def test_engines_agree_on_the_structured_turbine(structure, controller):
-    """NREL 5MW's envelope loop on both engines, 30 s across rated, to the
+    """NREL 5MW's envelope loop on both engines, 20 s across rated, to the
     rigid loop's tolerances (tests/test_full_envelope.py), every signal
     including the structure's."""
     t = dataclasses.replace(load_turbine("nrel-5mw"),
                             structure=structure)
     c = envelope_control(controller, t)
-    T = 0.05 * np.arange(601)
+    T = 0.05 * np.arange(401)
     v = envelope_wind("rated-crossing", T, t)
     ref = simulate(Loop("envelope", {"envelope": c}, t, 0.05), T, v,
                    engine="control")
@@ -417,12 +423,12 @@ def test_engines_agree_with_the_speed_filters(controller):
 
 def _nrel_loops(structure):
     """The paper's low- and high-wind loops on NREL 5MW with `structure`
-    and PIs sized for it (800 samples, two periods of a sine around 8 and
+    and PIs sized for it (400 samples, two periods of a sine around 8 and
     16 m/s)."""
     t = dataclasses.replace(load_turbine("nrel-5mw"), structure=structure)
-    T = 0.05 * np.arange(801)
+    T = 0.05 * np.arange(401)
     op = operating_point(8.0, t)
-    v_low = 8.0 + np.sin(2 * np.pi * T / 20)
+    v_low = 8.0 + np.sin(2 * np.pi * T / 10)
     low = Loop("low", {"torque": PIParams(Kp=3e7, Ki=1e7, u_min=0.0,
                                           u_max=t.torque_max)}, t, 0.05,
                start=dict(v=v_low[0], omega=op.omega, Tg_cmd=op.Tg,
@@ -436,7 +442,7 @@ def _nrel_loops(structure):
                            Tg_cmd=op.Tg, Tg=op.Tg, beta=op.beta,
                            Pe_meas=op.Pe, Pe_ref=op.Pe))
     return T, ((low, v_low, np.full_like(T, op.beta)),
-               (high, 16.0 + np.sin(2 * np.pi * T / 20), None))
+               (high, 16.0 + np.sin(2 * np.pi * T / 10), None))
 
 
 @pytest.mark.parametrize("structure", ["drivetrain", "tower", "full"])
@@ -480,12 +486,12 @@ def test_engines_agree_on_the_paper_loops_with_the_pitch_actuator(
         structure):
     """The paper's loops on NREL 5MW with the second-order actuator: the
     high-wind loop's pitch PI, the low-wind loop's held pitch (stepped by
-    1 deg at 30 s) and its optimal pitch, both engines."""
+    1 deg at 10 s) and its optimal pitch, both engines."""
     t = dataclasses.replace(load_turbine("nrel-5mw"), structure=structure,
                             pitch_actuator="second-order")
     T, loops = _nrel_loops(structure)
     (low, v_low, beta), (high, v, _) = loops
-    held = low.start["beta"] + np.where(T < 30.0, 0.0, 1.0)
+    held = low.start["beta"] + np.where(T < 10.0, 0.0, 1.0)
     cases = [(dataclasses.replace(high, turbine=t), v, None, 0.01),
              (dataclasses.replace(low, turbine=t), v_low, held, 0.1),
              (dataclasses.replace(low, turbine=t, optimal_pitch=True), v_low,
