@@ -130,7 +130,8 @@ def test_model_errors_exit_2_with_message(argv, match, capsys):
 def test_run_writes_csv_and_plot(tmp_path, capsys):
     csv_path, png = tmp_path / "r.csv", tmp_path / "r.png"
     status, text = run(["run", "high-wind", "--controller", "pi", "--dt",
-                        "0.1", "--csv", str(csv_path), "--plot", str(png)])
+                        "0.1", "--duration", "60", "--csv", str(csv_path),
+                        "--plot", str(png)])
     assert status == 0
     assert "omega_mae" in text and "pe_mae_kw" in text
     header = csv_path.read_text().splitlines()[0]

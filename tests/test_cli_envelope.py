@@ -77,8 +77,10 @@ def test_run_envelope_scenario(turbine, controller, toml_turbine, tmp_path):
 
 
 def test_run_envelope_domain_error_is_one_line(capsys):
+    # python-control; a 100 s run (steps each 20 s) leaves the rotor
+    # table's lambda range at t = 62.7 s
     status, _ = run(["run", "gust-step", "--turbine", "nrel-5mw",
-                     "--controller", "ip"])
+                     "--controller", "ip", "--duration", "100"])
     assert status == 2
     err = capsys.readouterr().err.strip()
     assert err.startswith("windctl run: error: block 'turbine': lambda = ")

@@ -338,7 +338,7 @@ def test_a_users_block_replaces_the_torque_law():
                             torque_mode="track", torque_gains=None,
                             torque_block=_users_torque_law(k), lam_opt=lam)
     r = run_envelope("rated-crossing", control=c, turbine=NREL,
-                     engine="control", duration=120.0)
+                     engine="control", duration=60.0)
     w, tg, mode = r.signals["omega"], r.signals["Tg"], r.signals["mode"]
     step = NREL.torque_rate_max * 0.05
     acts = (mode[1:] == 0) & (mode[:-1] == 0)

@@ -36,8 +36,11 @@ def test_pi_presets():
 @pytest.mark.parametrize("scenario", SCENARIOS)
 @pytest.mark.parametrize("controller", ["ip", "pi", "pi-zn"])
 def test_every_scenario_runs_with_finite_metrics(scenario, controller):
+    # the fast engine (tests/test_engine.py runs each of these on both
+    # engines and finds the same samples)
     r = run_scenario(scenario, controller, duration=90.0, dt=0.1,
-                     metric_window=(30.0, 90.0), fault_time=60.0)
+                     metric_window=(30.0, 90.0), fault_time=60.0,
+                     engine="fast")
     flat = {k: v for k, v in r.metrics.items()
             if k not in ("before", "after", "window")}
     assert all(math.isfinite(v) for v in flat.values())
