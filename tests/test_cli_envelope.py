@@ -138,17 +138,6 @@ def test_envelope_report_is_deterministic(tmp_path):
     assert {r["turbine"] for r in rows} == {"nrel-5mw"}
 
 
-def test_envelope_figures(tmp_path):
-    out = tmp_path / "figs"
-    status, text = run(["envelope", "--turbine", "paper-600kw", "--report",
-                        str(tmp_path / "e.md"), "--out", str(out)])
-    assert status == 0
-    names = sorted(p.name for p in out.iterdir())
-    assert names == ["paper-600kw-envelope-ramp.png",
-                     "paper-600kw-gust-step.png",
-                     "paper-600kw-rated-crossing.png"]
-
-
 def test_envelope_out_runs_each_run_once_and_draws_those(tmp_path,
                                                          monkeypatch):
     import windctl.cli.studies
@@ -170,10 +159,14 @@ def test_envelope_out_runs_each_run_once_and_draws_those(tmp_path,
     for module in (windctl.report.envelope, windctl.studies.envelope):
         monkeypatch.setattr(module, "run_envelope", counted_run)
     monkeypatch.setattr(windctl.cli.studies, "plot_envelope", recorded_plot)
+    out = tmp_path / "figs"
     status, text = run(["envelope", "--turbine", "paper-600kw", "--report",
-                        str(tmp_path / "e.md"), "--out", str(tmp_path)])
+                        str(tmp_path / "e.md"), "--out", str(out)])
     assert status == 0
     assert "report written to" in text and "(18 runs" in text
+    assert sorted(p.name for p in out.iterdir()) == [
+        "paper-600kw-envelope-ramp.png", "paper-600kw-gust-step.png",
+        "paper-600kw-rated-crossing.png"]
     assert len(made) == 18               # 3 scenarios x 6 variants, once
     assert [t for t, _ in drawn] == [f"paper-600kw, {s}" for s in (
         "envelope-ramp", "rated-crossing", "gust-step")]

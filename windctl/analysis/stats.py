@@ -299,13 +299,16 @@ def paired_differences(df, metric, baseline, by="wind", pair_on="seed",
     wide = ok.pivot_table(index=by + [pair_on], columns=controller_column,
                           values=metric, aggfunc="first")
     rows = []
+    columns = list(wide.columns)
     for keys, group in wide.groupby(level=list(range(len(by))), sort=True):
         keys = keys if isinstance(keys, tuple) else (keys,)
-        for c in group.columns:
+        values = group.to_numpy(dtype=float)        # seeds x controllers
+        base = values[:, columns.index(baseline)]
+        for i, c in enumerate(columns):
             if c == baseline:
                 continue
-            pair = group[[c, baseline]].dropna()
-            d = (pair[c] - pair[baseline]).to_numpy(dtype=float)
+            both = ~(np.isnan(values[:, i]) | np.isnan(base))
+            d = values[both, i] - base[both]
             n = d.size
             mean = float(np.mean(d)) if n else math.nan
             std = float(np.std(d, ddof=1)) if n >= 2 else math.nan
@@ -317,7 +320,7 @@ def paired_differences(df, metric, baseline, by="wind", pair_on="seed",
                 # controllers apart by a constant) lose nothing more
                 p = float(2.0 * student_t.sf(abs(mean) / (std / math.sqrt(n)),
                                              n - 1))
-            base_mean = float(pair[baseline].mean()) if n else math.nan
+            base_mean = float(np.mean(base[both])) if n else math.nan
             lo, hi = mean - h, mean + h
             resolved = bool(lo > 0 or hi < 0)       # False for NaN
             size = threshold * abs(base_mean)
