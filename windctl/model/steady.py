@@ -29,6 +29,7 @@ outside a rotor table's λ or β range a
 checked against :func:`control.find_operating_point` in the tests.
 """
 
+import functools
 import math
 from dataclasses import dataclass, asdict, replace
 
@@ -106,7 +107,14 @@ def surface_maximum(surface, beta=0.0):
     >>> round(lam, 3), round(cpm, 5)     # the spline's maximum
     (7.643, 0.46603)
     """
-    beta = float(check_finite("beta", beta))
+    return _surface_maximum(surface, float(check_finite("beta", beta)))
+
+
+@functools.lru_cache(maxsize=1024)
+def _surface_maximum(surface, beta):
+    """:func:`surface_maximum` of a checked pitch, remembered per surface
+    and pitch (surfaces are immutable: an analytic one is keyed by its
+    coefficients, a table by the object)."""
     lo, hi = _lambda_bounds(surface, beta)
     if not math.isinf(surface.lambda_range[1]):
         grid = np.linspace(lo, hi, 2001)
