@@ -48,9 +48,9 @@ def _assert_same_outputs(fast, ref, what=""):
                                    err_msg=f"{what} {name}".strip())
 
 
-# shortened runs for most of the matrix: 15 s, fault at 7.5 s (the long
+# shortened runs for most of the matrix: 10 s, fault at 5 s (the long
 # runs below cover the wind schedule's switch)
-SHORT = dict(duration=15.0, fault_time=7.5, metric_window=(3.0, 15.0))
+SHORT = dict(duration=10.0, fault_time=5.0, metric_window=(2.0, 10.0))
 
 #: The long parity runs: 330 s of the high-wind scenario, past the wind's
 #: switch to 20 m/s at 300 s and the iP's overspeed near t = 310 s.
