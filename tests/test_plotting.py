@@ -378,9 +378,12 @@ def test_linear_plots_reject_other_objects():
 @pytest.mark.parametrize("name, magic", [("fig.png", b"\x89PNG"),
                                          ("fig.pdf", b"%PDF"),
                                          ("sub/FIG.PNG", b"\x89PNG")])
-def test_save_figure_by_extension(low, tmp_path, name, magic):
+def test_save_figure_by_extension(tmp_path, name, magic):
     path = tmp_path / name
-    out = save_figure(plot_result(low["ip"]), path)
+    fig, ax = plt.subplots()
+    ax.plot([0.0, 1.0], [1.0, 0.0])
+    out = save_figure(fig, path)
+    plt.close(fig)
     assert out == str(path)
     assert path.read_bytes()[:len(magic)] == magic
 
