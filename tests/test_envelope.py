@@ -42,6 +42,33 @@ def test_continuous_optimum_agrees_with_the_file_and_a_fine_search():
                                atol=1e-8)
 
 
+class _Parabola:
+    """A user's surface (not hashable, not one of windctl's):
+    Cp = 0.4 − 0.01 (λ − 8)², whose maximum is (8, 0.4) at any pitch."""
+    __hash__ = None
+    lambda_range = (1.0, 15.0)
+    beta_range = (-1.0, 30.0)
+
+    def cp(self, lam, beta):
+        return 0.4 - 0.01 * (np.asarray(lam, dtype=float) - 8.0) ** 2
+
+
+@pytest.mark.parametrize("surface", ["paper", "nrel", "users"])
+def test_a_remembered_optimum_is_the_computed_one(surface):
+    s = {"paper": PAPER.surface, "nrel": NREL.surface,
+         "users": _Parabola()}[surface]
+    first = surface_maximum(s, 2.0)
+    assert surface_maximum(s, 2.0) == first            # asked again
+    if surface == "users":
+        np.testing.assert_allclose(first, (8.0, 0.4), atol=1e-9)
+    else:   # the same as a bounded search of the surface itself
+        grid = np.linspace(max(s.lambda_range[0], 2.0),
+                           min(s.lambda_range[1], 14.0), 200_001)
+        cps = np.asarray(s.cp(grid, 2.0))
+        np.testing.assert_allclose(first[0], grid[np.argmax(cps)], atol=1e-4)
+        np.testing.assert_allclose(first[1], cps.max(), rtol=1e-9)
+
+
 def test_analytic_optimum_is_todays():
     assert surface_maximum(PAPER.surface, 0.0) == \
         windctl.optimal_tip_speed_ratio()

@@ -37,6 +37,7 @@ import numpy as np
 from scipy.optimize import brentq, minimize, minimize_scalar
 
 from .._checks import check_finite, check_positive, check_real, InputTypeError
+from .rotor import AnalyticSurface, TableSurface
 from .turbine import aero_state, load_turbine
 
 __all__ = ["REGIONS", "REGION_NAMES", "MAX_WIND_SPEED", "GRID_PITCH_TOLERANCE",
@@ -107,14 +108,14 @@ def surface_maximum(surface, beta=0.0):
     >>> round(lam, 3), round(cpm, 5)     # the spline's maximum
     (7.643, 0.46603)
     """
-    return _surface_maximum(surface, float(check_finite("beta", beta)))
+    beta = float(check_finite("beta", beta))
+    if isinstance(surface, (AnalyticSurface, TableSurface)):
+        return _remembered_maximum(surface, beta)
+    return _surface_maximum(surface, beta)      # a user's surface
 
 
-@functools.lru_cache(maxsize=1024)
 def _surface_maximum(surface, beta):
-    """:func:`surface_maximum` of a checked pitch, remembered per surface
-    and pitch (surfaces are immutable: an analytic one is keyed by its
-    coefficients, a table by the object)."""
+    """:func:`surface_maximum` of a checked pitch."""
     lo, hi = _lambda_bounds(surface, beta)
     if not math.isinf(surface.lambda_range[1]):
         grid = np.linspace(lo, hi, 2001)
@@ -124,6 +125,12 @@ def _surface_maximum(surface, beta):
                           bounds=(lo, hi), method="bounded",
                           options={"xatol": 1e-10})
     return float(res.x), float(-res.fun)
+
+
+#: :func:`_surface_maximum` remembered per surface and pitch, for windctl's
+#: own surfaces, which are immutable (an analytic one is keyed by its
+#: coefficients, a table, with read-only arrays, by the object).
+_remembered_maximum = functools.lru_cache(maxsize=1024)(_surface_maximum)
 
 
 def grid_optimum(table, beta=0.0):
