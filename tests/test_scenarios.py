@@ -36,8 +36,8 @@ def test_pi_presets():
 @pytest.mark.parametrize("scenario", SCENARIOS)
 @pytest.mark.parametrize("controller", ["ip", "pi", "pi-zn"])
 def test_every_scenario_runs_with_finite_metrics(scenario, controller):
-    # the fast engine (tests/test_engine.py runs each of these on both
-    # engines and finds the same samples)
+    # the fast engine (tests/test_engine.py runs each scenario and
+    # controller on both engines, at dt = 0.05 s, and finds the same samples)
     r = run_scenario(scenario, controller, duration=90.0, dt=0.1,
                      metric_window=(30.0, 90.0), fault_time=60.0,
                      engine="fast")
@@ -70,7 +70,7 @@ def test_high_wind_settles_near_paper_pitch():
     """Paper: β ≈ 21° until 300 s, ≈ 29° after, T_g ≈ 130 kN·m.
 
     On the fast engine: the same loop as on python-control to 1e-9 rad/s
-    (tests/test_engine.py: this case over 60 s, and whole 600 s runs)."""
+    (tests/test_engine.py: this case over 10 s, the iP over 330 s)."""
     r = run_scenario("high-wind", "ip", window_reading="samples",
                      engine="fast")
     t, beta = r.signal("time"), r.signal("beta")
