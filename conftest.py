@@ -27,6 +27,18 @@ def _doctest_namespace(doctest_namespace):
     doctest_namespace.update(windctl=windctl, np=np)
 
 
+@pytest.fixture
+def own_presets():
+    """The controller presets a test registers (a docs page, a notebook)
+    are removed after it, so that no other test in this process meets
+    them."""
+    from windctl.studies import scenarios
+    before = set(scenarios.CONTROLLERS)
+    yield
+    for key in set(scenarios.CONTROLLERS) - before:
+        scenarios.unregister_controller(key)
+
+
 @pytest.fixture(scope="session")
 def dask_cluster():
     """A local Dask cluster of two worker processes, shared by the tests

@@ -19,7 +19,6 @@ import re
 
 import pytest
 
-from windctl.studies import scenarios
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 PAGES = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
@@ -55,16 +54,6 @@ def test_every_task_page_has_examples():
     for page in (ROOT / "docs").glob("*.md"):
         if page.name not in generated:
             assert blocks(page), f"{_name(page)} has no python example"
-
-
-@pytest.fixture
-def own_presets():
-    """The controller presets a page registers are removed after it, so
-    that no other test in this process meets them."""
-    before = set(scenarios.CONTROLLERS)
-    yield
-    for key in set(scenarios.CONTROLLERS) - before:
-        scenarios.unregister_controller(key)
 
 
 @pytest.mark.parametrize("page", PAGES_WITH_CODE, ids=_name)

@@ -1,40 +1,88 @@
-"""Every notebook in notebooks/ runs from a clean kernel, headless.
+"""Every notebook in notebooks/ runs from a fresh IPython shell, headless.
 
-Each notebook is executed with nbclient in a fresh ``python3`` kernel whose
-working directory is a temporary folder (nothing is written into the
-repository) and whose ``PYTHONPATH`` starts with the repository root, so
-that the kernel imports the windctl under test whether it is installed
-(``pip install -e .``) or not (``PYTHONPATH=.``).  Any error in a cell fails
-the test.  The notebooks are stored without outputs; that is checked too.
+Each notebook's code cells run in order in a new IPython shell (the
+interpreter of a Jupyter kernel) inside the test process, so that the
+notebook runs the windctl under test and the imports of python-control,
+scipy and matplotlib are paid once for all eight.  The working directory is
+a temporary folder (nothing is written into the repository); matplotlib
+draws on its Agg canvas, and after each cell every open figure is drawn, as
+Jupyter's inline backend does, then closed.  Any error in a cell fails the
+test, and so does anything a cell writes to stderr or any warning it gives
+under Python's default warning filters (what a kernel prints).  The
+notebooks are stored without outputs; that is checked too.
 """
 
-import os
+import sys
 import time
+import warnings
 from pathlib import Path
 
+import matplotlib
 import pytest
 
 nbformat = pytest.importorskip("nbformat")
-nbclient = pytest.importorskip("nbclient")
-pytest.importorskip("ipykernel")
+interactiveshell = pytest.importorskip("IPython.core.interactiveshell")
+capture = pytest.importorskip("IPython.utils.capture")
+traitlets_config = pytest.importorskip("traitlets.config")
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 NOTEBOOKS = sorted((ROOT / "notebooks").glob("*.ipynb"))
 
-#: Largest time one cell may take (s); the slowest cells run a sweep of
-#: 169 runs of 600 s on the fast engine, or three 600 s runs of a
-#: home-made block on python-control (≈ 5–10 s each on a 2-core machine).
-CELL_TIMEOUT = 300
+#: Python's default warning filters, as a kernel has them (DeprecationWarning
+#: shown for code run in ``__main__``, that is the notebook's own cells)
+_DEFAULT_FILTERS = (
+    ("default", DeprecationWarning, "__main__"),
+    ("ignore", DeprecationWarning, ""),
+    ("ignore", PendingDeprecationWarning, ""),
+    ("ignore", ImportWarning, ""),
+    ("ignore", ResourceWarning, ""),
+)
 
 
-def _kernel_env():
-    env = dict(os.environ)
-    env["PYTHONPATH"] = os.pathsep.join(
-        [str(ROOT)] + ([env["PYTHONPATH"]] if env.get("PYTHONPATH") else []))
-    # the notebook's own backend (inline), as a user gets it; Agg set for
-    # the test process would make plt.show() warn
-    env.pop("MPLBACKEND", None)
-    return env
+class _Shell(interactiveshell.InteractiveShell):
+    """An IPython shell with no event loop to attach a GUI to."""
+
+    def enable_gui(self, gui=None):
+        pass
+
+
+def _run_notebook(nb):
+    """Run `nb`'s code cells in a fresh shell; returns (cells, figures):
+    per code cell (source, success, stdout, stderr, warnings), and the
+    number of figures drawn."""
+    config = traitlets_config.Config()
+    config.HistoryManager.enabled = False
+    _Shell.clear_instance()
+    shell = _Shell.instance(config=config)
+    main = sys.modules.get("__main__")
+    cells, figures = [], 0
+    try:
+        with matplotlib.rc_context(), warnings.catch_warnings(record=True) as caught:
+            warnings.resetwarnings()
+            for action, category, module in reversed(_DEFAULT_FILTERS):
+                warnings.filterwarnings(action, category=category, module=module)
+            for cell in nb.cells:
+                if cell.cell_type != "code":
+                    continue
+                del caught[:]
+                with capture.capture_output(display=False) as out:
+                    result = shell.run_cell(cell.source, store_history=True)
+                    for number in plt.get_fignums():
+                        plt.figure(number).canvas.draw()
+                        figures += 1
+                    plt.close("all")
+                cells.append((cell.source, result, out.stdout, out.stderr,
+                              [str(w.message) for w in caught]))
+                if not result.success:
+                    break
+    finally:
+        plt.close("all")
+        _Shell.clear_instance()
+        if main is not None:
+            sys.modules["__main__"] = main
+    return cells, figures
 
 
 def test_there_are_notebooks():
@@ -61,25 +109,20 @@ def test_notebook_is_stored_without_outputs(path):
 
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.stem)
-def test_notebook_runs_without_error(path, tmp_path):
+def test_notebook_runs_without_error(path, tmp_path, monkeypatch,
+                                     own_presets):
     nb = nbformat.read(path, as_version=4)
-    client = nbclient.NotebookClient(
-        nb, timeout=CELL_TIMEOUT, kernel_name="python3",
-        resources={"metadata": {"path": str(tmp_path)}})
+    monkeypatch.chdir(tmp_path)
     t0 = time.perf_counter()
-    client.execute(env=_kernel_env())        # raises CellExecutionError
-    elapsed = time.perf_counter() - t0
-    print(f"{path.name}: {elapsed:.1f} s")
+    cells, figures = _run_notebook(nb)
+    print(f"{path.name}: {time.perf_counter() - t0:.1f} s")
     code = [c for c in nb.cells if c.cell_type == "code"]
-    assert all(c.execution_count for c in code)
-    errors = [o for c in code for o in c.outputs if o.output_type == "error"]
-    assert errors == []
-    # no warnings or tracebacks printed to stderr
-    stderr = [o.text for c in code for o in c.outputs
-              if o.output_type == "stream" and o.name == "stderr"]
-    assert stderr == []
-    # every figure was rendered
-    figures = [o for c in code for o in c.outputs
-               if "image/png" in o.get("data", {})]
-    assert figures
+    failed = [(source, result.error_before_exec or result.error_in_exec)
+              for source, result, *_ in cells if not result.success]
+    assert failed == []
+    assert len(cells) == len(code)
+    # no warnings or tracebacks printed to stderr, no warning given
+    assert [err for *_, err, _ in cells if err] == []
+    assert [w for *_, w in cells if w] == []
+    assert figures                               # figures were drawn
     assert list(tmp_path.iterdir()) == []       # and nothing was saved
