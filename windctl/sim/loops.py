@@ -1,5 +1,9 @@
 """Closed loops joined with :func:`control.interconnect` and named signals.
 
+Each loop is python-control's interconnection, as an
+:class:`~windctl.sim.interconnection.Interconnection` (which solves each
+sample's static loop once instead of twice: the same samples).
+
 Low wind (SISO, Section IV.A, the paper's Fig. 3)::
 
     v ──► reference ──omega_ref──► torque ──Tg_cmd──► actuator ──Tg──► turbine
@@ -50,6 +54,7 @@ from ..model.steady import operating_point
 from ..model.turbine import (load_turbine, turbine_system,
                              steady_structure_state)
 from ..model.structure import structure_signals
+from .interconnection import interconnect
 
 __all__ = ["Loop", "LOOP_KINDS", "low_wind_loop", "high_wind_loop",
            "envelope_loop", "envelope_start", "initial_state", "wiring",
@@ -164,7 +169,7 @@ def low_wind_loop(torque, dt=DEFAULT_DT, turbine=None, fault=None,
                                dt=dt, name="pitch_command"))
     if optimal_pitch or actuated:
         outputs += ["beta"]
-    return ct.interconnect(
+    return interconnect(
         blocks, inplist=["v", "beta_in"][:len(inputs)] if actuated
         else None, inputs=inputs, outputs=outputs + _extra_outputs(ctrl),
         name=name)
@@ -203,7 +208,7 @@ def high_wind_loop(pitch, torque, dt=DEFAULT_DT, turbine=None, fault=None,
               rated_reference(p, omega_ref, power_ref),
               _commanding(_measuring(c_pitch, p), p), c_torque,
               torque_actuator(fault), _measuring(power_sensor(dt, p), p)]
-    return ct.interconnect(
+    return interconnect(
         blocks, inputs=["v"],
         outputs=list(HIGH_WIND_OUTPUTS)
         + list(structure_signals(p.structure, p.pitch_actuator))
@@ -305,7 +310,7 @@ def envelope_loop(control, dt, v0, substeps=1, name="envelope"):
     laws = [_measuring(b, p) for b in (control.torque_block,
                                        control.pitch_block)
             if b is not None]
-    loop = ct.interconnect([turb, _commanding(_measuring(ctrl, p), p),
+    loop = interconnect([turb, _commanding(_measuring(ctrl, p), p),
                             *laws], inputs=["v"],
                            outputs=list(ENVELOPE_SIGNALS)
                            + list(structure_signals(p.structure,
@@ -335,7 +340,7 @@ def _library_loop(control, dt, v0, substeps, name):
     turb = turbine_system(p, dt=dt, substeps=substeps)
     lib = control.open(dt)
     ctrl = discon_controller(lib, w0, tg0, b0)
-    loop = ct.interconnect([turb, _measuring(ctrl, p)], inputs=["v"],
+    loop = interconnect([turb, _measuring(ctrl, p)], inputs=["v"],
                            outputs=list(ENVELOPE_SIGNALS)
                            + list(structure_signals(p.structure)),
                            name=name)

@@ -1,0 +1,115 @@
+"""The interconnection that solves each sample's static loop once, against
+python-control's own :class:`control.InterconnectedSystem`."""
+
+import copy
+
+import numpy as np
+import pytest
+import control as ct
+
+from windctl.sim.interconnection import Interconnection, interconnect
+from windctl.sim.loops import Loop
+from windctl.model.steady import operating_point
+from windctl.model.turbine import load_turbine
+from windctl.studies.envelope import envelope_control
+from windctl.studies.scenarios import paper_ip_params, paper_pi_params
+
+DT = 0.05
+T = np.arange(401) * DT                  # 20 s
+
+
+def _plain(sys):
+    """The same interconnection as python-control's own class."""
+    plain = copy.copy(sys)
+    plain.__class__ = ct.InterconnectedSystem
+    return plain
+
+
+def _wind(t, mean):
+    return mean + 0.8 * np.sin(0.3 * t) + 0.3 * np.sin(1.7 * t)
+
+
+PAPER = load_turbine("paper-600kw")
+LOW = operating_point(7.0, PAPER, envelope=False)
+W0, TG0 = PAPER.omega_rated, PAPER.power_rated / PAPER.omega_rated
+HIGH_START = dict(v=14.0, omega=W0, omega_ref=W0, Tg_cmd=TG0, Tg=TG0,
+                  beta=8.0, Pe_meas=PAPER.generator_efficiency * TG0 * W0,
+                  Pe_ref=PAPER.power_rated)
+
+
+def _high():
+    return Loop("high", paper_pi_params("high-wind"), PAPER,
+                start=HIGH_START)
+
+
+LOOPS = {
+    "low-wind iP": lambda: Loop(
+        "low", paper_ip_params("low-wind"),
+        PAPER, start=dict(v=7.0, omega=LOW.omega, omega_ref=LOW.omega,
+                          Tg_cmd=LOW.Tg, Tg=LOW.Tg, beta=0.0)),
+    "high-wind PI": _high,
+    "envelope baseline, NREL 5MW": lambda: Loop(
+        "envelope", {"envelope": envelope_control("baseline", "nrel-5mw")},
+        "nrel-5mw"),
+}
+
+
+@pytest.mark.parametrize("make", LOOPS.values(), ids=LOOPS.keys())
+def test_same_samples_as_pythoncontrols_interconnection(make):
+    loop = make()
+    mean = {"low": 7.0, "high": 14.0, "envelope": 9.0}[loop.kind]
+    v = _wind(T, mean)
+    sys = loop.system_at(v[0])
+    assert isinstance(sys, Interconnection)
+    assert isinstance(sys, ct.InterconnectedSystem)
+    u = v if loop.kind != "low" else np.vstack([v, np.zeros_like(v)])
+    x0 = loop.initial_state(sys)
+    ours = ct.input_output_response(sys, T, u, x0)
+    theirs = ct.input_output_response(_plain(sys), T, u, x0)
+    np.testing.assert_array_equal(ours.outputs, theirs.outputs)
+    np.testing.assert_array_equal(ours.states, theirs.states)
+    assert np.ptp(ours.outputs[0]) > 0.01          # the loop does move
+
+
+def test_one_static_solve_a_sample(monkeypatch):
+    loop = _high()
+    sys = loop.system()
+    solves = []
+    solve = ct.InterconnectedSystem._compute_static_io
+
+    def counted(self, t, x, u):
+        solves.append(t)
+        return solve(self, t, x, u)
+
+    monkeypatch.setattr(ct.InterconnectedSystem, "_compute_static_io",
+                        counted)
+    x0 = loop.initial_state(sys)
+    ct.input_output_response(sys, T[:50], 14.0, x0)
+    assert len(solves) == 50                    # python-control's: 2 × 50 + 1
+    del solves[:]
+    ct.input_output_response(_plain(sys), T[:50], 14.0, x0)
+    assert len(solves) == 101
+
+
+def test_new_parameters_are_not_answered_from_the_last_run():
+    gain = ct.nlsys(None, lambda t, x, u, params: params.get("k", 2.0) * u,
+                    inputs="u", outputs="y", dt=0.1, name="gain",
+                    params={"k": 2.0})
+    double = ct.nlsys(None, lambda t, x, u, params: 2 * u, inputs="y",
+                      outputs="z", dt=0.1, name="double")
+    sys = interconnect([gain, double], inputs="u", outputs="z")
+    # the first run ends at t = 0 with u = 1; the second starts there
+    first = ct.input_output_response(sys, [-0.1, 0.0], 1.0)
+    second = ct.input_output_response(sys, np.array([0.0, 0.1]), 1.0,
+                                      params={"k": 3.0})
+    np.testing.assert_array_equal(first.outputs, [4.0, 4.0])
+    np.testing.assert_array_equal(second.outputs, [6.0, 6.0])
+
+
+def test_a_linear_interconnection_stays_pythoncontrols():
+    g = ct.ss([[0.5]], [[1.0]], [[1.0]], [[0.0]], dt=0.1, inputs="u",
+              outputs="y", name="g")
+    h = ct.ss([], [], [], [[2.0]], dt=0.1, inputs="y", outputs="z",
+              name="h")
+    sys = interconnect([g, h], inputs="u", outputs="z")
+    assert type(sys) is ct.LinearICSystem
