@@ -8,7 +8,7 @@ from importlib import metadata
 os.environ.setdefault("MPLBACKEND", "Agg")
 
 # Bytecode caches: the suite starts many Python processes (the xdist
-# workers, notebook kernels, process pools, Dask workers, CLI subprocesses).
+# workers, process pools, Dask workers, CLI subprocesses).
 # Where PYTHONDONTWRITEBYTECODE is set and the packages were installed
 # without their bytecode (the README's `pip install --no-compile`), each of
 # them would compile every module it imports again, ≈ 4-6 s of CPU a
@@ -94,7 +94,7 @@ def pytest_collection_modifyitems(config, items):
 def pytest_configure(config):
     # with numba, compile the fast engine's kernels once in the controlling
     # process (they go to numba's on-disk cache), before the xdist workers,
-    # process pools, Dask workers and notebook kernels start: otherwise each
+    # process pools and Dask workers start: otherwise each
     # of those that starts before the cache exists compiles them again
     # (≈ 10-20 s of CPU each in a fresh clone); with a warm cache this only
     # loads it (≈ 1 s)
