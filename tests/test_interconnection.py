@@ -71,9 +71,14 @@ def test_same_samples_as_pythoncontrols_interconnection(make):
     assert np.ptp(ours.outputs[0]) > 0.01          # the loop does move
 
 
-def test_one_static_solve_a_sample(monkeypatch):
-    loop = _high()
-    sys = loop.system()
+@pytest.mark.parametrize("name", ["high-wind PI",
+                                  "envelope baseline, NREL 5MW"])
+def test_one_static_solve_a_sample(monkeypatch, name):
+    # the envelope loop's state has NaNs (unused buffers): they match too
+    loop = LOOPS[name]()
+    sys = loop.system_at(14.0)
+    x0 = loop.initial_state(sys)
+    assert name.startswith("high") or np.isnan(x0).any()
     solves = []
     solve = ct.InterconnectedSystem._compute_static_io
 
@@ -83,7 +88,6 @@ def test_one_static_solve_a_sample(monkeypatch):
 
     monkeypatch.setattr(ct.InterconnectedSystem, "_compute_static_io",
                         counted)
-    x0 = loop.initial_state(sys)
     ct.input_output_response(sys, T[:50], 14.0, x0)
     assert len(solves) == 50                    # python-control's: 2 × 50 + 1
     del solves[:]

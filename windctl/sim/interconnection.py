@@ -29,19 +29,22 @@ class Interconnection(ct.InterconnectedSystem):
     Made by :func:`interconnect`; everything else is python-control's.
     """
 
-    _static_io = None           # (t, x, u, (ulist, ylist)) of the last solve
+    _static_io = None       # (key of (t, x, u), (ulist, ylist)) last solved
 
     def _update_params(self, params):
         self._static_io = None
         super()._update_params(params)
 
     def _compute_static_io(self, t, x, u):
+        # the key is the bytes of (t, x, u): NaN states (unused buffers)
+        # match, and -0.0 and 0.0 do not
+        key = (np.float64(t).tobytes(), np.asarray(x, float).tobytes(),
+               np.asarray(u, float).tobytes())
         last = self._static_io
-        if (last is not None and last[0] == t
-                and np.array_equal(last[1], x) and np.array_equal(last[2], u)):
-            return last[3]
+        if last is not None and last[0] == key:
+            return last[1]
         solved = super()._compute_static_io(t, x, u)
-        self._static_io = (t, np.array(x, float), np.array(u, float), solved)
+        self._static_io = (key, solved)
         return solved
 
 
