@@ -238,7 +238,11 @@ def _alive(pid):
 @pytest.mark.skipif(not Path("/proc/self/task").exists(),
                     reason="needs /proc to find the worker processes")
 def test_ctrl_c_exits_130_and_stops_the_workers(tmp_path, wait_for_workers):
-    proc = _cli(["reproduce", "--jobs", "2", "--out", "o"], tmp_path)
+    # SIGINT at its default in the command, even where pytest was started
+    # with it ignored (a background job of a shell)
+    proc = _cli(["reproduce", "--jobs", "2", "--out", "o"], tmp_path,
+                preexec_fn=lambda: signal.signal(signal.SIGINT,
+                                                 signal.SIG_DFL))
     # the pool's two workers, given 1 s to start their runs
     workers = wait_for_workers(proc.pid, settle=1.0)
     assert len(workers) >= 2, "the worker processes did not start"
