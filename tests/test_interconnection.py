@@ -117,3 +117,14 @@ def test_a_linear_interconnection_stays_pythoncontrols():
               name="h")
     sys = interconnect([g, h], inputs="u", outputs="z")
     assert type(sys) is ct.LinearICSystem
+
+
+@pytest.mark.parametrize("syslist, match", [
+    (5, "syslist must be a non-empty list of python-control systems, got 5"),
+    ([], "syslist must be a non-empty list .* got \\[\\]"),
+    (None, "syslist must be a non-empty list .* got None"),
+    (["turbine"], r"syslist\[0\] must be a InputOutputSystem, got 'turbine'"),
+])
+def test_bad_block_lists_are_refused(syslist, match):
+    with pytest.raises(TypeError, match=match):
+        interconnect(syslist)

@@ -19,6 +19,8 @@ the parameters are set (at the start of every simulation).
 import numpy as np
 import control as ct
 
+from .._checks import InputTypeError, check_instance
+
 __all__ = ["Interconnection", "interconnect"]
 
 
@@ -59,6 +61,12 @@ def interconnect(syslist, **kwargs):
         As :func:`control.interconnect` (``connections``, ``inplist``,
         ``outlist``, ``inputs``, ``outputs``, ``name``, ...).
 
+    Raises
+    ------
+    InputTypeError
+        If `syslist` is not a non-empty list or tuple of python-control
+        systems.
+
     Returns
     -------
     sys : Interconnection or control.InputOutputSystem
@@ -79,6 +87,11 @@ def interconnect(syslist, **kwargs):
     >>> ct.input_output_response(sys, np.arange(3) * 0.1, 1.0).outputs.tolist()
     [0.0, 2.0, 4.0]
     """
+    if not isinstance(syslist, (list, tuple)) or not syslist:
+        raise InputTypeError(f"syslist must be a non-empty list of "
+                             f"python-control systems, got {syslist!r}")
+    for k, block in enumerate(syslist):
+        check_instance(f"syslist[{k}]", block, ct.InputOutputSystem)
     sys = ct.interconnect(syslist, **kwargs)
     if type(sys) is ct.InterconnectedSystem:
         sys.__class__ = Interconnection
