@@ -5,8 +5,9 @@ control.InterconnectedSystem, side by side.
 
 For the paper's low- and high-wind loops (iP) and the NREL 5MW's envelope
 loop (baseline), each run through ``control.input_output_response`` as
-windctl builds it (an Interconnection: one static-loop solve a sample) and
-as python-control's own class (two), alternately, in this process.  Prints
+windctl builds it (an Interconnection: one static-loop solve a sample, block
+by block) and as python-control's own class (two, each of passes over every
+block), alternately, in this process.  Prints
 the best CPU time of `--repeat` runs of each (s), their ratio, and whether
 the two gave the same samples (they must, to the bit).
 """

@@ -71,28 +71,71 @@ def test_same_samples_as_pythoncontrols_interconnection(make):
     assert np.ptp(ours.outputs[0]) > 0.01          # the loop does move
 
 
-@pytest.mark.parametrize("name", ["high-wind PI",
-                                  "envelope baseline, NREL 5MW"])
-def test_one_static_solve_a_sample(monkeypatch, name):
+#: block evaluations a sample: (Interconnection, python-control's class)
+EVALUATIONS = {"low-wind iP": (5, 32), "high-wind PI": (11, 61),
+               "envelope baseline, NREL 5MW": (3, 12)}
+
+
+@pytest.mark.parametrize("name", LOOPS)
+def test_each_block_is_computed_one_to_three_times_a_sample(monkeypatch, name):
     # the envelope loop's state has NaNs (unused buffers): they match too
     loop = LOOPS[name]()
     sys = loop.system_at(14.0)
     x0 = loop.initial_state(sys)
-    assert name.startswith("high") or np.isnan(x0).any()
-    solves = []
-    solve = ct.InterconnectedSystem._compute_static_io
+    assert name.startswith(("low", "high")) or np.isnan(x0).any()
+    u = [7.0, 0.0] if loop.kind == "low" else 14.0
+    calls = []
+    block_out = ct.NonlinearIOSystem._out
 
     def counted(self, t, x, u):
-        solves.append(t)
-        return solve(self, t, x, u)
+        calls.append(self.name)
+        return block_out(self, t, x, u)
 
-    monkeypatch.setattr(ct.InterconnectedSystem, "_compute_static_io",
-                        counted)
-    ct.input_output_response(sys, T[:50], 14.0, x0)
-    assert len(solves) == 50                    # python-control's: 2 × 50 + 1
-    del solves[:]
-    ct.input_output_response(_plain(sys), T[:50], 14.0, x0)
-    assert len(solves) == 101
+    monkeypatch.setattr(ct.NonlinearIOSystem, "_out", counted)
+    ct.input_output_response(sys, T[:50], u, x0)
+    ours = {b.name: calls.count(b.name) for b in sys.syslist}
+    del calls[:]
+    ct.input_output_response(_plain(sys), T[:50], u, x0)
+    theirs = len(calls)
+    # python-control's: two solves a sample, each of several passes over
+    # every block (the numbers docs/blocks.md gives)
+    assert all(50 <= n <= 150 for n in ours.values()), ours
+    assert sum(ours.values()) / 50 == EVALUATIONS[name][0]
+    assert round(theirs / 50) == EVALUATIONS[name][1]
+
+
+def _algebraic(gain):
+    """y = gain u + 1 with u = y: an algebraic loop, solved by y = 1 for
+    gain 0 (one pass) and never reached exactly for gain 0.5."""
+    block = ct.nlsys(None, lambda t, x, u, params: gain * u + 1.0,
+                     inputs="u", outputs="y", dt=0.1, name="block")
+    fed = dict(connections=[["block.u", "block.y"]], inplist=[],
+               outlist=["block.y"], inputs=[], outputs=["y"])
+    return interconnect([block], **fed), ct.interconnect([block], **fed)
+
+
+def test_an_algebraic_loop_is_reported_as_pythoncontrol_reports_it():
+    ours, theirs = _algebraic(0.5)
+    for sys in (ours, theirs):
+        with pytest.raises(RuntimeError, match="algebraic loop detected"):
+            ct.input_output_response(sys, [0.0, 0.1])
+    ours, theirs = _algebraic(0.0)
+    np.testing.assert_array_equal(
+        ct.input_output_response(ours, [0.0, 0.1]).outputs,
+        ct.input_output_response(theirs, [0.0, 0.1]).outputs)
+
+
+def test_a_nan_input_fails_as_in_pythoncontrol():
+    # python-control's passes never see NaN equal itself
+    gain = ct.nlsys(None, lambda t, x, u, params: 2 * u, inputs="u",
+                    outputs="y", dt=0.1, name="gain")
+    integ = ct.nlsys(lambda t, x, u, params: x + u, None, inputs="y",
+                     outputs="z", states=1, dt=0.1, name="sum")
+    io = dict(inputs="u", outputs="z")
+    for sys in (interconnect([gain, integ], **io),
+                ct.interconnect([gain, integ], **io)):
+        with pytest.raises(RuntimeError, match="algebraic loop detected"):
+            ct.input_output_response(sys, [0.0, 0.1], np.nan)
 
 
 def test_new_parameters_are_not_answered_from_the_last_run():
