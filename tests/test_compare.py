@@ -230,8 +230,15 @@ def test_cli_errors(argv, match, capsys):
     assert match in err and "Traceback" not in err
 
 
-def test_paper_report_numbers_come_from_the_run(tmp_path):
-    c = paper_comparison(seeds=2, duration=20.0, jobs=1, progress=False)
+@pytest.fixture(scope="module")
+def paper():
+    """The paper's comparison, 3 seeds of 120 s: PI better at 7 m/s, iP
+    (tau as samples) at 8 and 16."""
+    return paper_comparison(seeds=3, duration=120.0, jobs=1, progress=False)
+
+
+def test_paper_report_numbers_come_from_the_run(tmp_path, paper):
+    c = paper
     assert c.info["winds"] == list(PAPER_WINDS)
     assert set(c.info["controllers"]) == set(PAPER_ARMS)
     path = tmp_path / "report.md"
@@ -240,7 +247,7 @@ def test_paper_report_numbers_come_from_the_run(tmp_path):
     d = c.paired.query("wind == 7.0 and controller == 'ip' and "
                        "metric == 'omega_mae'").iloc[0]
     assert f"{d['mean_diff']:+.3g} [{d['ci_low']:+.3g}, " in text
-    assert "2 seeds (0 … 1)" in text
+    assert "3 seeds (0 … 2)" in text
     # deterministic: the same comparison writes the same text
     assert write_paper_report(c, path) == text
     # no nan printed, honest names, the threshold stated
@@ -640,11 +647,10 @@ def test_tiny_comparison_counts_overspeed(tiny):
         assert r["omega_max_ratio"] == g["omega_max_ratio"].max()
 
 
-def test_paper_report_flags_overspeeding_winners(tmp_path):
+def test_paper_report_flags_overspeeding_winners(tmp_path, paper):
     import dataclasses
     import re
-    # 3 seeds of 120 s: PI better at 7 m/s, iP (tau as samples) at 8 and 16
-    c = paper_comparison(seeds=3, duration=120.0, jobs=1, progress=False)
+    c = paper
     t = c.table.copy()
     t.attrs = c.table.attrs
     # every run overspeeds once (a table to test the flags)
