@@ -1,12 +1,15 @@
 """Optimal λ, rated wind speed and operating points."""
 
+import dataclasses
+
 import numpy as np
 import pytest
 import control as ct
 from scipy.optimize import brentq
 
 import windctl
-from windctl.model.turbine import turbine_rhs, TurbineParams
+from windctl.model.steady import surface_maximum
+from windctl.model.turbine import load_turbine, turbine_rhs, TurbineParams
 
 
 def test_lambda_opt_and_cp_max():
@@ -149,3 +152,37 @@ def test_operating_point_outside_the_envelope_is_refused(v, turbine, match):
         windctl.operating_point(v, turbine)
     if turbine is None:     # a sample of a simulated wind is not checked
         assert windctl.operating_point(v, envelope=False).region == "3"
+
+
+@pytest.mark.parametrize("beta", [20.0, 45.0, 53.0])
+def test_surface_maximum_is_the_brute_force_one(beta):
+    surface = load_turbine("paper-600kw").surface
+    lam = np.linspace(0.1, 30.0, 298_001)          # steps of 1e-4
+    cp = surface.cp(lam, beta)
+    k = int(np.argmax(cp))
+    assert 0 < k < lam.size - 1                     # an interior maximum
+    got = surface_maximum(surface, beta)
+    np.testing.assert_allclose(got, (lam[k], cp[k]), atol=1e-4)
+    assert got[1] >= cp[k]
+
+
+@pytest.mark.parametrize("beta", [54.0, 60.0, 90.0, 1e9])
+def test_a_pitch_without_a_maximum_over_lambda_is_refused(beta):
+    surface = load_turbine("paper-600kw").surface
+    # brute force: the largest Cp of the search range is at one of its ends
+    lam = np.linspace(0.1, 30.0, 2_001)
+    lam = lam[lam > -surface.coeffs.x1 * beta + 0.1]
+    if lam.size:
+        assert np.argmax(surface.cp(lam, beta)) in (0, lam.size - 1)
+    match = (f"beta = {beta!r} is outside the model's domain: the Cp "
+             r"surface has no maximum over λ in \(.*\) at this pitch")
+    with pytest.raises(windctl.ModelDomainError, match=match):
+        surface_maximum(surface, beta)
+    with pytest.raises(windctl.ModelDomainError, match=match):
+        windctl.optimal_tip_speed_ratio(beta)
+
+
+def test_max_power_coefficient_skips_pitches_without_a_maximum():
+    wide = dataclasses.replace(load_turbine("paper-600kw"), pitch_max=90.0)
+    np.testing.assert_allclose(windctl.max_power_coefficient(wide),
+                               windctl.max_power_coefficient(), rtol=1e-6)

@@ -36,7 +36,8 @@ from dataclasses import dataclass, asdict, replace
 import numpy as np
 from scipy.optimize import brentq, minimize, minimize_scalar
 
-from .._checks import check_finite, check_positive, check_real, InputTypeError
+from .._checks import (check_finite, check_positive, check_real,
+                       InputTypeError, ModelDomainError)
 from .rotor import AnalyticSurface, TableSurface
 from .turbine import aero_state, load_turbine
 
@@ -64,6 +65,7 @@ _XTOL = 1e-12
 #: −0.99981°) must not move λ_opt off the grid's optimum.
 GRID_PITCH_TOLERANCE = 1e-3
 _LAMBDA_SEARCH = (0.1, 30.0)     # for surfaces with an open λ range
+_EDGE = 1e-6                     # a search's optimum this close to its bound
 
 
 def _lambda_bounds(surface, beta):
@@ -99,7 +101,10 @@ def surface_maximum(surface, beta=0.0):
     Raises
     ------
     ModelDomainError
-        If `beta` is outside the surface's range.
+        If `beta` is outside the surface's range, or, on an open λ range,
+        the surface has no maximum over λ at that pitch (the largest Cp of
+        the search lies on its bound: the paper's analytic surface beyond
+        ≈ 53.5°, where Cp falls with λ from λ = 0.1 on).
 
     Examples
     --------
@@ -107,6 +112,11 @@ def surface_maximum(surface, beta=0.0):
     ...     "nrel-5mw").surface)
     >>> round(lam, 3), round(cpm, 5)     # the spline's maximum
     (7.643, 0.46603)
+    >>> surface_maximum(windctl.model.turbine.load_turbine(
+    ...     "paper-600kw").surface, 60.0)
+    Traceback (most recent call last):
+    ...
+    windctl._checks.ModelDomainError: beta = 60.0 is outside the model's domain: the Cp surface has no maximum over λ in (0.1, 30) at this pitch (its largest Cp in that range, -0.0273, is at the bound λ = 0.1)
     """
     beta = float(check_finite("beta", beta))
     if isinstance(surface, (AnalyticSurface, TableSurface)):
@@ -124,7 +134,14 @@ def _surface_maximum(surface, beta):
     res = minimize_scalar(lambda lam: -surface.cp(lam, beta),
                           bounds=(lo, hi), method="bounded",
                           options={"xatol": 1e-10})
-    return float(res.x), float(-res.fun)
+    lam, cp = float(res.x), float(-res.fun)
+    if math.isinf(surface.lambda_range[1]) and not (
+            lo + _EDGE < lam < hi - _EDGE):
+        raise ModelDomainError(
+            "beta", beta, f"the Cp surface has no maximum over λ in "
+            f"({lo:g}, {hi:g}) at this pitch (its largest Cp in that range, "
+            f"{cp:.3g}, is at the bound λ = {lam:.3g})")
+    return lam, cp
 
 
 #: :func:`_surface_maximum` remembered per surface and pitch, for windctl's
@@ -258,8 +275,14 @@ def max_power_coefficient(turbine=None):
     """
     p = load_turbine(turbine)
     surface = p.surface
-    betas = np.linspace(p.pitch_min, p.pitch_max, 91)
-    best = max((surface_maximum(surface, b)[::-1] + (b,) for b in betas))
+    found = []
+    for b in np.linspace(p.pitch_min, p.pitch_max, 91):
+        try:
+            lam, cp = surface_maximum(surface, b)
+        except ModelDomainError:        # no maximum over λ at this pitch
+            continue
+        found.append((cp, lam, b))
+    best = max(found)
     lam_lo, lam_hi = surface.lambda_range
     res = minimize(lambda z: -surface.cp(z[0], z[1]), x0=[best[1], best[2]],
                    bounds=[(max(0.5, lam_lo), min(30.0, lam_hi)),
