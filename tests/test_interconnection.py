@@ -171,3 +171,25 @@ def test_a_linear_interconnection_stays_pythoncontrols():
 def test_bad_block_lists_are_refused(syslist, match):
     with pytest.raises(TypeError, match=match):
         interconnect(syslist)
+
+
+def test_a_connection_map_changed_in_place_is_followed():
+    gain = ct.nlsys(None, lambda t, x, u, params: 2 * u, inputs="u",
+                    outputs="y", dt=0.1, name="gain")
+    integ = ct.nlsys(lambda t, x, u, params: x + u, None, inputs="y",
+                     outputs="z", states=1, dt=0.1, name="sum")
+    io = dict(inputs="u", outputs="z")
+    ours = interconnect([gain, integ], **io)
+    theirs = ct.interconnect([gain, integ], **io)
+    T = np.array([0.0, 0.1, 0.2])
+    np.testing.assert_array_equal(
+        ct.input_output_response(ours, T, 1.0).outputs, [0.0, 2.0, 4.0])
+    for sys in (ours, theirs):                  # sum.y = -1 x gain.y
+        cmap = sys.connect_map
+        cmap[cmap != 0] = -1.0
+        sys.set_connect_map(cmap)
+    np.testing.assert_array_equal(
+        ct.input_output_response(ours, T, 1.0).outputs,
+        ct.input_output_response(theirs, T, 1.0).outputs)
+    np.testing.assert_array_equal(
+        ct.input_output_response(ours, T, 1.0).outputs, [0.0, -2.0, -4.0])

@@ -49,7 +49,7 @@ class Interconnection(ct.InterconnectedSystem):
     """
 
     _static_io = None       # (key of (t, x, u), (ulist, ylist)) last solved
-    _block_slices = None    # (connect_map, per-block slices) of _blocks
+    _block_slices = None    # (connect_map's bytes, per-block slices)
 
     def _update_params(self, params):
         self._static_io = None
@@ -73,9 +73,10 @@ class Interconnection(ct.InterconnectedSystem):
         """Per block: (system, its state slice, input slice, output slice,
         the rows of the connection map that give its inputs, the blocks
         that read its outputs)."""
+        cmap = np.asarray(self.connect_map, dtype=float)
+        key = cmap.tobytes()            # a map changed in place counts too
         cached = self._block_slices
-        if cached is None or cached[0] is not self.connect_map:
-            cmap = np.asarray(self.connect_map, dtype=float)
+        if cached is None or cached[0] != key:
             numbers = np.arange(len(self.syslist))
             out_block = np.repeat(numbers, [s.noutputs for s in self.syslist])
             in_block = np.repeat(numbers, [s.ninputs for s in self.syslist])
@@ -92,7 +93,7 @@ class Interconnection(ct.InterconnectedSystem):
                 state_index += sys.nstates
                 input_index += sys.ninputs
                 output_index += sys.noutputs
-            cached = self._block_slices = (self.connect_map, blocks)
+            cached = self._block_slices = (key, blocks)
         return cached[1]
 
     def _solve_block_by_block(self, t, x, u):
