@@ -125,15 +125,20 @@ def test_an_algebraic_loop_is_reported_as_pythoncontrol_reports_it():
         ct.input_output_response(theirs, [0.0, 0.1]).outputs)
 
 
-def test_a_nan_input_fails_as_in_pythoncontrol():
-    # python-control's passes never see NaN equal itself
+def _gain_then_sum():
+    """z(k+1) = z(k) + 2 u(k) as (Interconnection, python-control's)."""
     gain = ct.nlsys(None, lambda t, x, u, params: 2 * u, inputs="u",
                     outputs="y", dt=0.1, name="gain")
     integ = ct.nlsys(lambda t, x, u, params: x + u, None, inputs="y",
                      outputs="z", states=1, dt=0.1, name="sum")
     io = dict(inputs="u", outputs="z")
-    for sys in (interconnect([gain, integ], **io),
-                ct.interconnect([gain, integ], **io)):
+    return (interconnect([gain, integ], **io),
+            ct.interconnect([gain, integ], **io))
+
+
+def test_a_nan_input_fails_as_in_pythoncontrol():
+    # python-control's passes never see NaN equal itself
+    for sys in _gain_then_sum():
         with pytest.raises(RuntimeError, match="algebraic loop detected"):
             ct.input_output_response(sys, [0.0, 0.1], np.nan)
 
@@ -174,13 +179,7 @@ def test_bad_block_lists_are_refused(syslist, match):
 
 
 def test_a_connection_map_changed_in_place_is_followed():
-    gain = ct.nlsys(None, lambda t, x, u, params: 2 * u, inputs="u",
-                    outputs="y", dt=0.1, name="gain")
-    integ = ct.nlsys(lambda t, x, u, params: x + u, None, inputs="y",
-                     outputs="z", states=1, dt=0.1, name="sum")
-    io = dict(inputs="u", outputs="z")
-    ours = interconnect([gain, integ], **io)
-    theirs = ct.interconnect([gain, integ], **io)
+    ours, theirs = _gain_then_sum()
     T = np.array([0.0, 0.1, 0.2])
     np.testing.assert_array_equal(
         ct.input_output_response(ours, T, 1.0).outputs, [0.0, 2.0, 4.0])
